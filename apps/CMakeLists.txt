@@ -1,0 +1,8 @@
+# The ergbd command-line tool: one file per subcommand, each a thin layer over the library.
+add_executable(ergbd
+  ergbd/main.cpp
+  ergbd/cmd_info.cpp
+  ergbd/cmd_convert.cpp
+)
+target_link_libraries(ergbd PRIVATE ergbd::ergbd CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_options(ergbd PRIVATE ${ERGBD_WARNINGS})

@@ -1,0 +1,146 @@
+// ergbd convert: any supported recording to any supported format, optionally cut to a time range.
+
+#include <chrono>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <optional>
+
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "ergbd/io/errors.hpp"
+#include "ergbd/io/reader.hpp"
+#include "ergbd/io/writer.hpp"
+#include "input_options.hpp"
+#include "report.hpp"
+
+namespace ergbd::cli {
+namespace {
+
+struct ConvertOptions {
+    std::string input;
+    std::string output;
+    std::string format;
+    std::optional<timestamp_us> start_us;
+    std::optional<timestamp_us> end_us;
+    InputOptions input_options;
+};
+
+/// The output format: --format, else the extension; ".raw" keeps the input's EVT version (EVT 3.0 otherwise).
+EventFormat output_format(const ConvertOptions& o, EventFormat input_format) {
+    if (!o.format.empty()) return *parse_format_name(o.format);
+    const auto from_ext = format_from_extension(o.output);
+    if (!from_ext) {
+        throw std::invalid_argument(fmt::format(
+            "cannot tell the output format from '{}': use a .raw, .dat or .csv name, or --format", o.output));
+    }
+    if (*from_ext == EventFormat::Evt3 && input_format == EventFormat::Evt2) return EventFormat::Evt2;
+    return *from_ext;
+}
+
+/// Rewrites itself on one line of stderr, once the job has run for a second.
+class Progress {
+public:
+    explicit Progress(std::uint64_t total_bytes) : total_(total_bytes), start_(Clock::now()) {}
+    void update(std::uint64_t bytes, std::uint64_t events) {
+        const auto now = Clock::now();
+        if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(200)) return;
+        last_ = now;
+        shown_ = true;
+        const double pct = total_ > 0 ? 100.0 * static_cast<double>(bytes) / static_cast<double>(total_) : 0.0;
+        fmt::print(stderr, "\rconverting: {:5.1f}%  {} events  {:.1f} s", pct, with_commas(events), seconds());
+        std::fflush(stderr);
+    }
+    void finish() {
+        if (shown_) fmt::print(stderr, "\n");
+    }
+    [[nodiscard]] double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+private:
+    using Clock = std::chrono::steady_clock;
+    std::uint64_t total_;
+    Clock::time_point start_;
+    Clock::time_point last_{};
+    bool shown_ = false;
+};
+
+void run_convert(const ConvertOptions& o) {
+    auto reader = open_reader(o.input, o.input_options.reader_options());
+    const RecordingInfo& info = reader->info();
+    const EventFormat format = output_format(o, info.format);
+    auto writer = open_writer(o.output, format, {.geometry = info.geometry});
+
+    const timestamp_us start = o.start_us.value_or(std::numeric_limits<timestamp_us>::min());
+    const timestamp_us end = o.end_us.value_or(std::numeric_limits<timestamp_us>::max());
+    const bool cut = o.start_us || o.end_us;
+    std::uint64_t cd_written = 0;
+    std::uint64_t triggers_written = 0;
+    Progress progress(info.size_bytes);
+    EventBatch batch;
+    EventBatch kept;
+    std::optional<InputError> problem;
+    try {
+        while (reader->read(batch)) {
+            const EventBatch* out = &batch;
+            if (cut) {
+                kept.clear();
+                timestamp_us earliest = std::numeric_limits<timestamp_us>::max();
+                for (const EventCD& e : batch.cd) {
+                    earliest = std::min(earliest, e.t);
+                    if (e.t >= start && e.t < end) kept.cd.push_back(e);
+                }
+                for (const EventExtTrigger& e : batch.triggers) {
+                    earliest = std::min(earliest, e.t);
+                    if (e.t >= start && e.t < end) kept.triggers.push_back(e);
+                }
+                out = &kept;
+                if (earliest >= end) break;  // the rest of the recording is later still
+            }
+            writer->write(*out);
+            cd_written += out->cd.size();
+            triggers_written += out->triggers.size();
+            progress.update(reader->bytes_consumed(), cd_written + triggers_written);
+        }
+    } catch (const InputError& e) {
+        problem = e;
+    }
+    writer->close();
+    progress.finish();
+
+    std::string files;
+    for (const auto& p : writer->paths()) files += fmt::format("{}{}", files.empty() ? "" : " and ", p.string());
+    fmt::print("wrote {} CD events and {} trigger edges as {} to {} ({:.2f} s)\n", with_commas(cd_written),
+               with_commas(triggers_written), format_description(format), files, progress.seconds());
+    if (problem) {
+        fmt::print(stderr, "ergbd: error: {}\nergbd: kept the {} events decoded before byte {}\n", problem->what(),
+                   with_commas(cd_written + triggers_written), problem->byte_offset().value_or(0));
+        throw ExitCode{2};
+    }
+}
+
+}  // namespace
+
+void add_convert_command(CLI::App& app) {
+    auto o = std::make_shared<ConvertOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "convert",
+        "Convert a recording between RAW EVT 2.0 / EVT 3.0, DAT and CSV. The output format comes from OUT's "
+        "extension (.raw keeps the input's EVT version, else EVT 3.0) unless --format says. DAT and CSV outputs put "
+        "trigger edges in a second file beside OUT (NAME_trigger.dat / NAME_trigger.csv). If the input has a "
+        "problem, the events before it are kept and the exit code is 2.");
+    cmd->add_option("input", o->input, "The recording to read (.raw, .dat, .csv)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("output", o->output, "The file to write (replaced if it exists)")->required();
+    cmd->add_option("--format", o->format, "Output format: evt2, evt3, dat or csv")
+        ->check(CLI::IsMember({"evt2", "evt3", "dat", "csv"}, CLI::ignore_case));
+    cmd->add_option("--start-us", o->start_us, "Keep events at or after this time (us, sensor clock)");
+    cmd->add_option("--end-us", o->end_us, "Keep events before this time (us, sensor clock)");
+    o->input_options.add_to(*cmd);
+    cmd->callback([o] { run_convert(*o); });
+}
+
+}  // namespace ergbd::cli

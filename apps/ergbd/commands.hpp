@@ -1,0 +1,18 @@
+#pragma once
+// The subcommands of the ergbd tool. Each adds itself to the app; its callback does the work through the library.
+
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+namespace ergbd::cli {
+
+void add_info_command(CLI::App& app);
+void add_convert_command(CLI::App& app);
+
+/// Thrown by a subcommand that has printed its own report and must end the program with this code.
+struct ExitCode {
+    int code;
+};
+
+}  // namespace ergbd::cli

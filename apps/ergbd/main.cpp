@@ -1,0 +1,36 @@
+// ergbd: the command-line tool.
+
+#include <cstdio>
+#include <exception>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "ergbd/io/errors.hpp"
+#include "ergbd/version.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{
+        "ergbd: colour and depth (RGB-D) at kilohertz rates from a monochrome event camera and a DLP projector, by "
+        "the E-RGB-D method. Reads and writes Prophesee RAW (EVT 2.0, 2.1, 3.0), DAT and CSV recordings.",
+        "ergbd"};
+    app.set_version_flag("--version", std::string("ergbd ") + ergbd::kVersion);
+    app.require_subcommand(1);
+    app.get_formatter()->column_width(34);
+    ergbd::cli::add_info_command(app);
+    ergbd::cli::add_convert_command(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const ergbd::cli::ExitCode& e) {
+        return e.code;
+    } catch (const ergbd::InputError& e) {
+        fmt::print(stderr, "ergbd: error: {}\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "ergbd: error: {}\n", e.what());
+        return 1;
+    }
+    return 0;
+}

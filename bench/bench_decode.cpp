@@ -1,0 +1,126 @@
+// Decoding speed: EVT 2.0 and EVT 3.0, from memory and from a file, on a generated recording of 10 million events
+// and on the real recordings. Events per second is the figure; a memcpy of the same bytes, measured in the same run,
+// is the baseline (decoding can never beat reading its input once).
+//
+//     make bench     (or build/bench/ergbd_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only)
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <benchmark/benchmark.h>
+
+#include "ergbd/io/random_events.hpp"
+#include "ergbd/io/reader.hpp"
+#include "ergbd/io/writer.hpp"
+
+namespace {
+
+using namespace ergbd;
+
+std::vector<std::uint8_t> read_bytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+struct Input {
+    std::string name;
+    std::filesystem::path path;
+    std::vector<std::uint8_t> bytes;
+    std::uint64_t events = 0;
+};
+
+// A generated recording: 10 million events on a 640x480 sensor, a third of them in runs along rows (as moving
+// edges give), written once to a temporary file in the format asked for.
+Input generated(EventFormat format) {
+    constexpr std::size_t kEvents = 10'000'000;
+    Input in;
+    in.name = std::string("generated_10M_") + std::string(format_name(format));
+    in.path = std::filesystem::temp_directory_path() / ("ergbd_bench_" + in.name + ".raw");
+    RandomEventsOptions options;
+    options.seed = 42;
+    options.trigger_period_us = 250;
+    RandomEvents generator(options);
+    auto writer = open_writer(in.path, format, {.geometry = options.geometry});
+    EventBatch batch;
+    for (std::size_t done = 0; done < kEvents; done += batch.cd.size()) {
+        generator.next(batch, std::min<std::size_t>(1'000'000, kEvents - done));
+        writer->write(batch);
+        in.events += batch.size();
+    }
+    writer->close();
+    in.bytes = read_bytes(in.path);
+    return in;
+}
+
+Input real(const std::string& file) {
+    Input in;
+    in.name = file;
+    in.path = std::filesystem::path(ERGBD_REAL_DATA_DIR) / file;
+    in.bytes = read_bytes(in.path);
+    in.events = read_all(in.path).cd.size();
+    return in;
+}
+
+std::uint64_t drain(EventReader& reader, EventBatch& batch) {
+    std::uint64_t n = 0;
+    while (reader.read(batch)) n += batch.size();
+    return n;
+}
+
+void decode_memory(benchmark::State& state, const Input* in) {
+    EventBatch batch;
+    for (auto _ : state) {
+        auto reader = open_reader(make_memory_source(in->bytes));
+        benchmark::DoNotOptimize(drain(*reader, batch));
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * in->events));
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * in->bytes.size()));
+}
+
+void decode_file(benchmark::State& state, const Input* in) {
+    EventBatch batch;
+    for (auto _ : state) {
+        auto reader = open_reader(in->path);
+        benchmark::DoNotOptimize(drain(*reader, batch));
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * in->events));
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * in->bytes.size()));
+}
+
+// The baseline: copying the encoded bytes once, in the same chunks a reader takes.
+void memcpy_baseline(benchmark::State& state, const Input* in) {
+    std::vector<std::uint8_t> chunk(std::size_t{1} << 20);
+    for (auto _ : state) {
+        for (std::size_t at = 0; at < in->bytes.size(); at += chunk.size()) {
+            const std::size_t n = std::min(chunk.size(), in->bytes.size() - at);
+            std::memcpy(chunk.data(), in->bytes.data() + at, n);
+            benchmark::ClobberMemory();
+        }
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * in->events));
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * in->bytes.size()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    static const std::vector<Input> inputs = {generated(EventFormat::Evt2), generated(EventFormat::Evt3),
+                                              real("gen3_evt2_faery.raw"), real("gen3_evt2_expelliarmus.raw"),
+                                              real("gen41_evt3_expelliarmus.raw")};
+    for (const Input& in : inputs) {
+        benchmark::RegisterBenchmark(("baseline_memcpy/" + in.name).c_str(), memcpy_baseline, &in)
+            ->Unit(benchmark::kMillisecond);
+        benchmark::RegisterBenchmark(("decode_memory/" + in.name).c_str(), decode_memory, &in)
+            ->Unit(benchmark::kMillisecond);
+        benchmark::RegisterBenchmark(("decode_file/" + in.name).c_str(), decode_file, &in)
+            ->Unit(benchmark::kMillisecond);
+    }
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    for (const Input& in : inputs) {
+        if (in.name.starts_with("generated")) std::filesystem::remove(in.path);
+    }
+    return 0;
+}

@@ -1,0 +1,31 @@
+#pragma once
+// The "% key value" text headers that open Prophesee RAW and DAT files.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ergbd {
+
+struct HeaderField {
+    std::string key;
+    std::string value;
+};
+
+struct PercentHeader {
+    std::vector<HeaderField> fields;  ///< in file order; "% end" is not a field
+    std::uint64_t data_offset = 0;    ///< first byte after the header
+    bool ended_by_marker = false;     ///< closed by a "% end" line (else by the first line not starting "% ")
+    bool complete = true;             ///< false if `bytes` ended inside a header line
+
+    /// The value of the first field with this key (case-insensitive), or nullptr.
+    [[nodiscard]] const std::string* find(std::string_view key) const;
+};
+
+/// Reads header lines from the start of `bytes`. Header lines begin with "% " and end with '\n'. Lines are kept
+/// as text; a header line containing a NUL byte ends the header there (it is data, not text).
+PercentHeader parse_percent_header(std::span<const std::uint8_t> bytes);
+
+}  // namespace ergbd

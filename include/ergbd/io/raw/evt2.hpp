@@ -1,0 +1,67 @@
+#pragma once
+// Prophesee EVT 2.0: 32-bit little-endian words, the type in bits 31-28. One CD event per word; the timestamp's
+// low 6 bits ride on every event, the high 28 bits on TIME_HIGH words, and the counter wraps every 2^34 us.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "ergbd/io/raw/decoder.hpp"
+
+namespace ergbd::raw::evt2 {
+
+// Word layout.
+enum Type : unsigned {
+    kCdOff = 0x0,       ///< y bits 0-10, x bits 11-21, t[5:0] bits 22-27
+    kCdOn = 0x1,        ///< same
+    kTimeHigh = 0x8,    ///< t[33:6] in bits 0-27
+    kExtTrigger = 0xA,  ///< edge bit 0 (1 rising), channel id bits 8-12, t[5:0] bits 22-27
+    kOthers = 0xE,      ///< vendor extensions: skipped
+    kContinued = 0xF,   ///< data for the previous word: skipped
+};
+inline constexpr unsigned kTypeShift = 28;
+inline constexpr unsigned kXShift = 11;
+inline constexpr std::uint32_t kCoordMask = 0x7FF;
+inline constexpr unsigned kTimeLowShift = 22;
+inline constexpr std::uint32_t kTimeLowMask = 0x3F;
+inline constexpr std::uint32_t kTimeHighMask = 0x0FFFFFFF;
+inline constexpr unsigned kTriggerIdShift = 8;
+inline constexpr std::uint32_t kTriggerIdMask = 0x1F;
+inline constexpr unsigned kTimeHighBits = 28;
+inline constexpr unsigned kTimeLowBits = 6;
+inline constexpr std::int64_t kTimeLoop = std::int64_t{1} << (kTimeHighBits + kTimeLowBits);  // 2^34 us
+
+extern const WordTypeNames kWordTypeNames;
+
+class Decoder : public DecoderBase {
+public:
+    static constexpr std::size_t kWordBytes = 4;
+    static constexpr std::size_t kMaxEventsPerWord = 1;
+
+    explicit Decoder(Geometry geometry) : DecoderBase(geometry) {}
+
+    /// Decodes the whole words at the start of `bytes` into `out` until they run out, the CD buffer is full, or a
+    /// word is refused (see problem()). Returns the number of bytes consumed.
+    std::size_t decode(std::span<const std::uint8_t> bytes, DecodeTarget& out);
+
+private:
+    bool have_time_base_ = false;
+    std::int64_t time_base_ = 0;  // loops * 2^34 + (time_high << 6)
+};
+
+/// Encodes events into EVT 2.0 words, continuing from one call to the next. Throws std::invalid_argument for an
+/// event the format cannot carry (coordinates beyond 11 bits, polarity not 0/1, negative time, a trigger id above
+/// 31, or time running back more than half a counter period).
+class Encoder {
+public:
+    /// Appends the words for `cd` and `triggers`, merged in time order (a trigger goes before CD events of the same
+    /// microsecond), to `out`.
+    void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers,
+                std::vector<std::uint8_t>& out);
+
+private:
+    void set_time(std::int64_t t, std::vector<std::uint8_t>& out);
+    std::int64_t time_high_ = -1;  // absolute t >> 6 of the last TIME_HIGH written; -1 before the first
+};
+
+}  // namespace ergbd::raw::evt2

@@ -1,0 +1,82 @@
+#pragma once
+// Prophesee EVT 3.0: 16-bit little-endian words, the type in bits 15-12. The decoder keeps a state (time, row,
+// polarity, vector base) that words update; an event is emitted by EVT_ADDR_X, or one per set bit of VECT_12 and
+// VECT_8 from the vector base, which then advances by 12 or 8. The time counter has 24 bits and wraps every
+// 2^24 us (16.8 s).
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "ergbd/io/raw/decoder.hpp"
+
+namespace ergbd::raw::evt3 {
+
+enum Type : unsigned {
+    kAddrY = 0x0,        ///< y bits 0-10 (bit 11: master/slave camera); CD events follow
+    kEmAddrY = 0x1,      ///< as kAddrY, but exposure-measurement events follow (not decoded)
+    kAddrX = 0x2,        ///< x bits 0-10, polarity bit 11: one event at (x, current y)
+    kVectBaseX = 0x3,    ///< x bits 0-10, polarity bit 11: the base for the vectors that follow
+    kVect12 = 0x4,       ///< valid bits 0-11: events at base + i; then base += 12
+    kVect8 = 0x5,        ///< valid bits 0-7: events at base + i; then base += 8
+    kTimeLow = 0x6,      ///< t[11:0]
+    kContinued4 = 0x7,   ///< 4 bits of data for the previous word
+    kTimeHigh = 0x8,     ///< t[23:12]; resets t[11:0] to zero
+    kExtTrigger = 0xA,   ///< edge bit 0 (1 rising), channel id bits 8-11
+    kImu = 0xD,          ///< not decoded
+    kOthers = 0xE,       ///< 12-bit subtype, followed by CONTINUED words: skipped
+    kContinued12 = 0xF,  ///< 12 bits of data for the previous word
+};
+inline constexpr unsigned kTypeShift = 12;
+inline constexpr std::uint16_t kCoordMask = 0x7FF;
+inline constexpr unsigned kPolarityShift = 11;
+inline constexpr std::uint16_t kTimeMask = 0xFFF;
+inline constexpr unsigned kTimeLowBits = 12;
+inline constexpr unsigned kTriggerIdShift = 8;
+inline constexpr std::uint16_t kTriggerIdMask = 0xF;
+inline constexpr std::int64_t kTimeLoop = std::int64_t{1} << 24;  // 16,777,216 us
+
+extern const WordTypeNames kWordTypeNames;
+
+class Decoder : public DecoderBase {
+public:
+    static constexpr std::size_t kWordBytes = 2;
+    static constexpr std::size_t kMaxEventsPerWord = 12;
+
+    explicit Decoder(Geometry geometry) : DecoderBase(geometry) {}
+
+    /// As evt2::Decoder::decode; stops while the CD buffer still has room for a full 12-event vector.
+    std::size_t decode(std::span<const std::uint8_t> bytes, DecodeTarget& out);
+
+private:
+    void flush_common_counts(std::uint64_t& packed);
+
+    bool have_time_base_ = false;
+    bool cd_rows_ = true;         // the last row word was EVT_ADDR_Y (CD), not EM
+    std::int64_t time_base_ = 0;  // loops * 2^24 + (time_high << 12)
+    std::int64_t time_ = 0;       // time_base_ + time_low
+    unsigned y_ = 0;
+    unsigned x_base_ = 0;
+    std::int16_t polarity_ = 0;
+};
+
+/// Encodes events into EVT 3.0 words, continuing from one call to the next. Consecutive CD events of the same
+/// microsecond, row and polarity with rising x go into VECT_12 / VECT_8 words where that takes fewer words than one
+/// EVT_ADDR_X each. Throws std::invalid_argument for an event the format cannot carry (coordinates beyond 11 bits,
+/// polarity not 0/1, negative time, trigger id above 15, or time running back across a counter wrap).
+class Encoder {
+public:
+    void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers,
+                std::vector<std::uint8_t>& out);
+
+private:
+    void set_time(std::int64_t t, std::vector<std::uint8_t>& out);
+    // Encodes cd[first, last): one microsecond, one row, one polarity, x strictly rising.
+    void encode_run(const EventCD* first, const EventCD* last, std::vector<std::uint8_t>& out);
+
+    std::int64_t time_high_ = -1;  // absolute t >> 12 of the last TIME_HIGH written; -1 before the first
+    std::int64_t time_ = -1;       // the decoder's current time after the words written so far
+    int y_ = -1;                   // the row the decoder is on; -1 before the first EVT_ADDR_Y
+};
+
+}  // namespace ergbd::raw::evt3

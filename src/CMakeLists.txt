@@ -1,0 +1,28 @@
+# The ergbd library: everything the command-line tool does, usable from C++.
+add_library(ergbd_lib
+  io/byte_source.cpp
+  io/csv_reader.cpp
+  io/csv_writer.cpp
+  io/dat_reader.cpp
+  io/dat_writer.cpp
+  io/formats.cpp
+  io/percent_header.cpp
+  io/raw/decoder.cpp
+  io/raw/evt2.cpp
+  io/raw/evt21.cpp
+  io/raw/evt3.cpp
+  io/raw/header.cpp
+  io/raw/raw_reader.cpp
+  io/raw/raw_writer.cpp
+  io/reader.cpp
+  io/recording_stats.cpp
+  io/random_events.cpp
+  io/writer.cpp
+)
+add_library(ergbd::ergbd ALIAS ergbd_lib)
+set_target_properties(ergbd_lib PROPERTIES OUTPUT_NAME ergbd)
+target_include_directories(ergbd_lib
+  PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ergbd_lib PUBLIC fmt::fmt)
+target_compile_options(ergbd_lib PRIVATE ${ERGBD_WARNINGS})

@@ -1,0 +1,239 @@
+// Reading CSV recordings: "x,y,p,t" per CD event, "p,id,t" per trigger edge in the file beside.
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "paired_reader.hpp"
+
+namespace ergbd::detail {
+namespace {
+
+/// Splits a source into lines, across chunk boundaries, keeping each line's byte offset and number.
+class LineSplitter {
+public:
+    explicit LineSplitter(std::unique_ptr<ByteSource> source) : source_(std::move(source)) { source_->seek(0); }
+
+    /// The next line without its '\n' (and '\r'), or false at the end.
+    bool next(std::string_view& line) {
+        while (true) {
+            const auto newline = std::find(chunk_.begin(), chunk_.end(), std::uint8_t{'\n'});
+            if (newline != chunk_.end()) {
+                const auto n = static_cast<std::size_t>(newline - chunk_.begin());
+                if (carry_.empty()) {
+                    line = std::string_view(reinterpret_cast<const char*>(chunk_.data()), n);
+                } else {
+                    carry_.append(reinterpret_cast<const char*>(chunk_.data()), n);
+                    line_buffer_.swap(carry_);
+                    carry_.clear();
+                    line = line_buffer_;
+                }
+                chunk_ = chunk_.subspan(n + 1);
+                return finish(line, n + 1);
+            }
+            if (carry_.size() + chunk_.size() > kMaxLineBytes) {
+                throw InputError(source_->name(), line_offset_,
+                                 fmt::format("line {} is longer than {} bytes: not a CSV event file", line_number_ + 1,
+                                             kMaxLineBytes));
+            }
+            carry_.append(reinterpret_cast<const char*>(chunk_.data()), chunk_.size());
+            chunk_ = source_->next(kChunkBytes);
+            if (chunk_.empty()) {
+                if (carry_.empty()) return false;
+                line_buffer_.swap(carry_);
+                carry_.clear();
+                line = line_buffer_;
+                return finish(line, line.size());
+            }
+        }
+    }
+
+    [[nodiscard]] std::uint64_t line_offset() const { return line_offset_; }
+    [[nodiscard]] std::uint64_t line_number() const { return line_number_; }
+    [[nodiscard]] std::uint64_t bytes_consumed() const { return next_offset_; }
+    [[nodiscard]] const std::string& name() const { return source_->name(); }
+
+private:
+    static constexpr std::size_t kMaxLineBytes = 4096;
+
+    bool finish(std::string_view& line, std::size_t consumed) {
+        line_offset_ = next_offset_;
+        next_offset_ += consumed;
+        ++line_number_;
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        return true;
+    }
+
+    std::unique_ptr<ByteSource> source_;
+    std::span<const std::uint8_t> chunk_;
+    std::string carry_;
+    std::string line_buffer_;
+    std::uint64_t line_offset_ = 0;
+    std::uint64_t next_offset_ = 0;
+    std::uint64_t line_number_ = 0;
+};
+
+/// Parses exactly N comma-separated integers; false if the line is anything else.
+template <std::size_t N>
+bool parse_fields(std::string_view line, std::array<std::int64_t, N>& out) {
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    for (std::size_t i = 0; i < N; ++i) {
+        while (p < end && *p == ' ') ++p;
+        const auto [next, ec] = std::from_chars(p, end, out[i]);
+        if (ec != std::errc{}) return false;
+        p = next;
+        while (p < end && *p == ' ') ++p;
+        if (i + 1 < N) {
+            if (p == end || *p != ',') return false;
+            ++p;
+        }
+    }
+    return p == end;
+}
+
+bool is_comment_or_blank(std::string_view line) {
+    return line.empty() || line.front() == '%' || line.front() == '#';
+}
+
+bool starts_like_number(std::string_view line) {
+    return !line.empty() && (std::isdigit(static_cast<unsigned char>(line.front())) || line.front() == '-');
+}
+
+template <class Event>
+class CsvRecordFile final : public RecordFile<Event> {
+public:
+    CsvRecordFile(std::unique_ptr<ByteSource> source, Geometry geometry)
+        : lines_(std::move(source)), geometry_(geometry) {}
+
+    std::size_t read(std::vector<Event>& out, std::size_t max) override {
+        if (done_) {
+            if (error_.pending()) error_.raise();
+            return 0;
+        }
+        std::size_t n = 0;
+        std::string_view line;
+        while (n < max) {
+            try {
+                if (!lines_.next(line)) {
+                    done_ = true;
+                    break;
+                }
+            } catch (const InputError& e) {
+                error_.set(e);
+                done_ = true;
+                break;
+            }
+            if (is_comment_or_blank(line)) continue;
+            if (!seen_data_ && !starts_like_number(line)) {  // a column header such as "x,y,p,t"
+                seen_data_ = true;
+                continue;
+            }
+            seen_data_ = true;
+            if (!parse(line, out)) {
+                done_ = true;
+                break;
+            }
+            ++n;
+            ++records_;
+        }
+        if (n == 0 && error_.pending()) error_.raise();
+        return n;
+    }
+
+    [[nodiscard]] std::uint64_t bytes_consumed() const override { return lines_.bytes_consumed(); }
+    [[nodiscard]] ReaderStats stats() const override {
+        ReaderStats s;
+        s.records = records_;
+        return s;
+    }
+
+private:
+    bool parse(std::string_view line, std::vector<EventCD>& out) {
+        std::array<std::int64_t, 4> f{};
+        if (!parse_fields(line, f)) return fail(line, "expected four integers x,y,p,t");
+        const auto [x, y, p, t] = f;
+        if (x < 0 || y < 0 || x > 65535 || y > 65535 || (geometry_.known() && !geometry_.contains(int(x), int(y)))) {
+            return fail(line, geometry_.known() ? fmt::format("x,y outside the {} sensor", geometry_.str())
+                                                : "x,y outside 0-65535");
+        }
+        if (p != 0 && p != 1) return fail(line, "expected polarity 0 or 1");
+        out.push_back(EventCD{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
+                              static_cast<std::int16_t>(p), t});
+        return true;
+    }
+    bool parse(std::string_view line, std::vector<EventExtTrigger>& out) {
+        std::array<std::int64_t, 3> f{};
+        if (!parse_fields(line, f)) return fail(line, "expected three integers p,id,t");
+        const auto [p, id, t] = f;
+        if (p != 0 && p != 1) return fail(line, "expected polarity 0 or 1");
+        if (id < 0 || id > 32767) return fail(line, "expected a channel id from 0 to 32767");
+        out.push_back(EventExtTrigger{static_cast<std::int16_t>(p), t, static_cast<std::int16_t>(id)});
+        return true;
+    }
+    bool fail(std::string_view line, std::string_view expected) {
+        const std::string shown = line.size() > 60 ? std::string(line.substr(0, 60)) + "..." : std::string(line);
+        error_.set(InputError(lines_.name(), lines_.line_offset(),
+                              fmt::format("line {} '{}': {}", lines_.line_number(), shown, expected)));
+        return false;
+    }
+
+    LineSplitter lines_;
+    Geometry geometry_;
+    bool seen_data_ = false;
+    bool done_ = false;
+    std::uint64_t records_ = 0;
+    DeferredError error_;
+};
+
+/// The "%geometry:W,H" line OpenEB's CSV tools write first.
+Geometry csv_geometry(ByteSource& source) {
+    const std::vector<std::uint8_t> prefix = read_prefix(source, 4096);
+    const std::string_view text(reinterpret_cast<const char*>(prefix.data()), prefix.size());
+    constexpr std::string_view kKey = "%geometry:";
+    if (!text.starts_with(kKey)) return {};
+    const std::string_view rest = text.substr(kKey.size(), text.find('\n') - kKey.size());
+    std::array<std::int64_t, 2> wh{};
+    std::string_view trimmed = rest;
+    if (!trimmed.empty() && trimmed.back() == '\r') trimmed.remove_suffix(1);
+    if (!parse_fields(trimmed, wh) || wh[0] <= 0 || wh[1] <= 0 || wh[0] > 65535 || wh[1] > 65535) {
+        throw InputError(source.name(), 0,
+                         fmt::format("'%geometry:{}': expected %geometry:WIDTH,HEIGHT", trimmed));
+    }
+    return {static_cast<int>(wh[0]), static_cast<int>(wh[1])};
+}
+
+}  // namespace
+
+std::unique_ptr<EventReader> make_csv_reader(std::unique_ptr<ByteSource> source,
+                                             std::unique_ptr<ByteSource> trigger_source, bool triggers_only,
+                                             const ReaderOptions& options) {
+    RecordingInfo info;
+    info.path = source->name();
+    info.size_bytes = source->size();
+    info.format = EventFormat::Csv;
+    info.format_source = "CSV lines";
+    info.geometry = csv_geometry(*source);
+    info.geometry_source = info.geometry.known() ? "'%geometry:' line" : "unknown";
+    if (options.geometry) {
+        info.geometry = *options.geometry;
+        info.geometry_source = "--geometry";
+    }
+    if (triggers_only) {
+        auto triggers = std::make_unique<CsvRecordFile<EventExtTrigger>>(std::move(source), Geometry{});
+        return std::make_unique<PairedReader>(std::move(info), nullptr, std::move(triggers));
+    }
+    auto cd = std::make_unique<CsvRecordFile<EventCD>>(std::move(source), info.geometry);
+    std::unique_ptr<RecordFile<EventExtTrigger>> triggers;
+    if (trigger_source) {
+        info.trigger_path = trigger_source->name();
+        triggers = std::make_unique<CsvRecordFile<EventExtTrigger>>(std::move(trigger_source), Geometry{});
+    }
+    return std::make_unique<PairedReader>(std::move(info), std::move(cd), std::move(triggers));
+}
+
+}  // namespace ergbd::detail

@@ -1,0 +1,111 @@
+// Writing DAT files: "<name>.dat" (or "<name>_cd.dat") for CD events, "<name>_trigger.dat" beside it.
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "ergbd/io/dat.hpp"
+#include "ergbd/io/reader.hpp"
+#include "output_file.hpp"
+#include "raw/word_writer.hpp"
+#include "writer_impl.hpp"
+
+namespace ergbd::detail {
+namespace {
+
+/// One DAT file: header, then 8-byte records with 32-bit timestamps.
+class DatFile {
+public:
+    DatFile(const std::filesystem::path& path, dat::RecordType type, Geometry geometry) : file_(path) {
+        std::string h = fmt::format("% Data file containing {} events.\n% Version 2\n% Date {}\n",
+                                    type == dat::kEventExtTrigger ? "EventExtTrigger" : "EventCD", header_date_now());
+        if (geometry.known()) h += fmt::format("% Width {}\n% Height {}\n", geometry.width, geometry.height);
+        h += "% end\n";
+        h.push_back(static_cast<char>(type));
+        h.push_back(static_cast<char>(dat::kRecordBytes));
+        file_.write(h);
+    }
+
+    void put(timestamp_us t, std::uint32_t word) {
+        // The reader unwraps 32-bit time by watching for large falls, so the first time must fit in 32 bits and no
+        // step may exceed half the range.
+        const bool first = last_t_ < 0;
+        if (t < 0 || (first && t >= dat::kTimeWrap) ||
+            (!first && (t - last_t_ >= dat::kTimeWrap / 2 || last_t_ - t >= dat::kTimeWrap / 2))) {
+            throw std::invalid_argument(fmt::format(
+                "DAT cannot carry time {} us after {} us: its 32-bit timestamps need a first time below 2^32 us and "
+                "steps below 2^31 us",
+                t, last_t_));
+        }
+        last_t_ = t;
+        raw::append_word(buffer_, static_cast<std::uint32_t>(t & 0xFFFFFFFF));
+        raw::append_word(buffer_, word);
+        if (buffer_.size() >= kFlushBytes) flush();
+    }
+    void close() {
+        flush();
+        file_.close();
+    }
+    [[nodiscard]] const std::filesystem::path& path() const { return file_.path(); }
+
+private:
+    void flush() {
+        file_.write(buffer_);
+        buffer_.clear();
+    }
+
+    OutputFile file_;
+    std::vector<std::uint8_t> buffer_;
+    timestamp_us last_t_ = -1;
+};
+
+class DatWriter final : public EventWriter {
+public:
+    DatWriter(const std::filesystem::path& path, Geometry geometry)
+        : cd_(path, dat::kEventCd, geometry), triggers_(trigger_sibling_path(path), dat::kEventExtTrigger, {}) {}
+    ~DatWriter() override {
+        try {
+            close();
+        } catch (...) {  // a destructor must not throw; call close() to see the error
+        }
+    }
+
+    void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
+        for (const EventCD& e : cd) {
+            if (e.x > dat::kCoordMask || e.y > dat::kCoordMask || (e.p != 0 && e.p != 1)) {
+                throw std::invalid_argument(fmt::format(
+                    "DAT cannot carry CD event (x={}, y={}, p={}): expected x and y below 16384, p 0 or 1", e.x, e.y,
+                    e.p));
+            }
+            cd_.put(e.t, std::uint32_t{e.x} | (std::uint32_t{e.y} << dat::kYShift) |
+                             (static_cast<std::uint32_t>(e.p) << dat::kPolarityShift));
+        }
+        for (const EventExtTrigger& e : triggers) {
+            if ((e.p != 0 && e.p != 1) || e.id < 0 || e.id > static_cast<int>(dat::kTriggerIdMask)) {
+                throw std::invalid_argument(fmt::format(
+                    "DAT cannot carry trigger (p={}, id={}): expected p 0 or 1, id 0-63", e.p, e.id));
+            }
+            triggers_.put(e.t, static_cast<std::uint32_t>(e.p) |
+                                   (static_cast<std::uint32_t>(e.id) << dat::kTriggerIdShift));
+        }
+    }
+    void close() override {
+        cd_.close();
+        triggers_.close();
+    }
+    [[nodiscard]] std::vector<std::filesystem::path> paths() const override {
+        return {cd_.path(), triggers_.path()};
+    }
+
+private:
+    DatFile cd_;
+    DatFile triggers_;
+};
+
+}  // namespace
+
+std::unique_ptr<EventWriter> make_dat_writer(const std::filesystem::path& path, const WriterOptions& options) {
+    return std::make_unique<DatWriter>(path, options.geometry);
+}
+
+}  // namespace ergbd::detail

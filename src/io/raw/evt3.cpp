@@ -1,0 +1,308 @@
+#include "ergbd/io/raw/evt3.hpp"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "word_writer.hpp"
+
+namespace ergbd::raw::evt3 {
+namespace {
+
+// OpenEB declares a wrap when TIME_HIGH falls by at least the counter's range less 10 steps (of 4096 us).
+constexpr std::int64_t kLoopThresholdSteps = 10;
+constexpr std::int64_t kLoopThreshold = (std::int64_t{kTimeMask} - kLoopThresholdSteps) << kTimeLowBits;
+// A gap longer than this many wraps (about 13 days) is refused rather than written as a flood of TIME_HIGH words.
+constexpr std::int64_t kMaxLoopsPerGap = 1 << 16;
+// The vector base saturates here, far beyond any sensor, so that a flood of vector words cannot wrap it around.
+constexpr unsigned kVectorBaseCeiling = 1u << 16;
+// The word types decoded on the branch-free path, and what each does to the state, as masks. Their counts go to
+// 16-bit lanes of one register (a counter in memory indexed by type would chain each word to the last through a
+// store).
+constexpr std::uint32_t kCommonTypes = (1u << kAddrY) | (1u << kAddrX) | (1u << kVectBaseX) | (1u << kTimeLow);
+struct CommonWord {
+    std::uint32_t row = 0;       // all ones: the payload is the new row
+    std::uint32_t base = 0;      // all ones: the payload and bit 11 are the new vector base and polarity
+    std::uint32_t emit = 0;      // 1: one event at (payload, row)
+    std::int64_t time_low = 0;   // all ones: the low 12 bits are the new time low
+    std::uint64_t count_lane = 0;
+};
+constexpr std::array<CommonWord, 16> kCommonWords = [] {
+    std::array<CommonWord, 16> ops{};
+    ops[kAddrY] = {.row = ~0u, .count_lane = std::uint64_t{1}};
+    ops[kAddrX] = {.emit = 1, .count_lane = std::uint64_t{1} << 16};
+    ops[kVectBaseX] = {.base = ~0u, .count_lane = std::uint64_t{1} << 32};
+    ops[kTimeLow] = {.time_low = ~std::int64_t{0}, .count_lane = std::uint64_t{1} << 48};
+    return ops;
+}();
+constexpr std::size_t kMaxBlockWords = 0xFFFF;  // a lane cannot overflow within a block
+
+inline std::uint16_t word(unsigned type, unsigned payload) {
+    return static_cast<std::uint16_t>((type << kTypeShift) | payload);
+}
+
+}  // namespace
+
+const WordTypeNames kWordTypeNames{"EVT_ADDR_Y",   "EM_ADDR_Y",     "EVT_ADDR_X", "VECT_BASE_X",
+                                   "VECT_12",      "VECT_8",        "EVT_TIME_LOW", "CONTINUED_4",
+                                   "EVT_TIME_HIGH", nullptr,        "EXT_TRIGGER", nullptr,
+                                   nullptr,        "IMU",           "OTHERS",     "CONTINUED_12"};
+
+std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& out) {
+    if (problem_) return 0;
+    const std::uint8_t* const begin = bytes.data();
+    const std::uint8_t* const end = begin + bytes.size() / kWordBytes * kWordBytes;
+    const std::uint8_t* p = begin;
+    auto& by_type = counts_.by_type;
+
+    // Words before the first TIME_HIGH have no time base: skip them, as OpenEB does.
+    for (; !have_time_base_ && p < end; p += kWordBytes) {
+        const auto w = load_le<std::uint16_t>(p);
+        const unsigned type = w >> kTypeShift;
+        ++by_type[type];
+        if (type == kTimeHigh) {
+            time_base_ = std::int64_t{w & kTimeMask} << kTimeLowBits;
+            time_ = time_base_;
+            have_time_base_ = true;
+        } else {
+            ++counts_.before_time_base;
+        }
+    }
+
+    EventCD* cd = out.cd + out.cd_count;
+    EventCD* const cd_end = out.cd + out.cd_capacity;
+    std::int64_t base = time_base_;
+    std::int64_t time = time_;
+    std::uint32_t y = y_;
+    std::uint32_t x_base = x_base_;
+    std::uint32_t polarity = static_cast<std::uint32_t>(polarity_);
+    std::uint32_t cd_rows = cd_rows_ ? 1 : 0;
+    const std::uint32_t width = limits_.width;
+    const std::uint32_t height = limits_.height;
+
+    while (p < end) {
+        // A block of words that cannot overflow the CD buffer (each word emits at most 12 events) nor the packed
+        // word counts, so the inner loop checks neither.
+        const auto words = std::min<std::size_t>({static_cast<std::size_t>(end - p) / kWordBytes,
+                                                  static_cast<std::size_t>(cd_end - cd) / kMaxEventsPerWord,
+                                                  kMaxBlockWords});
+        if (words == 0) break;
+        const std::uint8_t* const block_end = p + words * kWordBytes;
+        std::uint64_t common_counts = 0;  // four 16-bit lanes, see kCountLane
+        for (; p < block_end; p += kWordBytes) {
+            const std::uint32_t w = load_le<std::uint16_t>(p);
+            const std::uint32_t type = w >> kTypeShift;
+            if ((kCommonTypes >> type) & 1u) {
+                // EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X and EVT_TIME_LOW are nine words in ten of real data. They
+                // update the state through the masks of their table entry, without a branch on the type: a switch
+                // mispredicts on most words, and that was a third of the decoding time.
+                const CommonWord& op = kCommonWords[type];
+                const std::uint32_t payload = w & kCoordMask;
+                const std::uint32_t bit11 = (w >> kPolarityShift) & 1u;
+                const std::uint32_t emit = op.emit & cd_rows;
+                if ((emit & (static_cast<std::uint32_t>(payload >= width) | static_cast<std::uint32_t>(y >= height))) !=
+                    0) [[unlikely]] {
+                    counts_.by_type[kAddrX] += 1;
+                    flush_common_counts(common_counts);
+                    fail_outside(consumed_ + static_cast<std::uint64_t>(p - begin), payload, y);
+                    goto stop;
+                }
+                // Written always (there is room), kept only for an event.
+                *cd = EventCD{static_cast<std::uint16_t>(payload), static_cast<std::uint16_t>(y),
+                              static_cast<std::int16_t>(bit11), time};
+                cd += emit;
+                y = (y & ~op.row) | (payload & op.row);
+                cd_rows |= op.row & 1u;
+                x_base = (x_base & ~op.base) | (payload & op.base);
+                polarity = (polarity & ~op.base) | (bit11 & op.base);
+                time = (time & ~op.time_low) | ((base + (w & kTimeMask)) & op.time_low);
+                common_counts += op.count_lane;
+                continue;
+            }
+            ++by_type[type];
+            switch (type) {
+                case kEmAddrY:
+                    cd_rows = 0;
+                    break;
+                case kVect12:
+                case kVect8: {
+                    // Each vector word stands on its own: no fixed VECT_12, VECT_12, VECT_8 grouping is assumed.
+                    const bool twelve = type == kVect12;
+                    const std::uint32_t valid = w & (twelve ? 0xFFFu : 0xFFu);
+                    if (cd_rows != 0 && valid != 0) {
+                        const std::uint32_t x_last = x_base + 31u - static_cast<std::uint32_t>(std::countl_zero(valid));
+                        if (x_last >= width || y >= height) [[unlikely]] {
+                            flush_common_counts(common_counts);
+                            fail_outside(consumed_ + static_cast<std::uint64_t>(p - begin), x_last, y);
+                            goto stop;
+                        }
+                        // All twelve slots written, one kept per valid bit: no branch on the bits.
+                        for (std::uint32_t i = 0; i < 12; ++i) {
+                            *cd = EventCD{static_cast<std::uint16_t>(x_base + i), static_cast<std::uint16_t>(y),
+                                          static_cast<std::int16_t>(polarity), time};
+                            cd += (valid >> i) & 1u;
+                        }
+                    }
+                    x_base = std::min(x_base + (twelve ? 12u : 8u), kVectorBaseCeiling);
+                    break;
+                }
+                case kTimeHigh: {
+                    std::int64_t next = (base & ~(kTimeLoop - 1)) + (std::int64_t{w & kTimeMask} << kTimeLowBits);
+                    if (next < base && base - next >= kLoopThreshold) {
+                        next += kTimeLoop;
+                        ++counts_.time_high_loops;
+                    }
+                    base = next;
+                    time = base;
+                    break;
+                }
+                case kExtTrigger:
+                    out.triggers->push_back(EventExtTrigger{static_cast<std::int16_t>(w & 1), time,
+                                                            static_cast<std::int16_t>((w >> kTriggerIdShift) &
+                                                                                      kTriggerIdMask)});
+                    break;
+                default:  // CONTINUED, OTHERS, IMU and unknown types (such as 0x9999 padding)
+                    break;
+            }
+        }
+        flush_common_counts(common_counts);
+    }
+stop:
+    time_base_ = base;
+    time_ = time;
+    y_ = y;
+    x_base_ = x_base;
+    polarity_ = static_cast<std::int16_t>(polarity);
+    cd_rows_ = cd_rows != 0;
+    out.cd_count = static_cast<std::size_t>(cd - out.cd);
+    const auto used = static_cast<std::size_t>(p - begin);
+    consumed_ += used;
+    return used;
+}
+
+void Decoder::flush_common_counts(std::uint64_t& packed) {
+    counts_.by_type[kAddrY] += packed & 0xFFFF;
+    counts_.by_type[kAddrX] += (packed >> 16) & 0xFFFF;
+    counts_.by_type[kVectBaseX] += (packed >> 32) & 0xFFFF;
+    counts_.by_type[kTimeLow] += packed >> 48;
+    packed = 0;
+}
+
+void Encoder::set_time(std::int64_t t, std::vector<std::uint8_t>& out) {
+    const std::int64_t th = t >> kTimeLowBits;
+    auto put_time_high = [&out](std::int64_t field) {
+        append_word(out, word(kTimeHigh, static_cast<unsigned>(field & kTimeMask)));
+    };
+    if (time_high_ < 0) {
+        // Start the counter at zero so that the decoder counts the wraps up to the first event: absolute times
+        // survive the round trip.
+        put_time_high(0);
+        time_high_ = 0;
+        time_ = 0;
+    }
+    if (th != time_high_) {
+        const std::int64_t loops_now = time_high_ >> kTimeLowBits;
+        const std::int64_t loops_new = th >> kTimeLowBits;
+        if (th > time_high_) {
+            if (loops_new - loops_now > kMaxLoopsPerGap) {
+                throw std::invalid_argument(fmt::format(
+                    "EVT3: time {} us is {} counter periods (2^24 us) after the previous event; shift the times first",
+                    t, loops_new - loops_now));
+            }
+            // Cross each wrap as the sensor does: the counter's last value, then zero.
+            for (std::int64_t loop = loops_now; loop < loops_new; ++loop) {
+                if ((time_high_ & kTimeMask) != kTimeMask) put_time_high(kTimeMask);
+                put_time_high(0);
+                time_high_ = (loop + 1) << kTimeLowBits;
+            }
+        } else if (loops_new != loops_now || time_high_ - th >= kTimeMask - kLoopThresholdSteps) {
+            throw std::invalid_argument(
+                fmt::format("EVT3: time {} us runs back across a counter wrap; events must be in time order", t));
+        }
+        if (th != time_high_) put_time_high(th);
+        time_high_ = th;
+        time_ = th << kTimeLowBits;
+    }
+    if (time_ != t) {
+        append_word(out, word(kTimeLow, static_cast<unsigned>(t & kTimeMask)));
+        time_ = t;
+    }
+}
+
+void Encoder::encode_run(const EventCD* first, const EventCD* last, std::vector<std::uint8_t>& out) {
+    const EventCD* e = first;
+    while (e < last) {
+        const unsigned x0 = e->x;
+        const auto p = static_cast<unsigned>(e->p);
+        const EventCD* window_end = e;
+        while (window_end < last && window_end->x < x0 + 12) ++window_end;
+        if (window_end - e <= 2) {  // a vector costs a VECT_BASE_X and a VECT word: no gain for one or two events
+            append_word(out, word(kAddrX, (p << kPolarityShift) | x0));
+            ++e;
+            continue;
+        }
+        append_word(out, word(kVectBaseX, (p << kPolarityShift) | x0));
+        unsigned base = x0;
+        while (e < last && e->x < base + 12) {
+            unsigned valid = 0;
+            for (; e < last && e->x < base + 12; ++e) valid |= 1u << (e->x - base);
+            if (valid < 0x100) {  // nothing in the last 4 columns: the shorter vector keeps the next window wider
+                append_word(out, word(kVect8, valid));
+                base += 8;
+            } else {
+                append_word(out, word(kVect12, valid));
+                base += 12;
+            }
+        }
+    }
+}
+
+void Encoder::encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers,
+                     std::vector<std::uint8_t>& out) {
+    out.reserve(out.size() + (cd.size() + triggers.size()) * 3 + 64);
+    auto check = [](const EventCD& e) {
+        if (e.t < 0 || (e.p != 0 && e.p != 1) || e.x > kCoordMask || e.y > kCoordMask) {
+            throw std::invalid_argument(
+                fmt::format("EVT3 cannot carry CD event (x={}, y={}, p={}, t={}): expected x and y below 2048, p 0 "
+                            "or 1, t >= 0",
+                            e.x, e.y, e.p, e.t));
+        }
+    };
+    std::size_t i = 0;
+    std::size_t j = 0;
+    while (i < cd.size() || j < triggers.size()) {
+        if (j < triggers.size() && (i == cd.size() || triggers[j].t <= cd[i].t)) {
+            const EventExtTrigger& e = triggers[j++];
+            if (e.t < 0 || (e.p != 0 && e.p != 1) || e.id < 0 || e.id > static_cast<int>(kTriggerIdMask)) {
+                throw std::invalid_argument(fmt::format(
+                    "EVT3 cannot carry trigger (p={}, id={}, t={}): expected p 0 or 1, id 0-15, t >= 0", e.p, e.id,
+                    e.t));
+            }
+            set_time(e.t, out);
+            append_word(out, word(kExtTrigger, (static_cast<unsigned>(e.id) << kTriggerIdShift) |
+                                                   static_cast<unsigned>(e.p)));
+            continue;
+        }
+        // A run: same microsecond, row and polarity, x strictly rising. Triggers of this microsecond went first.
+        const EventCD& head = cd[i];
+        check(head);
+        std::size_t k = i + 1;
+        while (k < cd.size() && cd[k].t == head.t && cd[k].y == head.y && cd[k].p == head.p &&
+               cd[k].x > cd[k - 1].x) {
+            check(cd[k]);
+            ++k;
+        }
+        set_time(head.t, out);
+        if (y_ != head.y) {
+            append_word(out, word(kAddrY, head.y));
+            y_ = head.y;
+        }
+        encode_run(cd.data() + i, cd.data() + k, out);
+        i = k;
+    }
+}
+
+}  // namespace ergbd::raw::evt3

@@ -1,0 +1,56 @@
+// Writing Prophesee RAW files: an OpenEB-compatible header, then the encoder's words.
+
+#include "../output_file.hpp"
+#include "../writer_impl.hpp"
+#include "ergbd/io/raw/evt2.hpp"
+#include "ergbd/io/raw/evt3.hpp"
+#include "ergbd/io/raw/header.hpp"
+
+namespace ergbd::detail {
+namespace {
+
+template <class Encoder>
+class RawWriter final : public EventWriter {
+public:
+    RawWriter(const std::filesystem::path& path, EventFormat format, Geometry geometry) : file_(path) {
+        file_.write(raw::make_raw_header(format, geometry));
+    }
+    ~RawWriter() override {
+        try {
+            close();
+        } catch (...) {  // a destructor must not throw; call close() to see the error
+        }
+    }
+
+    void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
+        encoder_.encode(cd, triggers, buffer_);
+        if (buffer_.size() >= kFlushBytes) flush();
+    }
+    void close() override {
+        flush();
+        file_.close();
+    }
+    [[nodiscard]] std::vector<std::filesystem::path> paths() const override { return {file_.path()}; }
+
+private:
+    void flush() {
+        file_.write(buffer_);
+        buffer_.clear();
+    }
+
+    OutputFile file_;
+    Encoder encoder_;
+    std::vector<std::uint8_t> buffer_;
+};
+
+}  // namespace
+
+std::unique_ptr<EventWriter> make_raw_writer(const std::filesystem::path& path, EventFormat format,
+                                             const WriterOptions& options) {
+    if (format == EventFormat::Evt2) {
+        return std::make_unique<RawWriter<raw::evt2::Encoder>>(path, format, options.geometry);
+    }
+    return std::make_unique<RawWriter<raw::evt3::Encoder>>(path, EventFormat::Evt3, options.geometry);
+}
+
+}  // namespace ergbd::detail

@@ -1,0 +1,39 @@
+#include "ergbd/io/writer.hpp"
+
+#include <ctime>
+#include <stdexcept>
+
+#include "writer_impl.hpp"
+
+namespace ergbd {
+
+namespace detail {
+
+std::string header_date_now() {
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char date[32];
+    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S", &utc);
+    return date;
+}
+
+}  // namespace detail
+
+std::unique_ptr<EventWriter> open_writer(const std::filesystem::path& path, EventFormat format,
+                                         const WriterOptions& options) {
+    switch (format) {
+        case EventFormat::Evt2:
+        case EventFormat::Evt3:
+            return detail::make_raw_writer(path, format, options);
+        case EventFormat::Dat:
+            return detail::make_dat_writer(path, options);
+        case EventFormat::Csv:
+            return detail::make_csv_writer(path, options);
+        case EventFormat::Evt21:
+            break;
+    }
+    throw std::invalid_argument("EVT 2.1 is read-only in ergbd: write evt2 or evt3");
+}
+
+}  // namespace ergbd
