@@ -24,11 +24,13 @@ set(ERGBD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conv
 
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ergbd/version.hpp @ONLY)
 
-add_subdirectory(src)
-add_subdirectory(apps)
-
 if(ERGBD_BUILD_TESTS)
   enable_testing()
+endif()
+add_subdirectory(src)
+add_subdirectory(apps)
+add_subdirectory(examples)
+if(ERGBD_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(ERGBD_BUILD_BENCH)

@@ -1,9 +1,10 @@
 // Decoding speed: EVT 2.0 and EVT 3.0, from memory and from a file, on a generated recording of 10 million events
-// and on the real recordings. Events per second is the figure; a memcpy of the same bytes, measured in the same run,
-// is the baseline (decoding can never beat reading its input once).
+// and on the real recordings. Events per second is the figure. Two baselines run beside: a memcpy of the same bytes
+// (decoding can never beat reading its input once) and, for EVT 3.0, the textbook switch-per-word decoder.
 //
 //     make bench     (or build/bench/ergbd_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only)
 
+#include <bit>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -102,6 +103,51 @@ void memcpy_baseline(benchmark::State& state, const Input* in) {
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * in->bytes.size()));
 }
 
+// The second baseline, for EVT 3.0: the textbook decoder, one switch per word, as in OpenEB's standalone sample,
+// without geometry checks or word counts, into the same batch buffer. ergbd's decoder does more per word (checks,
+// counts, EM rows) and should still be faster.
+void switch_decoder_baseline(benchmark::State& state, const Input* in) {
+    const std::size_t data_offset = open_reader(make_memory_source(in->bytes))->info().data_offset;
+    std::vector<EventCD> out(kDefaultBatchEvents + 12);
+    for (auto _ : state) {
+        std::int64_t base = 0;
+        std::int64_t time = 0;
+        std::uint16_t y = 0;
+        std::uint16_t x_base = 0;
+        std::int16_t polarity = 0;
+        std::size_t n = 0;
+        std::uint64_t total = 0;
+        for (std::size_t at = data_offset; at + 2 <= in->bytes.size(); at += 2) {
+            std::uint16_t w;
+            std::memcpy(&w, in->bytes.data() + at, 2);
+            switch (w >> 12) {
+                case 0x0: y = w & 0x7FF; break;
+                case 0x2: out[n++] = {static_cast<std::uint16_t>(w & 0x7FF), y, static_cast<std::int16_t>((w >> 11) & 1), time}; break;
+                case 0x3: x_base = w & 0x7FF; polarity = static_cast<std::int16_t>((w >> 11) & 1); break;
+                case 0x4:
+                case 0x5: {
+                    unsigned valid = w & ((w >> 12) == 0x4 ? 0xFFFu : 0xFFu);
+                    for (; valid != 0; valid &= valid - 1) {
+                        out[n++] = {static_cast<std::uint16_t>(x_base + std::countr_zero(valid)), y, polarity, time};
+                    }
+                    x_base = static_cast<std::uint16_t>(x_base + ((w >> 12) == 0x4 ? 12 : 8));
+                    break;
+                }
+                case 0x6: time = base + (w & 0xFFF); break;
+                case 0x8: base = std::int64_t{w & 0xFFF} << 12; time = base; break;
+                default: break;
+            }
+            if (n >= kDefaultBatchEvents) {
+                total += n;
+                n = 0;
+            }
+        }
+        benchmark::DoNotOptimize(total += n);
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * in->events));
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * in->bytes.size()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,6 +158,10 @@ int main(int argc, char** argv) {
     for (const Input& in : inputs) {
         benchmark::RegisterBenchmark(("baseline_memcpy/" + in.name).c_str(), memcpy_baseline, &in)
             ->Unit(benchmark::kMillisecond);
+        if (in.name.find("evt3") != std::string::npos) {
+            benchmark::RegisterBenchmark(("baseline_switch_decoder/" + in.name).c_str(), switch_decoder_baseline, &in)
+                ->Unit(benchmark::kMillisecond);
+        }
         benchmark::RegisterBenchmark(("decode_memory/" + in.name).c_str(), decode_memory, &in)
             ->Unit(benchmark::kMillisecond);
         benchmark::RegisterBenchmark(("decode_file/" + in.name).c_str(), decode_file, &in)

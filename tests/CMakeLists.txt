@@ -6,6 +6,7 @@ add_executable(ergbd_tests
   io/test_bad_input.cpp
   io/test_evt3.cpp
   io/test_real_recordings.cpp
+  io/test_recording_stats.cpp
   io/test_round_trip.cpp
 )
 target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main)
@@ -13,3 +14,5 @@ target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ergbd_tests PRIVATE ${ERGBD_WARNINGS})
 target_compile_definitions(ergbd_tests PRIVATE ERGBD_REAL_DATA_DIR="${ERGBD_SHARED_DIR}/data/real")
 gtest_discover_tests(ergbd_tests DISCOVERY_TIMEOUT 60)
+
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:ergbd> ${ERGBD_SHARED_DIR}/data/real)

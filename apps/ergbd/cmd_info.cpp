@@ -150,10 +150,18 @@ void print_text(const InfoResult& r) {
     row("format", fmt::format("{} (from {})", format_description(i.format), i.format_source));
     row("geometry", i.geometry.known() ? fmt::format("{} (from {})", i.geometry.str(), i.geometry_source)
                                        : "unknown (pass --geometry WxH)");
-    for (const char* key : {"plugin_name", "serial_number", "Date", "date"}) {
+    auto field = [&i](std::string_view key) -> std::string {
         for (const auto& f : i.header) {
-            if (f.key == key) row(key, f.value);
+            if (f.key == key) return f.value;
         }
+        return {};
+    };
+    if (const std::string camera = field("plugin_name"); !camera.empty()) {
+        const std::string serial = field("serial_number");
+        row("camera", serial.empty() ? camera : fmt::format("{} (serial {})", camera, serial));
+    }
+    if (const std::string date = field("Date").empty() ? field("date") : field("Date"); !date.empty()) {
+        row("recorded", date);
     }
     row("size", fmt::format("{} bytes, events from byte {}", with_commas(i.size_bytes), i.data_offset));
     if (!i.trigger_path.empty()) row("triggers in", i.trigger_path);
@@ -164,7 +172,7 @@ void print_text(const InfoResult& r) {
     }
     row("CD events", fmt::format("{} (ON {}, OFF {})", with_commas(s.cd_events()), with_commas(s.cd_on),
                                  with_commas(s.cd_off)));
-    row("event rate", fmt::format("{} mean, {} peak over 1 ms", human_rate(s.mean_rate()),
+    row("event rate", fmt::format("{} mean, {} peak (most in any 1 ms)", human_rate(s.mean_rate()),
                                   human_rate(static_cast<double>(s.peak_events_per_ms) * 1e3)));
     if (s.triggers.empty()) row("triggers", "none");
     for (const auto& [id, c] : s.triggers) {

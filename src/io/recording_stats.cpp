@@ -41,12 +41,19 @@ void RecordingStats::add(const EventBatch& batch) {
         last_cd_t_ = e.t;
         first_t = std::min(first_t, e.t);
         last_t = std::max(last_t, e.t);
-        // Aligned 1 ms windows; an event that steps back into an earlier window counts in the current one.
-        const timestamp_us window = e.t >= 0 ? e.t / 1000 : (e.t - 999) / 1000;
-        if (window > window_) {
-            window_ = window;
-            window_count_ = 0;
+        // An event that steps back into an earlier bin counts in the current one.
+        const timestamp_us bin = e.t >= 0 ? e.t / 100 : (e.t - 99) / 100;
+        if (bin > bin_) {
+            // Empty the bins that slide out of the window (all of them after a gap of 1 ms or more).
+            const timestamp_us steps = bin_ == std::numeric_limits<timestamp_us>::min() ? kBins : bin - bin_;
+            for (timestamp_us b = 1; b <= std::min<timestamp_us>(steps, kBins); ++b) {
+                auto& slot = bins_[static_cast<std::size_t>(((bin_ + b) % kBins + kBins) % kBins)];
+                window_count_ -= slot;
+                slot = 0;
+            }
+            bin_ = bin;
         }
+        ++bins_[static_cast<std::size_t>((bin_ % kBins + kBins) % kBins)];
         peak_events_per_ms = std::max(peak_events_per_ms, ++window_count_);
     }
     for (const EventExtTrigger& e : batch.triggers) {

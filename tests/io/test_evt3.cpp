@@ -137,5 +137,49 @@ TEST(Evt3Decoder, VectorReachingPastTheSensorEdgeIsRefused) {
     EXPECT_THROW(b.read(), InputError);
 }
 
+TEST(Evt3Decoder, EmptyVectorBeyondTheEdgeIsNoEvent) {
+    // A base past the sensor with no valid bits emits nothing, so it is not an error.
+    RawBuilder b(test::kEvt3Header640);
+    b.w16(kTimeHigh, 0).w16(kAddrY, 0).w16(kVectBaseX, 700).w16(kVect12, 0).w16(kAddrX, 3);
+    const Recording r = b.read();
+    ASSERT_EQ(r.cd.size(), 1u);
+    EXPECT_EQ(r.cd[0].x, 3);
+}
+
+TEST(Evt3Decoder, RowsAndColumnsBeyondTheSensorWithoutEventsAreNotErrors) {
+    // A row word beyond the sensor with no event on it, and an EM row with a column beyond it (EM events are not
+    // decoded): neither emits a CD event outside the sensor, so decoding goes on.
+    RawBuilder b(test::kEvt3Header640);
+    b.w16(kTimeHigh, 0).w16(kAddrY, 500).w16(kEmAddrY, 3).w16(kAddrX, 900);
+    b.w16(kAddrY, 3).w16(kAddrX, 5).w16(kAddrY, 479).w16(kAddrX, 639);
+    auto reader = b.reader();
+    const Recording r = read_all(*reader);
+    const std::vector<EventCD> expected{{5, 3, 0, 0}, {639, 479, 0, 0}};
+    EXPECT_EQ(r.cd, expected);
+    std::uint64_t addr_x = 0;
+    for (const auto& [name, n] : reader->stats().words_by_type) addr_x += name == "EVT_ADDR_X" ? n : 0;
+    EXPECT_EQ(addr_x, 3u);  // counted once each, though the block was decoded twice
+}
+
+TEST(Evt3Decoder, ProblemDeepInALargeRecordingKeepsEverythingBefore) {
+    // Many blocks of good words, then one event outside the sensor: its exact offset, and every event before it.
+    RawBuilder b(test::kEvt3Header640);
+    const std::size_t header = b.bytes.size();
+    b.w16(kTimeHigh, 0).w16(kAddrY, 7);
+    const int good = 200'000;
+    for (int i = 0; i < good; ++i) b.w16(kAddrX, static_cast<unsigned>(i % 640));
+    b.w16(kVectBaseX, 630).w16(kVect12, 0b11).w16(kVect12, 1u << 11);  // 630, 631, then 653: outside
+    auto reader = b.reader();
+    std::size_t events = 0;
+    EventBatch batch;
+    try {
+        while (reader->read(batch)) events += batch.cd.size();
+        FAIL() << "expected an InputError";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.byte_offset(), header + 2 * (2 + good + 2));
+    }
+    EXPECT_EQ(events, static_cast<std::size_t>(good) + 2);
+}
+
 }  // namespace
 }  // namespace ergbd

@@ -1,6 +1,7 @@
 #pragma once
 // Statistics of an event stream, gathered batch by batch: what `ergbd info` reports.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -44,7 +45,7 @@ public:
     std::uint64_t cd_backsteps = 0;        ///< CD events earlier than the CD event before them
     timestamp_us cd_largest_backstep = 0;  ///< in microseconds
     std::uint64_t trigger_backsteps = 0;
-    std::uint64_t peak_events_per_ms = 0;  ///< most CD events in one aligned 1 ms window
+    std::uint64_t peak_events_per_ms = 0;  ///< most CD events in any 1 ms window (sliding in 100 us steps)
     std::map<int, TriggerChannelStats> triggers;  ///< by channel id
 
     [[nodiscard]] std::uint64_t cd_events() const { return cd_on + cd_off; }
@@ -57,7 +58,10 @@ public:
 private:
     std::optional<timestamp_us> last_cd_t_;
     std::optional<timestamp_us> last_trigger_t_;
-    timestamp_us window_ = std::numeric_limits<timestamp_us>::min();
+    // CD events per 100 us bin, for the last ten bins: their sum is the count over a sliding 1 ms window.
+    static constexpr int kBins = 10;
+    std::array<std::uint64_t, kBins> bins_{};
+    timestamp_us bin_ = std::numeric_limits<timestamp_us>::min();
     std::uint64_t window_count_ = 0;
 };
 

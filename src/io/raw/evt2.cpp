@@ -30,18 +30,9 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
     const std::uint8_t* p = begin;
     auto& by_type = counts_.by_type;
 
-    // Words before the first TIME_HIGH have no time base: skip them, as OpenEB does.
-    for (; !have_time_base_ && p < end; p += kWordBytes) {
-        const auto w = load_le<std::uint32_t>(p);
-        const unsigned type = w >> kTypeShift;
-        ++by_type[type];
-        if (type == kTimeHigh) {
-            time_base_ = std::int64_t{w & kTimeHighMask} << kTimeLowBits;
-            have_time_base_ = true;
-        } else {
-            ++counts_.before_time_base;
-        }
-    }
+    p = skip_to_time_base<kWordBytes>(
+        p, end, kTimeHigh, load_le<std::uint32_t>, [](std::uint32_t w) { return w >> kTypeShift; },
+        [](std::uint32_t w) { return std::int64_t{w & kTimeHighMask} << kTimeLowBits; });
 
     EventCD* cd = out.cd + out.cd_count;
     EventCD* const cd_end = out.cd + out.cd_capacity;
@@ -65,15 +56,9 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
                                 static_cast<std::int16_t>(type), base + ((w >> kTimeLowShift) & kTimeLowMask)};
                 break;
             }
-            case kTimeHigh: {
-                std::int64_t next = (base & ~(kTimeLoop - 1)) + (std::int64_t{w & kTimeHighMask} << kTimeLowBits);
-                if (next < base && base - next >= kLoopThreshold) {
-                    next += kTimeLoop;
-                    ++counts_.time_high_loops;
-                }
-                base = next;
+            case kTimeHigh:
+                base = next_time_base<kTimeLoop, kLoopThreshold>(base, std::int64_t{w & kTimeHighMask} << kTimeLowBits);
                 break;
-            }
             case kExtTrigger:
                 out.triggers->push_back(EventExtTrigger{static_cast<std::int16_t>(w & 1),
                                                         base + ((w >> kTimeLowShift) & kTimeLowMask),

@@ -27,17 +27,11 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
         return legacy ? std::rotl(w, 32) : w;
     };
 
-    for (; !have_time_base_ && p < end; p += kWordBytes) {
-        const std::uint64_t w = load(p);
-        const auto type = static_cast<unsigned>(w >> kTypeShift);
-        ++by_type[type];
-        if (type == kTimeHigh) {
-            time_base_ = static_cast<std::int64_t>((w >> kTimeHighShift) & kTimeHighMask) << kTimeLowBits;
-            have_time_base_ = true;
-        } else {
-            ++counts_.before_time_base;
-        }
-    }
+    p = skip_to_time_base<kWordBytes>(
+        p, end, kTimeHigh, load, [](std::uint64_t w) { return static_cast<unsigned>(w >> kTypeShift); },
+        [](std::uint64_t w) {
+            return static_cast<std::int64_t>((w >> kTimeHighShift) & kTimeHighMask) << kTimeLowBits;
+        });
 
     EventCD* cd = out.cd + out.cd_count;
     EventCD* const cd_end = out.cd + out.cd_capacity;
@@ -69,16 +63,10 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
                 } while (valid != 0);
                 break;
             }
-            case kTimeHigh: {
-                std::int64_t next = (base & ~(kTimeLoop - 1)) +
-                                    (static_cast<std::int64_t>((w >> kTimeHighShift) & kTimeHighMask) << kTimeLowBits);
-                if (next < base && base - next >= kLoopThreshold) {
-                    next += kTimeLoop;
-                    ++counts_.time_high_loops;
-                }
-                base = next;
+            case kTimeHigh:
+                base = next_time_base<kTimeLoop, kLoopThreshold>(
+                    base, static_cast<std::int64_t>((w >> kTimeHighShift) & kTimeHighMask) << kTimeLowBits);
                 break;
-            }
             case kExtTrigger:
                 out.triggers->push_back(EventExtTrigger{
                     static_cast<std::int16_t>((w >> kTriggerEdgeShift) & 1),

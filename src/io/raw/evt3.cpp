@@ -17,8 +17,9 @@ constexpr std::int64_t kLoopThresholdSteps = 10;
 constexpr std::int64_t kLoopThreshold = (std::int64_t{kTimeMask} - kLoopThresholdSteps) << kTimeLowBits;
 // A gap longer than this many wraps (about 13 days) is refused rather than written as a flood of TIME_HIGH words.
 constexpr std::int64_t kMaxLoopsPerGap = 1 << 16;
-// The vector base saturates here, far beyond any sensor, so that a flood of vector words cannot wrap it around.
-constexpr unsigned kVectorBaseCeiling = 1u << 16;
+// The vector base saturates here, beyond any sensor (events from it fail the geometry check) but low enough that
+// base + 11 still fits an EventCD's 16-bit x: a flood of vector words cannot wrap it around to a valid column.
+constexpr unsigned kVectorBaseCeiling = 1u << 12;
 // The word types decoded on the branch-free path, and what each does to the state, as masks. Their counts go to
 // 16-bit lanes of one register (a counter in memory indexed by type would chain each word to the last through a
 // store).
@@ -51,144 +52,166 @@ const WordTypeNames kWordTypeNames{"EVT_ADDR_Y",   "EM_ADDR_Y",     "EVT_ADDR_X"
                                    "EVT_TIME_HIGH", nullptr,        "EXT_TRIGGER", nullptr,
                                    nullptr,        "IMU",           "OTHERS",     "CONTINUED_12"};
 
+Decoder::Decoder(Geometry geometry) : DecoderBase(geometry) {
+    payload_limit_.fill(~0u);
+    payload_limit_[kAddrX] = limits_.width;
+    payload_limit_[kAddrY] = limits_.height;
+}
+
 std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& out) {
     if (problem_) return 0;
     const std::uint8_t* const begin = bytes.data();
     const std::uint8_t* const end = begin + bytes.size() / kWordBytes * kWordBytes;
     const std::uint8_t* p = begin;
-    auto& by_type = counts_.by_type;
-
-    // Words before the first TIME_HIGH have no time base: skip them, as OpenEB does.
-    for (; !have_time_base_ && p < end; p += kWordBytes) {
-        const auto w = load_le<std::uint16_t>(p);
-        const unsigned type = w >> kTypeShift;
-        ++by_type[type];
-        if (type == kTimeHigh) {
-            time_base_ = std::int64_t{w & kTimeMask} << kTimeLowBits;
-            time_ = time_base_;
-            have_time_base_ = true;
-        } else {
-            ++counts_.before_time_base;
-        }
+    if (!have_time_base_) {
+        p = skip_to_time_base<kWordBytes>(
+            p, end, kTimeHigh, load_le<std::uint16_t>, [](std::uint16_t w) { return unsigned{w} >> kTypeShift; },
+            [](std::uint16_t w) { return std::int64_t{w & kTimeMask} << kTimeLowBits; });
+        state_.base = state_.time = time_base_;
     }
 
     EventCD* cd = out.cd + out.cd_count;
     EventCD* const cd_end = out.cd + out.cd_capacity;
-    std::int64_t base = time_base_;
-    std::int64_t time = time_;
-    std::uint32_t y = y_;
-    std::uint32_t x_base = x_base_;
-    std::uint32_t polarity = static_cast<std::uint32_t>(polarity_);
-    std::uint32_t cd_rows = cd_rows_ ? 1 : 0;
-    const std::uint32_t width = limits_.width;
-    const std::uint32_t height = limits_.height;
-
+    State s = state_;
     while (p < end) {
-        // A block of words that cannot overflow the CD buffer (each word emits at most 12 events) nor the packed
-        // word counts, so the inner loop checks neither.
+        // A block of words that cannot overflow the CD buffer (a word emits at most 12 events) nor the packed word
+        // counts, so that the loop over its words checks neither.
         const auto words = std::min<std::size_t>({static_cast<std::size_t>(end - p) / kWordBytes,
                                                   static_cast<std::size_t>(cd_end - cd) / kMaxEventsPerWord,
                                                   kMaxBlockWords});
         if (words == 0) break;
         const std::uint8_t* const block_end = p + words * kWordBytes;
-        std::uint64_t common_counts = 0;  // four 16-bit lanes, see kCountLane
-        for (; p < block_end; p += kWordBytes) {
-            const std::uint32_t w = load_le<std::uint16_t>(p);
-            const std::uint32_t type = w >> kTypeShift;
-            if ((kCommonTypes >> type) & 1u) {
-                // EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X and EVT_TIME_LOW are nine words in ten of real data. They
-                // update the state through the masks of their table entry, without a branch on the type: a switch
-                // mispredicts on most words, and that was a third of the decoding time.
-                const CommonWord& op = kCommonWords[type];
-                const std::uint32_t payload = w & kCoordMask;
-                const std::uint32_t bit11 = (w >> kPolarityShift) & 1u;
-                const std::uint32_t emit = op.emit & cd_rows;
-                if ((emit & (static_cast<std::uint32_t>(payload >= width) | static_cast<std::uint32_t>(y >= height))) !=
-                    0) [[unlikely]] {
-                    counts_.by_type[kAddrX] += 1;
-                    flush_common_counts(common_counts);
-                    fail_outside(consumed_ + static_cast<std::uint64_t>(p - begin), payload, y);
-                    goto stop;
-                }
-                // Written always (there is room), kept only for an event.
-                *cd = EventCD{static_cast<std::uint16_t>(payload), static_cast<std::uint16_t>(y),
-                              static_cast<std::int16_t>(bit11), time};
-                cd += emit;
-                y = (y & ~op.row) | (payload & op.row);
-                cd_rows |= op.row & 1u;
-                x_base = (x_base & ~op.base) | (payload & op.base);
-                polarity = (polarity & ~op.base) | (bit11 & op.base);
-                time = (time & ~op.time_low) | ((base + (w & kTimeMask)) & op.time_low);
-                common_counts += op.count_lane;
-                continue;
-            }
-            ++by_type[type];
-            switch (type) {
-                case kEmAddrY:
-                    cd_rows = 0;
-                    break;
-                case kVect12:
-                case kVect8: {
-                    // Each vector word stands on its own: no fixed VECT_12, VECT_12, VECT_8 grouping is assumed.
-                    const bool twelve = type == kVect12;
-                    const std::uint32_t valid = w & (twelve ? 0xFFFu : 0xFFu);
-                    if (cd_rows != 0 && valid != 0) {
-                        const std::uint32_t x_last = x_base + 31u - static_cast<std::uint32_t>(std::countl_zero(valid));
-                        if (x_last >= width || y >= height) [[unlikely]] {
-                            flush_common_counts(common_counts);
-                            fail_outside(consumed_ + static_cast<std::uint64_t>(p - begin), x_last, y);
-                            goto stop;
-                        }
-                        // All twelve slots written, one kept per valid bit: no branch on the bits.
-                        for (std::uint32_t i = 0; i < 12; ++i) {
-                            *cd = EventCD{static_cast<std::uint16_t>(x_base + i), static_cast<std::uint16_t>(y),
-                                          static_cast<std::int16_t>(polarity), time};
-                            cd += (valid >> i) & 1u;
-                        }
-                    }
-                    x_base = std::min(x_base + (twelve ? 12u : 8u), kVectorBaseCeiling);
-                    break;
-                }
-                case kTimeHigh: {
-                    std::int64_t next = (base & ~(kTimeLoop - 1)) + (std::int64_t{w & kTimeMask} << kTimeLowBits);
-                    if (next < base && base - next >= kLoopThreshold) {
-                        next += kTimeLoop;
-                        ++counts_.time_high_loops;
-                    }
-                    base = next;
-                    time = base;
-                    break;
-                }
-                case kExtTrigger:
-                    out.triggers->push_back(EventExtTrigger{static_cast<std::int16_t>(w & 1), time,
-                                                            static_cast<std::int16_t>((w >> kTriggerIdShift) &
-                                                                                      kTriggerIdMask)});
-                    break;
-                default:  // CONTINUED, OTHERS, IMU and unknown types (such as 0x9999 padding)
-                    break;
-            }
+        // Decode with a cheap conservative test (a row or column beyond the sensor raises a flag); only if it is
+        // raised, decode the block again from where it started, checking every event, so as to stop at the exact
+        // word with every event before it kept.
+        const State before = s;
+        EventCD* const block_cd = cd;
+        const std::size_t block_triggers = out.triggers->size();
+        const WordCounts block_counts = counts_;
+        if (!decode_block<false>(p, block_end, 0, s, cd, *out.triggers).second) [[unlikely]] {
+            s = before;
+            cd = block_cd;
+            out.triggers->resize(block_triggers);
+            counts_ = block_counts;
+            p = decode_block<true>(p, block_end, consumed_ + static_cast<std::uint64_t>(p - begin), s, cd,
+                                   *out.triggers)
+                    .first;
+            if (problem_) break;
+            continue;
         }
-        flush_common_counts(common_counts);
+        p = block_end;
     }
-stop:
-    time_base_ = base;
-    time_ = time;
-    y_ = y;
-    x_base_ = x_base;
-    polarity_ = static_cast<std::int16_t>(polarity);
-    cd_rows_ = cd_rows != 0;
+    state_ = s;
     out.cd_count = static_cast<std::size_t>(cd - out.cd);
     const auto used = static_cast<std::size_t>(p - begin);
     consumed_ += used;
     return used;
 }
 
-void Decoder::flush_common_counts(std::uint64_t& packed) {
+template <bool kChecked>
+std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p, const std::uint8_t* const block_end,
+                                          std::uint64_t block_offset, State& state, EventCD*& cd_out,
+                                          std::vector<EventExtTrigger>& triggers) {
+    const std::uint8_t* const block_begin = p;
+    EventCD* cd = cd_out;
+    std::int64_t base = state.base;
+    std::int64_t time = state.time;
+    std::uint32_t y = state.y;
+    std::uint32_t x_base = state.x_base;
+    std::uint32_t polarity = state.polarity;
+    std::uint32_t cd_rows = state.cd_rows;
+    std::uint64_t common_counts = 0;  // four 16-bit lanes, see CommonWord::count_lane
+    std::uint32_t suspect = 0;        // a row or column beyond the sensor was seen
+    auto& by_type = counts_.by_type;
+    for (; p < block_end; p += kWordBytes) {
+        const std::uint32_t w = load_le<std::uint16_t>(p);
+        const std::uint32_t type = w >> kTypeShift;
+        if ((kCommonTypes >> type) & 1u) {
+            // EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X and EVT_TIME_LOW are nine words in ten of real data. They update
+            // the state through the masks of their table entry, without a branch on the type: a switch mispredicts
+            // on most words, and that was a third of the decoding time.
+            const CommonWord& op = kCommonWords[type];
+            const std::uint32_t payload = w & kCoordMask;
+            const std::uint32_t bit11 = (w >> kPolarityShift) & 1u;
+            const std::uint32_t emit = op.emit & cd_rows;
+            if constexpr (kChecked) {
+                if (emit != 0 && (payload >= limits_.width || y >= limits_.height)) {
+                    fail_outside(block_offset + static_cast<std::uint64_t>(p - block_begin), payload, y);
+                    break;
+                }
+            } else {
+                suspect |= static_cast<std::uint32_t>(payload >= payload_limit_[type]);
+            }
+            // Written always (there is room), kept only for an event.
+            *cd = EventCD{static_cast<std::uint16_t>(payload), static_cast<std::uint16_t>(y),
+                          static_cast<std::int16_t>(bit11), time};
+            cd += emit;
+            y = (y & ~op.row) | (payload & op.row);
+            cd_rows |= op.row & 1u;
+            x_base = (x_base & ~op.base) | (payload & op.base);
+            polarity = (polarity & ~op.base) | (bit11 & op.base);
+            time = (time & ~op.time_low) | ((base + (w & kTimeMask)) & op.time_low);
+            common_counts += op.count_lane;
+            continue;
+        }
+        if constexpr (kChecked) {
+            const std::uint32_t valid = w & (type == kVect12 ? 0xFFFu : type == kVect8 ? 0xFFu : 0u);
+            if (valid != 0 && cd_rows != 0) {
+                const std::uint32_t x_last = x_base + 31u - static_cast<std::uint32_t>(std::countl_zero(valid));
+                if (x_last >= limits_.width || y >= limits_.height) {
+                    fail_outside(block_offset + static_cast<std::uint64_t>(p - block_begin), x_last, y);
+                    break;
+                }
+            }
+        }
+        ++by_type[type];
+        switch (type) {
+            case kEmAddrY:
+                cd_rows = 0;
+                break;
+            case kVect12:
+            case kVect8: {
+                // Each vector word stands on its own: no fixed VECT_12, VECT_12, VECT_8 grouping is assumed.
+                const bool twelve = type == kVect12;
+                const std::uint32_t valid = w & (twelve ? 0xFFFu : 0xFFu);
+                if (cd_rows != 0 && valid != 0) {
+                    if constexpr (!kChecked) {
+                        const std::uint32_t x_last = x_base + 31u - static_cast<std::uint32_t>(std::countl_zero(valid));
+                        suspect |= static_cast<std::uint32_t>(x_last >= limits_.width);
+                    }
+                    // All twelve slots written, one kept per valid bit: no branch on the bits.
+                    for (std::uint32_t i = 0; i < 12; ++i) {
+                        *cd = EventCD{static_cast<std::uint16_t>(x_base + i), static_cast<std::uint16_t>(y),
+                                      static_cast<std::int16_t>(polarity), time};
+                        cd += (valid >> i) & 1u;
+                    }
+                }
+                x_base = std::min(x_base + (twelve ? 12u : 8u), kVectorBaseCeiling);
+                break;
+            }
+            case kTimeHigh:
+                base = next_time_base<kTimeLoop, kLoopThreshold>(base, std::int64_t{w & kTimeMask} << kTimeLowBits);
+                time = base;
+                break;
+            case kExtTrigger:
+                triggers.push_back(EventExtTrigger{static_cast<std::int16_t>(w & 1), time,
+                                                   static_cast<std::int16_t>((w >> kTriggerIdShift) & kTriggerIdMask)});
+                break;
+            default:  // CONTINUED, OTHERS, IMU and unknown types (such as 0x9999 padding)
+                break;
+        }
+    }
+    flush_common_counts(common_counts);
+    state = State{base, time, y, x_base, polarity, cd_rows};
+    cd_out = cd;
+    return {p, suspect == 0};
+}
+
+void Decoder::flush_common_counts(std::uint64_t packed) {
     counts_.by_type[kAddrY] += packed & 0xFFFF;
     counts_.by_type[kAddrX] += (packed >> 16) & 0xFFFF;
     counts_.by_type[kVectBaseX] += (packed >> 32) & 0xFFFF;
     counts_.by_type[kTimeLow] += packed >> 48;
-    packed = 0;
 }
 
 void Encoder::set_time(std::int64_t t, std::vector<std::uint8_t>& out) {

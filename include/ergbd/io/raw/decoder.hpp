@@ -7,6 +7,7 @@
 
 #include <array>
 #include <bit>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -64,11 +65,44 @@ protected:
     explicit DecoderBase(Geometry geometry) : limits_(geometry), geometry_(geometry) {}
     void fail_outside(std::uint64_t offset, unsigned x, unsigned y);
 
+    /// Skips (and counts) the words before the first TIME_HIGH, which have no time base, as OpenEB does; sets the
+    /// time base from that TIME_HIGH. `type_of(word)` is the word's type, `base_of(word)` a TIME_HIGH's time base.
+    template <std::size_t kWordBytes, class Load, class TypeOf, class BaseOf>
+    const std::uint8_t* skip_to_time_base(const std::uint8_t* p, const std::uint8_t* end, unsigned time_high_type,
+                                          Load load, TypeOf type_of, BaseOf base_of) {
+        for (; !have_time_base_ && p < end; p += kWordBytes) {
+            const auto w = load(p);
+            const unsigned type = type_of(w);
+            ++counts_.by_type[type];
+            if (type == time_high_type) {
+                time_base_ = base_of(w);
+                have_time_base_ = true;
+            } else {
+                ++counts_.before_time_base;
+            }
+        }
+        return p;
+    }
+
+    /// The time base after a TIME_HIGH whose field, shifted into place, is `high`. A fall of at least `kThreshold`
+    /// is the counter wrapping (OpenEB's rule: its range less 10 steps); a smaller fall is time stepping back.
+    template <std::int64_t kLoop, std::int64_t kThreshold>
+    std::int64_t next_time_base(std::int64_t base, std::int64_t high) {
+        std::int64_t next = (base & ~(kLoop - 1)) + high;
+        if (next < base && base - next >= kThreshold) {
+            next += kLoop;
+            ++counts_.time_high_loops;
+        }
+        return next;
+    }
+
     CoordinateLimits limits_;
     Geometry geometry_;
     WordCounts counts_;
     std::optional<DecodeProblem> problem_;
     std::uint64_t consumed_ = 0;
+    bool have_time_base_ = false;
+    std::int64_t time_base_ = 0;  ///< wraps * loop + (time_high << low bits)
 };
 
 static_assert(std::endian::native == std::endian::little, "the EVT decoders assume a little-endian host");

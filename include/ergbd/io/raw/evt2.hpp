@@ -43,10 +43,6 @@ public:
     /// Decodes the whole words at the start of `bytes` into `out` until they run out, the CD buffer is full, or a
     /// word is refused (see problem()). Returns the number of bytes consumed.
     std::size_t decode(std::span<const std::uint8_t> bytes, DecodeTarget& out);
-
-private:
-    bool have_time_base_ = false;
-    std::int64_t time_base_ = 0;  // loops * 2^34 + (time_high << 6)
 };
 
 /// Encodes events into EVT 2.0 words, continuing from one call to the next. Throws std::invalid_argument for an

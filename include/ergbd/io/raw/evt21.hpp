@@ -45,8 +45,6 @@ public:
 
 private:
     bool legacy_order_;
-    bool have_time_base_ = false;
-    std::int64_t time_base_ = 0;
 };
 
 }  // namespace ergbd::raw::evt21

@@ -4,7 +4,9 @@
 // VECT_8 from the vector base, which then advances by 12 or 8. The time counter has 24 bits and wraps every
 // 2^24 us (16.8 s).
 
+#include <array>
 #include <cstdint>
+#include <utility>
 #include <span>
 #include <vector>
 
@@ -43,21 +45,33 @@ public:
     static constexpr std::size_t kWordBytes = 2;
     static constexpr std::size_t kMaxEventsPerWord = 12;
 
-    explicit Decoder(Geometry geometry) : DecoderBase(geometry) {}
+    explicit Decoder(Geometry geometry);
 
     /// As evt2::Decoder::decode; stops while the CD buffer still has room for a full 12-event vector.
     std::size_t decode(std::span<const std::uint8_t> bytes, DecodeTarget& out);
 
 private:
-    void flush_common_counts(std::uint64_t& packed);
+    struct State {
+        std::int64_t base = 0;      // wraps * 2^24 + (time_high << 12)
+        std::int64_t time = 0;      // base + time_low
+        std::uint32_t y = 0;
+        std::uint32_t x_base = 0;
+        std::uint32_t polarity = 0;
+        std::uint32_t cd_rows = 1;  // 1 while the last row word was EVT_ADDR_Y (CD), 0 after EM_ADDR_Y
+    };
 
-    bool have_time_base_ = false;
-    bool cd_rows_ = true;         // the last row word was EVT_ADDR_Y (CD), not EM
-    std::int64_t time_base_ = 0;  // loops * 2^24 + (time_high << 12)
-    std::int64_t time_ = 0;       // time_base_ + time_low
-    unsigned y_ = 0;
-    unsigned x_base_ = 0;
-    std::int16_t polarity_ = 0;
+    // Decodes [p, block_end), whose first byte is at `block_offset` in the stream. Returns where it stopped, and
+    // false if a row or column beyond the sensor went by (the unchecked pass does not say whether an event was
+    // emitted there). With kChecked, it stops at the first word that emits an event outside the sensor and sets
+    // problem(). The output has room for 12 events per word.
+    template <bool kChecked>
+    std::pair<const std::uint8_t*, bool> decode_block(const std::uint8_t* p, const std::uint8_t* block_end,
+                                                      std::uint64_t block_offset, State& state, EventCD*& cd,
+                                                      std::vector<EventExtTrigger>& triggers);
+    void flush_common_counts(std::uint64_t packed);
+
+    State state_;
+    std::array<std::uint32_t, 16> payload_limit_{};  // per word type: a payload at or above it is suspect
 };
 
 /// Encodes events into EVT 3.0 words, continuing from one call to the next. Consecutive CD events of the same

@@ -1,0 +1,25 @@
+# The libFuzzer targets: a project of their own, built with clang (libFuzzer is clang's), from the library's
+# sources, with AddressSanitizer and UndefinedBehaviorSanitizer. The main build drives it (cmake/fuzz.cmake).
+cmake_minimum_required(VERSION 3.22)
+project(ergbd_fuzz LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(fmt REQUIRED)
+
+set(ERGBD_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
+file(GLOB_RECURSE ERGBD_IO_SOURCES CONFIGURE_DEPENDS ${ERGBD_ROOT}/src/io/*.cpp)
+set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+
+add_library(ergbd_fuzz_lib STATIC ${ERGBD_IO_SOURCES})
+target_include_directories(ergbd_fuzz_lib PUBLIC ${ERGBD_ROOT}/include ${ERGBD_GENERATED_DIR}
+                           PRIVATE ${ERGBD_ROOT}/src)
+target_compile_options(ergbd_fuzz_lib PUBLIC -O1 -g ${SANITIZE} -fsanitize=fuzzer-no-link)
+target_link_options(ergbd_fuzz_lib PUBLIC ${SANITIZE})
+target_link_libraries(ergbd_fuzz_lib PUBLIC fmt::fmt)
+
+foreach(target fuzz_evt2 fuzz_evt21 fuzz_evt3 fuzz_raw_file fuzz_dat fuzz_csv)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE ergbd_fuzz_lib)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()

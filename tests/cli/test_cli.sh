@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The ergbd tool as a user runs it: help texts, info, convert, time cuts and bad input, with exit codes.
+# Usage: test_cli.sh ERGBD_BINARY REAL_DATA_DIR
+set -uo pipefail
+ergbd=$1
+data=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+# run CODE CMD...: runs CMD, captures stdout+stderr in $out, checks the exit code.
+run() {
+  local want=$1; shift
+  out=$("$@" 2>&1); local got=$?
+  [[ $got -eq $want ]] || fail "'$*' exited $got, expected $want. Output: ${out:0:400}"
+}
+has() { [[ "$out" == *"$1"* ]] || fail "expected '$1' in the output of the last command. Output: ${out:0:600}"; }
+
+# Help and version.
+run 0 "$ergbd" --version;            has "ergbd 0."
+run 0 "$ergbd" --help;               has "info"; has "convert"
+run 0 "$ergbd" info --help;          has "--json"; has "--geometry"
+run 0 "$ergbd" convert --help;       has "--start-us"; has "--end-us"; has "--format"
+run 106 "$ergbd"                     # no subcommand: CLI11's usage error
+run 0 "$ergbd" info "$data/gen3_evt2_faery.raw"
+has "521,252 (ON 185,861, OFF 335,391)"; has "640x480 (from plugin hal_plugin_gen3_fx3)"; has "EVT_TIME_HIGH 5,992"
+
+# JSON, against the README's reference values.
+run 0 "$ergbd" info --json "$data/imx636_evt3_trigger.raw"
+has '"total": 82469'; has '"on": 41439'; has '"first_t_us": 14224870'; has '"rising": 1'; has '"falling": 1'
+
+# Convert to CSV and back; the counts survive, and the CSV holds one line per event after the geometry line.
+run 0 "$ergbd" convert "$data/gen3_evt2_faery.raw" "$work/faery.csv"
+has "521,252 CD events"
+[[ $(head -1 "$work/faery.csv") == "%geometry:640,480" ]] || fail "CSV geometry line: $(head -1 "$work/faery.csv")"
+[[ $(($(wc -l < "$work/faery.csv") - 1)) -eq 521252 ]] || fail "CSV line count"
+[[ $(sed -n 2p "$work/faery.csv") == "35,443,1,913716224" ]] || fail "first CSV line: $(sed -n 2p "$work/faery.csv")"
+[[ -f "$work/faery_trigger.csv" ]] || fail "no trigger file beside the CSV"
+run 0 "$ergbd" convert "$work/faery.csv" "$work/faery_back.raw" --format evt2
+run 0 "$ergbd" info "$work/faery_back.raw";  has "521,252 (ON 185,861, OFF 335,391)"
+
+# A time cut keeps exactly the events in [start, end): counted independently from the CSV with awk.
+start=913750000 end=913760000
+want=$(awk -F, -v s=$start -v e=$end 'NR > 1 && $4 >= s && $4 < e' "$work/faery.csv" | wc -l)
+run 0 "$ergbd" convert "$data/gen3_evt2_faery.raw" "$work/cut.dat" --start-us $start --end-us $end
+run 0 "$ergbd" info --json "$work/cut.dat"
+has "\"total\": $want"
+[[ -f "$work/cut_trigger.dat" ]] || fail "no trigger file beside the DAT"
+
+# Triggers survive EVT3 -> DAT -> EVT3.
+run 0 "$ergbd" convert "$data/imx636_evt3_trigger.raw" "$work/trig_cd.dat"
+run 0 "$ergbd" convert "$work/trig_cd.dat" "$work/trig.raw"
+run 0 "$ergbd" info --json "$work/trig.raw"; has '"rising": 1'; has '"total": 82469'
+
+# Bad input: a truncated file. info reports and exits 2; convert keeps what it decoded and exits 2.
+head -c 100001 "$data/gen3_evt2_faery.raw" > "$work/truncated.raw"   # 166 header bytes + 24958 words + 3 bytes
+run 2 "$ergbd" info "$work/truncated.raw";  has "truncated"; has "decoding stopped"; has "byte 99998"
+run 2 "$ergbd" convert "$work/truncated.raw" "$work/truncated.csv";  has "kept the"; has "byte 99998"
+kept=$(($(wc -l < "$work/truncated.csv") - 1))
+[[ $kept -gt 24000 ]] || fail "convert of a truncated file kept only $kept events"
+
+# Bad input: empty, not a recording, missing, and an output name without a format.
+: > "$work/empty.raw"
+run 2 "$ergbd" info "$work/empty.raw";                  has "empty file"
+echo "just some text" > "$work/text.raw"
+run 2 "$ergbd" info "$work/text.raw";                   has "text.raw: byte 0"
+run 105 "$ergbd" info "$work/does-not-exist.raw"        # CLI11: the file must exist
+run 1 "$ergbd" convert "$data/gen3_evt2_faery.raw" "$work/out.xyz";  has "--format"
+run 2 "$ergbd" info --geometry 320x240 "$data/gen3_evt2_faery.raw";  has "outside the 320x240 sensor"
+
+if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
+echo "all CLI checks passed"
