@@ -121,9 +121,17 @@ void switch_decoder_baseline(benchmark::State& state, const Input* in) {
             std::uint16_t w;
             std::memcpy(&w, in->bytes.data() + at, 2);
             switch (w >> 12) {
-                case 0x0: y = w & 0x7FF; break;
-                case 0x2: out[n++] = {static_cast<std::uint16_t>(w & 0x7FF), y, static_cast<std::int16_t>((w >> 11) & 1), time}; break;
-                case 0x3: x_base = w & 0x7FF; polarity = static_cast<std::int16_t>((w >> 11) & 1); break;
+                case 0x0:
+                    y = w & 0x7FF;
+                    break;
+                case 0x2:
+                    out[n++] = {static_cast<std::uint16_t>(w & 0x7FF), y, static_cast<std::int16_t>((w >> 11) & 1),
+                                time};
+                    break;
+                case 0x3:
+                    x_base = w & 0x7FF;
+                    polarity = static_cast<std::int16_t>((w >> 11) & 1);
+                    break;
                 case 0x4:
                 case 0x5: {
                     unsigned valid = w & ((w >> 12) == 0x4 ? 0xFFFu : 0xFFu);
@@ -133,9 +141,15 @@ void switch_decoder_baseline(benchmark::State& state, const Input* in) {
                     x_base = static_cast<std::uint16_t>(x_base + ((w >> 12) == 0x4 ? 12 : 8));
                     break;
                 }
-                case 0x6: time = base + (w & 0xFFF); break;
-                case 0x8: base = std::int64_t{w & 0xFFF} << 12; time = base; break;
-                default: break;
+                case 0x6:
+                    time = base + (w & 0xFFF);
+                    break;
+                case 0x8:
+                    base = std::int64_t{w & 0xFFF} << 12;
+                    time = base;
+                    break;
+                default:
+                    break;
             }
             if (n >= kDefaultBatchEvents) {
                 total += n;

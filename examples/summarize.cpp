@@ -14,8 +14,8 @@ int main(int argc, char** argv) {
         while (reader->read(batch)) stats.add(batch);  // memory: one batch, whatever the file's size
         std::printf("%s: %s, %llu CD events (%llu ON), %llu trigger edges over %lld us\n", argv[1],
                     reader->info().geometry.str().c_str(), static_cast<unsigned long long>(stats.cd_events()),
-                    static_cast<unsigned long long>(stats.cd_on), static_cast<unsigned long long>(stats.trigger_events()),
-                    static_cast<long long>(stats.duration()));
+                    static_cast<unsigned long long>(stats.cd_on),
+                    static_cast<unsigned long long>(stats.trigger_events()), static_cast<long long>(stats.duration()));
     } catch (const std::exception& e) {  // InputError names the file, the byte and what was expected
         return std::fprintf(stderr, "%s\n", e.what()), 2;
     }

@@ -15,7 +15,9 @@ namespace ergbd::fuzz {
 
 inline constexpr Geometry kGeometry{640, 480};
 
-[[noreturn]] inline void fail() { std::abort(); }
+[[noreturn]] inline void fail() {
+    std::abort();
+}
 
 /// Decodes `bytes` in chunks of `chunk` bytes into batches of `batch` events, checking the invariants.
 template <class Decoder>

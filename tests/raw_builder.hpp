@@ -25,9 +25,7 @@ struct RawBuilder {
         append(bytes, static_cast<std::uint32_t>((type << 28) | payload));
         return *this;
     }
-    RawBuilder& evt2_cd(unsigned p, unsigned x, unsigned y, unsigned t6) {
-        return w32(p, (t6 << 22) | (x << 11) | y);
-    }
+    RawBuilder& evt2_cd(unsigned p, unsigned x, unsigned y, unsigned t6) { return w32(p, (t6 << 22) | (x << 11) | y); }
     RawBuilder& raw_u64(std::uint64_t w) {
         append(bytes, w);
         return *this;

@@ -26,7 +26,9 @@ inline void write_bytes(const std::filesystem::path& path, const std::vector<std
     out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 
-inline std::vector<std::uint8_t> bytes_of(const std::string& text) { return {text.begin(), text.end()}; }
+inline std::vector<std::uint8_t> bytes_of(const std::string& text) {
+    return {text.begin(), text.end()};
+}
 
 template <class Word>
 void append(std::vector<std::uint8_t>& bytes, Word w) {

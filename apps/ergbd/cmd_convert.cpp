@@ -125,12 +125,16 @@ void run_convert(const ConvertOptions& o) {
 
 void add_convert_command(CLI::App& app) {
     auto o = std::make_shared<ConvertOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "convert",
-        "Convert a recording between RAW EVT 2.0 / EVT 3.0, DAT and CSV. The output format comes from OUT's "
-        "extension (.raw keeps the input's EVT version, else EVT 3.0) unless --format says. DAT and CSV outputs put "
-        "trigger edges in a second file beside OUT (NAME_trigger.dat / NAME_trigger.csv). If the input has a "
-        "problem, the events before it are kept and the exit code is 2.");
+    CLI::App* cmd =
+        app.add_subcommand("convert", "Convert a recording between RAW (EVT 2.0, 3.0), DAT and CSV, or cut it in time");
+    cmd->footer(
+        "The output format comes from OUT's extension (.raw keeps the input's EVT version, else EVT 3.0; .dat; "
+        ".csv) unless --format says. DAT and CSV outputs put trigger edges in a second file beside OUT "
+        "(NAME_trigger.dat, NAME_trigger.csv), and reading NAME.dat or NAME.csv picks that file up again.\n"
+        "If the input has a problem, the events before it are written, the message says where it stopped, and the "
+        "exit code is 2.\n\n"
+        "Examples:\n  ergbd convert gen3.raw gen3.csv\n  ergbd convert in.raw out.raw --format evt3\n"
+        "  ergbd convert in.raw first_second.dat --start-us 0 --end-us 1000000");
     cmd->add_option("input", o->input, "The recording to read (.raw, .dat, .csv)")
         ->required()
         ->check(CLI::ExistingFile);

@@ -170,14 +170,14 @@ void print_text(const InfoResult& r) {
     } else {
         row("time", "no events");
     }
-    row("CD events", fmt::format("{} (ON {}, OFF {})", with_commas(s.cd_events()), with_commas(s.cd_on),
-                                 with_commas(s.cd_off)));
+    row("CD events",
+        fmt::format("{} (ON {}, OFF {})", with_commas(s.cd_events()), with_commas(s.cd_on), with_commas(s.cd_off)));
     row("event rate", fmt::format("{} mean, {} peak (most in any 1 ms)", human_rate(s.mean_rate()),
                                   human_rate(static_cast<double>(s.peak_events_per_ms) * 1e3)));
     if (s.triggers.empty()) row("triggers", "none");
     for (const auto& [id, c] : s.triggers) {
-        row("triggers", fmt::format("channel {}: {} rising, {} falling", id, with_commas(c.rising),
-                                    with_commas(c.falling)));
+        row("triggers",
+            fmt::format("channel {}: {} rising, {} falling", id, with_commas(c.rising), with_commas(c.falling)));
         if (!c.widths.empty()) row("  width", histogram_text(c.widths));
         if (!c.periods.empty()) row("  period", histogram_text(c.periods));
     }
@@ -199,11 +199,16 @@ void print_text(const InfoResult& r) {
 
 void add_info_command(CLI::App& app) {
     auto o = std::make_shared<InfoOptions>();
-    CLI::App* cmd = app.add_subcommand(
-        "info",
-        "Describe a recording: format, geometry, duration, CD and trigger counts, trigger pulse widths, event rate, "
-        "word types and anomalies. Exits with 2 if the file has a problem (truncated, events outside the sensor), "
-        "after reporting what precedes it.");
+    CLI::App* cmd = app.add_subcommand("info", "Describe a recording: format, geometry, counts, triggers, anomalies");
+    cmd->footer(
+        "Reads the whole file once and reports: format and geometry (and where each came from), duration, CD events "
+        "(ON, OFF), trigger edges by channel with pulse widths and periods (min, median, max and every distinct "
+        "value), mean and peak event rate, counts of each word type, and anomalies (timestamps that go back, "
+        "unknown words, words before the first time base, a truncated tail).\n"
+        "Exit code 2 if the file has a problem (truncated, events outside the sensor): the report covers what "
+        "precedes it.\n\n"
+        "Examples:\n  ergbd info recording.raw\n  ergbd info --json recording.raw\n"
+        "  ergbd info --input-format evt3 --geometry 1280x720 headerless.bin");
     cmd->add_option("file", o->path, "The recording (.raw, .dat, .csv)")->required()->check(CLI::ExistingFile);
     cmd->add_flag("--json", o->json, "Print the report as JSON");
     o->input.add_to(*cmd);

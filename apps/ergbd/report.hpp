@@ -22,8 +22,8 @@ inline std::string with_commas(std::uint64_t n) {
 
 /// A duration in microseconds, in the unit a person reads best.
 inline std::string human_duration_us(std::int64_t us) {
-    if (us < 10'000) return fmt::format("{} us", us);
-    if (us < 10'000'000) return fmt::format("{:.3f} ms", static_cast<double>(us) / 1e3);
+    if (us < 1'000) return fmt::format("{} us", us);
+    if (us < 1'000'000) return fmt::format("{:.3f} ms", static_cast<double>(us) / 1e3);
     return fmt::format("{:.3f} s", static_cast<double>(us) / 1e6);
 }
 

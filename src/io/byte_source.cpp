@@ -40,8 +40,8 @@ public:
             const std::size_t n = std::fread(buffer_.data() + got, 1, max_bytes - got, file_);
             if (n == 0) {
                 if (std::ferror(file_)) {
-                    throw FileError(fmt::format("{}: read error at byte {}: {}", name_, position_ + got,
-                                                std::strerror(errno)));
+                    throw FileError(
+                        fmt::format("{}: read error at byte {}: {}", name_, position_ + got, std::strerror(errno)));
                 }
                 break;
             }

@@ -162,8 +162,8 @@ private:
                                                 : "x,y outside 0-65535");
         }
         if (p != 0 && p != 1) return fail(line, "expected polarity 0 or 1");
-        out.push_back(EventCD{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
-                              static_cast<std::int16_t>(p), t});
+        out.push_back(
+            EventCD{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::int16_t>(p), t});
         return true;
     }
     bool parse(std::string_view line, std::vector<EventExtTrigger>& out) {
@@ -201,8 +201,7 @@ Geometry csv_geometry(ByteSource& source) {
     std::string_view trimmed = rest;
     if (!trimmed.empty() && trimmed.back() == '\r') trimmed.remove_suffix(1);
     if (!parse_fields(trimmed, wh) || wh[0] <= 0 || wh[1] <= 0 || wh[0] > 65535 || wh[1] > 65535) {
-        throw InputError(source.name(), 0,
-                         fmt::format("'%geometry:{}': expected %geometry:WIDTH,HEIGHT", trimmed));
+        throw InputError(source.name(), 0, fmt::format("'%geometry:{}': expected %geometry:WIDTH,HEIGHT", trimmed));
     }
     return {static_cast<int>(wh[0]), static_cast<int>(wh[1])};
 }

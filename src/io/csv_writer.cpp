@@ -12,8 +12,7 @@ namespace {
 
 class CsvWriter final : public EventWriter {
 public:
-    CsvWriter(const std::filesystem::path& path, Geometry geometry)
-        : cd_(path), triggers_(trigger_sibling_path(path)) {
+    CsvWriter(const std::filesystem::path& path, Geometry geometry) : cd_(path), triggers_(trigger_sibling_path(path)) {
         if (geometry.known()) cd_.write(fmt::format("%geometry:{},{}\n", geometry.width, geometry.height));
     }
     ~CsvWriter() override {

@@ -63,9 +63,9 @@ DatHeader parse_dat_header(std::span<const std::uint8_t> prefix, const std::stri
     const auto height = header_int(h.text, "Height");
     if (width && height) {
         if (*width <= 0 || *height <= 0 || *width > 16384 || *height > 16384) {
-            throw InputError(name, std::nullopt,
-                             fmt::format("header says Width {} and Height {}: expected sizes from 1 to 16384", *width,
-                                         *height));
+            throw InputError(
+                name, std::nullopt,
+                fmt::format("header says Width {} and Height {}: expected sizes from 1 to 16384", *width, *height));
         }
         h.geometry = {*width, *height};
     }
@@ -115,9 +115,7 @@ public:
         return n;
     }
 
-    [[nodiscard]] std::uint64_t bytes_consumed() const override {
-        return data_offset_ + records_ * dat::kRecordBytes;
-    }
+    [[nodiscard]] std::uint64_t bytes_consumed() const override { return data_offset_ + records_ * dat::kRecordBytes; }
     [[nodiscard]] ReaderStats stats() const override {
         ReaderStats s;
         s.records = records_;
@@ -133,19 +131,18 @@ private:
         const unsigned p = word >> dat::kPolarityShift;
         if (p > 1) return fail(fmt::format("CD record with polarity field {}: expected 0 or 1", p));
         if (geometry_.known() && !geometry_.contains(static_cast<int>(x), static_cast<int>(y))) {
-            return fail(fmt::format("event at x={}, y={} is outside the {} sensor the header states", x, y,
-                                    geometry_.str()));
+            return fail(
+                fmt::format("event at x={}, y={} is outside the {} sensor the header states", x, y, geometry_.str()));
         }
-        out.push_back(EventCD{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
-                              static_cast<std::int16_t>(p), t});
+        out.push_back(
+            EventCD{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::int16_t>(p), t});
         return true;
     }
     bool decode(std::uint32_t word, timestamp_us t, std::vector<EventExtTrigger>& out) {
         const unsigned p = word & dat::kTriggerPolarityMask;
         if (p > 1) return fail(fmt::format("trigger record with polarity field {}: expected 0 or 1", p));
         out.push_back(EventExtTrigger{static_cast<std::int16_t>(p), t,
-                                      static_cast<std::int16_t>((word >> dat::kTriggerIdShift) &
-                                                                dat::kTriggerIdMask)});
+                                      static_cast<std::int16_t>((word >> dat::kTriggerIdShift) & dat::kTriggerIdMask)});
         return true;
     }
     bool fail(std::string message) {
@@ -201,8 +198,8 @@ std::unique_ptr<EventReader> make_dat_reader(std::unique_ptr<ByteSource> source,
                              fmt::format("event type byte is {}: a trigger file must hold type 14 (EventExtTrigger)",
                                          static_cast<int>(th.type)));
         }
-        triggers = std::make_unique<DatRecordFile<EventExtTrigger>>(std::move(trigger_source), th.data_offset,
-                                                                    Geometry{});
+        triggers =
+            std::make_unique<DatRecordFile<EventExtTrigger>>(std::move(trigger_source), th.data_offset, Geometry{});
     }
     return std::make_unique<PairedReader>(std::move(info), std::move(cd), std::move(triggers));
 }

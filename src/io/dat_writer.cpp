@@ -73,29 +73,27 @@ public:
     void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
         for (const EventCD& e : cd) {
             if (e.x > dat::kCoordMask || e.y > dat::kCoordMask || (e.p != 0 && e.p != 1)) {
-                throw std::invalid_argument(fmt::format(
-                    "DAT cannot carry CD event (x={}, y={}, p={}): expected x and y below 16384, p 0 or 1", e.x, e.y,
-                    e.p));
+                throw std::invalid_argument(
+                    fmt::format("DAT cannot carry CD event (x={}, y={}, p={}): expected x and y below 16384, p 0 or 1",
+                                e.x, e.y, e.p));
             }
             cd_.put(e.t, std::uint32_t{e.x} | (std::uint32_t{e.y} << dat::kYShift) |
                              (static_cast<std::uint32_t>(e.p) << dat::kPolarityShift));
         }
         for (const EventExtTrigger& e : triggers) {
             if ((e.p != 0 && e.p != 1) || e.id < 0 || e.id > static_cast<int>(dat::kTriggerIdMask)) {
-                throw std::invalid_argument(fmt::format(
-                    "DAT cannot carry trigger (p={}, id={}): expected p 0 or 1, id 0-63", e.p, e.id));
+                throw std::invalid_argument(
+                    fmt::format("DAT cannot carry trigger (p={}, id={}): expected p 0 or 1, id 0-63", e.p, e.id));
             }
-            triggers_.put(e.t, static_cast<std::uint32_t>(e.p) |
-                                   (static_cast<std::uint32_t>(e.id) << dat::kTriggerIdShift));
+            triggers_.put(e.t,
+                          static_cast<std::uint32_t>(e.p) | (static_cast<std::uint32_t>(e.id) << dat::kTriggerIdShift));
         }
     }
     void close() override {
         cd_.close();
         triggers_.close();
     }
-    [[nodiscard]] std::vector<std::filesystem::path> paths() const override {
-        return {cd_.path(), triggers_.path()};
-    }
+    [[nodiscard]] std::vector<std::filesystem::path> paths() const override { return {cd_.path(), triggers_.path()}; }
 
 private:
     DatFile cd_;

@@ -18,22 +18,32 @@ std::string lower(std::string_view s) {
 
 std::string_view format_name(EventFormat format) {
     switch (format) {
-        case EventFormat::Evt2: return "evt2";
-        case EventFormat::Evt21: return "evt21";
-        case EventFormat::Evt3: return "evt3";
-        case EventFormat::Dat: return "dat";
-        case EventFormat::Csv: return "csv";
+        case EventFormat::Evt2:
+            return "evt2";
+        case EventFormat::Evt21:
+            return "evt21";
+        case EventFormat::Evt3:
+            return "evt3";
+        case EventFormat::Dat:
+            return "dat";
+        case EventFormat::Csv:
+            return "csv";
     }
     return "?";
 }
 
 std::string_view format_description(EventFormat format) {
     switch (format) {
-        case EventFormat::Evt2: return "Prophesee RAW EVT 2.0";
-        case EventFormat::Evt21: return "Prophesee RAW EVT 2.1";
-        case EventFormat::Evt3: return "Prophesee RAW EVT 3.0";
-        case EventFormat::Dat: return "Prophesee DAT";
-        case EventFormat::Csv: return "CSV (x,y,p,t)";
+        case EventFormat::Evt2:
+            return "Prophesee RAW EVT 2.0";
+        case EventFormat::Evt21:
+            return "Prophesee RAW EVT 2.1";
+        case EventFormat::Evt3:
+            return "Prophesee RAW EVT 3.0";
+        case EventFormat::Dat:
+            return "Prophesee DAT";
+        case EventFormat::Csv:
+            return "CSV (x,y,p,t)";
     }
     return "?";
 }

@@ -44,8 +44,7 @@ public:
         }
         // Triggers up to the batch's last CD event; all that are left once the CD file is done.
         const bool cd_over = !cd_ || cd_done_;
-        const timestamp_us limit =
-            cd_over ? std::numeric_limits<timestamp_us>::max() : batch.cd.back().t;
+        const timestamp_us limit = cd_over ? std::numeric_limits<timestamp_us>::max() : batch.cd.back().t;
         while (triggers_ && batch.triggers.size() < (cd_ ? std::numeric_limits<std::size_t>::max() : max)) {
             if (next_trigger_ == pending_triggers_.size()) {
                 pending_triggers_.clear();

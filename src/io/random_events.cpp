@@ -18,10 +18,10 @@ void RandomEvents::next(EventBatch& batch, std::size_t cd_count) {
         t_ += static_cast<timestamp_us>(-std::log(1.0 - uniform()) * options_.mean_gap_us);
         if (options_.trigger_period_us > 0) {
             while (next_trigger_ <= t_) {
-                batch.triggers.push_back({static_cast<std::int16_t>(trigger_high_ ? 0 : 1), next_trigger_,
-                                          options_.trigger_id});
-                next_trigger_ += trigger_high_ ? options_.trigger_period_us - options_.trigger_width_us
-                                               : options_.trigger_width_us;
+                batch.triggers.push_back(
+                    {static_cast<std::int16_t>(trigger_high_ ? 0 : 1), next_trigger_, options_.trigger_id});
+                next_trigger_ +=
+                    trigger_high_ ? options_.trigger_period_us - options_.trigger_width_us : options_.trigger_width_us;
                 trigger_high_ = !trigger_high_;
             }
         }

@@ -17,7 +17,9 @@ InputError::InputError(std::string file, std::optional<std::uint64_t> byte_offse
       byte_offset_(byte_offset),
       problem_(std::move(problem)) {}
 
-std::string Geometry::str() const { return known() ? fmt::format("{}x{}", width, height) : "unknown"; }
+std::string Geometry::str() const {
+    return known() ? fmt::format("{}x{}", width, height) : "unknown";
+}
 
 Geometry parse_geometry(const std::string& text) {
     const std::size_t sep = text.find_first_of("x,X");
@@ -25,8 +27,8 @@ Geometry parse_geometry(const std::string& text) {
         int v = 0;
         const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
         if (ec != std::errc{} || ptr != s.data() + s.size() || v <= 0 || v > 65535) {
-            throw std::invalid_argument(fmt::format("'{}' is not a geometry: expected WIDTHxHEIGHT such as 640x480",
-                                                    text));
+            throw std::invalid_argument(
+                fmt::format("'{}' is not a geometry: expected WIDTHxHEIGHT such as 640x480", text));
         }
         return v;
     };
@@ -105,11 +107,10 @@ std::unique_ptr<EventReader> open_detected(std::unique_ptr<ByteSource> source,
     }
     std::optional<EventFormat> hint = options.format;
     if (!hint && path) hint = format_from_extension(*path);
-    const Container container = options.format
-                                    ? (*options.format == EventFormat::Dat   ? Container::Dat
-                                       : *options.format == EventFormat::Csv ? Container::Csv
-                                                                             : Container::Raw)
-                                    : detect_container(prefix, hint, source->name());
+    const Container container = options.format ? (*options.format == EventFormat::Dat   ? Container::Dat
+                                                  : *options.format == EventFormat::Csv ? Container::Csv
+                                                                                        : Container::Raw)
+                                               : detect_container(prefix, hint, source->name());
     auto sibling = [&]() -> std::unique_ptr<ByteSource> {
         if (!path) return nullptr;
         const auto p = trigger_sibling_path(*path);

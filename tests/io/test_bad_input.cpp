@@ -155,7 +155,8 @@ TEST_F(BadInput, HeaderlessEvtDataReadsWhenTheUserNamesTheFormat) {
     b.w16(0x8, 1).w16(0x0, 3).w16(0x2, 4);
     test::write_bytes(path("headerless.bin"), b.bytes);
     EXPECT_TRUE(read_until_error(path("headerless.bin")).error);
-    const Outcome o = read_until_error(path("headerless.bin"), {.format = EventFormat::Evt3, .geometry = Geometry{8, 8}});
+    const Outcome o =
+        read_until_error(path("headerless.bin"), {.format = EventFormat::Evt3, .geometry = Geometry{8, 8}});
     ASSERT_FALSE(o.error) << message(o);
     ASSERT_EQ(o.cd.size(), 1u);
     EXPECT_EQ(o.cd[0], (EventCD{4, 3, 0, 4096}));

@@ -85,7 +85,9 @@ std::uint64_t evt21_word(std::uint64_t type, std::uint64_t high_payload, std::ui
 std::uint64_t evt21_cd(unsigned p, unsigned x_base, unsigned y, unsigned t6, std::uint32_t valid) {
     return evt21_word(p, (std::uint64_t{t6} << 22) | (std::uint64_t{x_base} << 11) | y, valid);
 }
-std::uint64_t swap_halves(std::uint64_t w) { return (w >> 32) | (w << 32); }
+std::uint64_t swap_halves(std::uint64_t w) {
+    return (w >> 32) | (w << 32);
+}
 
 class Evt21Decoder : public ::testing::TestWithParam<bool> {};
 
@@ -94,12 +96,12 @@ TEST_P(Evt21Decoder, VectorsTriggersAndTimeInEitherByteOrder) {
     RawBuilder b(legacy ? "% evt 2.1\n% format EVT21;height=480;width=640\n% end\n"
                         : "% evt 2.1\n% format EVT21;height=480;width=640;endianness=little\n% end\n");
     auto put = [&](std::uint64_t w) { b.raw_u64(legacy ? swap_halves(w) : w); };
-    put(evt21_cd(1, 10, 3, 0, 0xFFFF));                     // before the first TIME_HIGH: skipped
-    put(evt21_word(0x8, 100, 0));                           // TIME_HIGH 100
-    put(evt21_cd(1, 600, 7, 5, 0b1011));                    // x 600, 601, 603
-    put(evt21_cd(0, 608, 479, 6, 0x80000000u));            // x 639
+    put(evt21_cd(1, 10, 3, 0, 0xFFFF));                                 // before the first TIME_HIGH: skipped
+    put(evt21_word(0x8, 100, 0));                                       // TIME_HIGH 100
+    put(evt21_cd(1, 600, 7, 5, 0b1011));                                // x 600, 601, 603
+    put(evt21_cd(0, 608, 479, 6, 0x80000000u));                         // x 639
     put(evt21_word(0xA, (std::uint64_t{9} << 22) | (3u << 8) | 1, 0));  // trigger id 3 rising
-    put(evt21_word(0xE, 0x14, 0x12345));                    // OTHERS: skipped
+    put(evt21_word(0xE, 0x14, 0x12345));                                // OTHERS: skipped
     auto reader = b.reader();
     const Recording r = read_all(*reader);
     const std::int64_t base = 100 * 64;

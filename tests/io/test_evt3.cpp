@@ -39,8 +39,8 @@ TEST(Evt3Decoder, VectorWordsEachStandOnTheirOwn) {
     b.w16(kTimeHigh, 0).w16(kTimeLow, 9).w16(kAddrY, 20);
     b.w16(kVectBaseX, (1 << 11) | 100).w16(kVect8, 0b1000'0001).w16(kVect12, 0b1000'0000'0011);
     const Recording r = b.read();
-    const std::vector<EventCD> expected{{100, 20, 1, 9}, {107, 20, 1, 9}, {108, 20, 1, 9},
-                                        {109, 20, 1, 9}, {119, 20, 1, 9}};
+    const std::vector<EventCD> expected{
+        {100, 20, 1, 9}, {107, 20, 1, 9}, {108, 20, 1, 9}, {109, 20, 1, 9}, {119, 20, 1, 9}};
     EXPECT_EQ(r.cd, expected);
 }
 
@@ -56,7 +56,7 @@ TEST(Evt3Decoder, VectorPolarityComesFromTheBaseAndSingleEventsCarryTheirOwn) {
 TEST(Evt3Decoder, TimeHighWrapsIntoTheNextLoop) {
     RawBuilder b(test::kEvt3Header640);
     b.w16(kTimeHigh, 0xFFF).w16(kAddrY, 0).w16(kAddrX, 1);
-    b.w16(kTimeHigh, 0x000).w16(kAddrX, 2);   // wrapped: + 2^24
+    b.w16(kTimeHigh, 0x000).w16(kAddrX, 2);  // wrapped: + 2^24
     b.w16(kTimeHigh, 0x005).w16(kAddrX, 3);
     auto reader = b.reader();
     const Recording r = read_all(*reader);
@@ -159,6 +159,26 @@ TEST(Evt3Decoder, RowsAndColumnsBeyondTheSensorWithoutEventsAreNotErrors) {
     std::uint64_t addr_x = 0;
     for (const auto& [name, n] : reader->stats().words_by_type) addr_x += name == "EVT_ADDR_X" ? n : 0;
     EXPECT_EQ(addr_x, 3u);  // counted once each, though the block was decoded twice
+}
+
+TEST(Evt3Decoder, RowBeyondTheSensorSetInOneChunkIsCaughtInTheNext) {
+    // Found by fuzzing: a row word beyond the sensor at the end of one decode call, its events in the next.
+    RawBuilder b(test::kEvt3Header640);
+    const std::size_t header = b.bytes.size();
+    b.w16(kTimeHigh, 0).w16(kAddrY, 1944).w16(kVectBaseX, 4).w16(kVect12, 1).w16(kAddrX, 5);
+    const std::vector<std::uint8_t> data(b.bytes.begin() + static_cast<std::ptrdiff_t>(header), b.bytes.end());
+    for (const std::size_t split : {std::size_t{4}, std::size_t{6}}) {
+        raw::evt3::Decoder decoder({640, 480});
+        std::vector<EventCD> cd(64);
+        std::vector<EventExtTrigger> triggers;
+        raw::DecodeTarget target{cd.data(), cd.size(), 0, &triggers};
+        const std::size_t used = decoder.decode(std::span(data).first(split), target);
+        EXPECT_EQ(used, split);
+        decoder.decode(std::span(data).subspan(split), target);
+        EXPECT_EQ(target.cd_count, 0u);
+        ASSERT_TRUE(decoder.problem());
+        EXPECT_EQ(decoder.problem()->byte_offset, 6u);  // the VECT_12 word
+    }
 }
 
 TEST(Evt3Decoder, ProblemDeepInALargeRecordingKeepsEverythingBefore) {

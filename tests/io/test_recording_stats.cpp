@@ -31,10 +31,10 @@ TEST(RecordingStats, PeakRateUsesASlidingMillisecond) {
 
 TEST(RecordingStats, WindowDoesNotKeepEventsOlderThanAMillisecond) {
     RecordingStats s;
-    s.add(cd_at({0, 1, 2, 3, 4}));        // five in the first bin
-    s.add(cd_at({1000, 1001, 1002}));     // 1 ms later: the first five have slid out
+    s.add(cd_at({0, 1, 2, 3, 4}));     // five in the first bin
+    s.add(cd_at({1000, 1001, 1002}));  // 1 ms later: the first five have slid out
     EXPECT_EQ(s.peak_events_per_ms, 5u);
-    s.add(cd_at({1050, 1060, 1070}));     // six within 1000-1099
+    s.add(cd_at({1050, 1060, 1070}));  // six within 1000-1099
     EXPECT_EQ(s.peak_events_per_ms, 6u);
 }
 

@@ -4,10 +4,10 @@
 #include <gtest/gtest.h>
 
 #include "ergbd/io/random_events.hpp"
-#include "ergbd/io/reader.hpp"
-#include "ergbd/io/writer.hpp"
 #include "ergbd/io/raw/evt2.hpp"
 #include "ergbd/io/raw/evt3.hpp"
+#include "ergbd/io/reader.hpp"
+#include "ergbd/io/writer.hpp"
 #include "test_support.hpp"
 
 namespace ergbd {

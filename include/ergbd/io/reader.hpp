@@ -36,13 +36,13 @@ struct ReaderOptions {
 struct RecordingInfo {
     std::string path;
     EventFormat format = EventFormat::Evt3;
-    Geometry geometry;                 ///< unknown if neither the file nor the options tell
-    std::string geometry_source;       ///< which header line, camera or option gave the geometry
-    std::string format_source;         ///< which header line gave the format
-    std::vector<HeaderField> header;   ///< the text header's fields, in file order
-    std::uint64_t data_offset = 0;     ///< first byte after the header
-    std::uint64_t size_bytes = 0;      ///< size of the main file
-    std::string trigger_path;          ///< DAT and CSV: the trigger file read beside the CD file, if any
+    Geometry geometry;                ///< unknown if neither the file nor the options tell
+    std::string geometry_source;      ///< which header line, camera or option gave the geometry
+    std::string format_source;        ///< which header line gave the format
+    std::vector<HeaderField> header;  ///< the text header's fields, in file order
+    std::uint64_t data_offset = 0;    ///< first byte after the header
+    std::uint64_t size_bytes = 0;     ///< size of the main file
+    std::string trigger_path;         ///< DAT and CSV: the trigger file read beside the CD file, if any
 };
 
 /// What the decoder saw, for `ergbd info`.

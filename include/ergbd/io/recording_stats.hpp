@@ -45,7 +45,7 @@ public:
     std::uint64_t cd_backsteps = 0;        ///< CD events earlier than the CD event before them
     timestamp_us cd_largest_backstep = 0;  ///< in microseconds
     std::uint64_t trigger_backsteps = 0;
-    std::uint64_t peak_events_per_ms = 0;  ///< most CD events in any 1 ms window (sliding in 100 us steps)
+    std::uint64_t peak_events_per_ms = 0;         ///< most CD events in any 1 ms window (sliding in 100 us steps)
     std::map<int, TriggerChannelStats> triggers;  ///< by channel id
 
     [[nodiscard]] std::uint64_t cd_events() const { return cd_on + cd_off; }

@@ -11,8 +11,7 @@ void DecoderBase::fail_outside(std::uint64_t offset, unsigned x, unsigned y) {
             ? fmt::format("event at x={}, y={} is outside the {} sensor: expected x < {} and y < {} "
                           "(is the format or geometry in the header right?)",
                           x, y, geometry_.str(), geometry_.width, geometry_.height)
-            : fmt::format("event at x={}, y={} is beyond the format's {} columns and rows", x, y,
-                          kMaxEvtCoordinate)};
+            : fmt::format("event at x={}, y={} is beyond the format's {} columns and rows", x, y, kMaxEvtCoordinate)};
 }
 
 }  // namespace ergbd::raw

@@ -19,9 +19,9 @@ constexpr std::int64_t kMaxLoopsPerGap = 1024;
 
 }  // namespace
 
-const WordTypeNames kWordTypeNames{"CD_OFF", "CD_ON",   nullptr, nullptr,       nullptr, nullptr,
-                                   nullptr,  nullptr,   "EVT_TIME_HIGH", nullptr, "EXT_TRIGGER", nullptr,
-                                   nullptr,  nullptr,   "OTHERS",  "CONTINUED"};
+const WordTypeNames kWordTypeNames{"CD_OFF", "CD_ON", nullptr,         nullptr,    nullptr,       nullptr,
+                                   nullptr,  nullptr, "EVT_TIME_HIGH", nullptr,    "EXT_TRIGGER", nullptr,
+                                   nullptr,  nullptr, "OTHERS",        "CONTINUED"};
 
 std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& out) {
     if (problem_) return 0;
@@ -60,10 +60,9 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
                 base = next_time_base<kTimeLoop, kLoopThreshold>(base, std::int64_t{w & kTimeHighMask} << kTimeLowBits);
                 break;
             case kExtTrigger:
-                out.triggers->push_back(EventExtTrigger{static_cast<std::int16_t>(w & 1),
-                                                        base + ((w >> kTimeLowShift) & kTimeLowMask),
-                                                        static_cast<std::int16_t>((w >> kTriggerIdShift) &
-                                                                                  kTriggerIdMask)});
+                out.triggers->push_back(
+                    EventExtTrigger{static_cast<std::int16_t>(w & 1), base + ((w >> kTimeLowShift) & kTimeLowMask),
+                                    static_cast<std::int16_t>((w >> kTriggerIdShift) & kTriggerIdMask)});
                 break;
             default:  // OTHERS, CONTINUED and unknown types carry no CD or trigger event
                 break;
@@ -94,8 +93,8 @@ void Encoder::set_time(std::int64_t t, std::vector<std::uint8_t>& out) {
     if (th > time_high_) {
         if (loops_new - loops_now > kMaxLoopsPerGap) {
             throw std::invalid_argument(fmt::format(
-                "EVT2: time {} us is {} counter periods (2^34 us) after the previous event; shift the times first",
-                t, loops_new - loops_now));
+                "EVT2: time {} us is {} counter periods (2^34 us) after the previous event; shift the times first", t,
+                loops_new - loops_now));
         }
         // Cross each wrap as the sensor does: the counter's last value, then zero.
         for (std::int64_t loop = loops_now; loop < loops_new; ++loop) {
@@ -120,16 +119,16 @@ void Encoder::encode(std::span<const EventCD> cd, std::span<const EventExtTrigge
         if (j < triggers.size() && (i == cd.size() || triggers[j].t <= cd[i].t)) {
             const EventExtTrigger& e = triggers[j++];
             if (e.t < 0 || (e.p != 0 && e.p != 1) || e.id < 0 || e.id > static_cast<int>(kTriggerIdMask)) {
-                throw std::invalid_argument(fmt::format(
-                    "EVT2 cannot carry trigger (p={}, id={}, t={}): expected p 0 or 1, id 0-31, t >= 0", e.p, e.id,
-                    e.t));
+                throw std::invalid_argument(
+                    fmt::format("EVT2 cannot carry trigger (p={}, id={}, t={}): expected p 0 or 1, id 0-31, t >= 0",
+                                e.p, e.id, e.t));
             }
             set_time(e.t, out);
-            append_word(out, static_cast<std::uint32_t>((kExtTrigger << kTypeShift) |
-                                                        ((static_cast<std::uint32_t>(e.t) & kTimeLowMask)
-                                                         << kTimeLowShift) |
-                                                        (static_cast<std::uint32_t>(e.id) << kTriggerIdShift) |
-                                                        static_cast<std::uint32_t>(e.p)));
+            append_word(out,
+                        static_cast<std::uint32_t>((kExtTrigger << kTypeShift) |
+                                                   ((static_cast<std::uint32_t>(e.t) & kTimeLowMask) << kTimeLowShift) |
+                                                   (static_cast<std::uint32_t>(e.id) << kTriggerIdShift) |
+                                                   static_cast<std::uint32_t>(e.p)));
         } else {
             const EventCD& e = cd[i++];
             if (e.t < 0 || (e.p != 0 && e.p != 1) || e.x > kCoordMask || e.y > kCoordMask) {
@@ -139,10 +138,10 @@ void Encoder::encode(std::span<const EventCD> cd, std::span<const EventExtTrigge
                                 e.x, e.y, e.p, e.t));
             }
             set_time(e.t, out);
-            append_word(out, static_cast<std::uint32_t>(
-                                 (static_cast<std::uint32_t>(e.p) << kTypeShift) |
-                                 ((static_cast<std::uint32_t>(e.t) & kTimeLowMask) << kTimeLowShift) |
-                                 (std::uint32_t{e.x} << kXShift) | e.y));
+            append_word(out,
+                        static_cast<std::uint32_t>((static_cast<std::uint32_t>(e.p) << kTypeShift) |
+                                                   ((static_cast<std::uint32_t>(e.t) & kTimeLowMask) << kTimeLowShift) |
+                                                   (std::uint32_t{e.x} << kXShift) | e.y));
         }
     }
 }

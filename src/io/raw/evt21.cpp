@@ -11,9 +11,9 @@ constexpr std::int64_t kLoopThreshold = (std::int64_t{kTimeHighMask} - 10) << kT
 
 }  // namespace
 
-const WordTypeNames kWordTypeNames{"EVT_NEG", "EVT_POS", nullptr, nullptr,       nullptr, nullptr,
-                                   nullptr,   nullptr,   "EVT_TIME_HIGH", nullptr, "EXT_TRIGGER", nullptr,
-                                   nullptr,   nullptr,   "OTHERS",  "CONTINUED"};
+const WordTypeNames kWordTypeNames{"EVT_NEG", "EVT_POS", nullptr,         nullptr,    nullptr,       nullptr,
+                                   nullptr,   nullptr,   "EVT_TIME_HIGH", nullptr,    "EXT_TRIGGER", nullptr,
+                                   nullptr,   nullptr,   "OTHERS",        "CONTINUED"};
 
 std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& out) {
     if (problem_) return 0;
@@ -68,10 +68,10 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
                     base, static_cast<std::int64_t>((w >> kTimeHighShift) & kTimeHighMask) << kTimeLowBits);
                 break;
             case kExtTrigger:
-                out.triggers->push_back(EventExtTrigger{
-                    static_cast<std::int16_t>((w >> kTriggerEdgeShift) & 1),
-                    base + static_cast<std::int64_t>((w >> kTimeLowShift) & kTimeLowMask),
-                    static_cast<std::int16_t>((w >> kTriggerIdShift) & kTriggerIdMask)});
+                out.triggers->push_back(
+                    EventExtTrigger{static_cast<std::int16_t>((w >> kTriggerEdgeShift) & 1),
+                                    base + static_cast<std::int64_t>((w >> kTimeLowShift) & kTimeLowMask),
+                                    static_cast<std::int16_t>((w >> kTriggerIdShift) & kTriggerIdMask)});
                 break;
             default:
                 break;

@@ -25,10 +25,10 @@ constexpr unsigned kVectorBaseCeiling = 1u << 12;
 // store).
 constexpr std::uint32_t kCommonTypes = (1u << kAddrY) | (1u << kAddrX) | (1u << kVectBaseX) | (1u << kTimeLow);
 struct CommonWord {
-    std::uint32_t row = 0;       // all ones: the payload is the new row
-    std::uint32_t base = 0;      // all ones: the payload and bit 11 are the new vector base and polarity
-    std::uint32_t emit = 0;      // 1: one event at (payload, row)
-    std::int64_t time_low = 0;   // all ones: the low 12 bits are the new time low
+    std::uint32_t row = 0;      // all ones: the payload is the new row
+    std::uint32_t base = 0;     // all ones: the payload and bit 11 are the new vector base and polarity
+    std::uint32_t emit = 0;     // 1: one event at (payload, row)
+    std::int64_t time_low = 0;  // all ones: the low 12 bits are the new time low
     std::uint64_t count_lane = 0;
 };
 constexpr std::array<CommonWord, 16> kCommonWords = [] {
@@ -47,10 +47,9 @@ inline std::uint16_t word(unsigned type, unsigned payload) {
 
 }  // namespace
 
-const WordTypeNames kWordTypeNames{"EVT_ADDR_Y",   "EM_ADDR_Y",     "EVT_ADDR_X", "VECT_BASE_X",
-                                   "VECT_12",      "VECT_8",        "EVT_TIME_LOW", "CONTINUED_4",
-                                   "EVT_TIME_HIGH", nullptr,        "EXT_TRIGGER", nullptr,
-                                   nullptr,        "IMU",           "OTHERS",     "CONTINUED_12"};
+const WordTypeNames kWordTypeNames{
+    "EVT_ADDR_Y",    "EM_ADDR_Y", "EVT_ADDR_X",  "VECT_BASE_X", "VECT_12", "VECT_8", "EVT_TIME_LOW", "CONTINUED_4",
+    "EVT_TIME_HIGH", nullptr,     "EXT_TRIGGER", nullptr,       nullptr,   "IMU",    "OTHERS",       "CONTINUED_12"};
 
 Decoder::Decoder(Geometry geometry) : DecoderBase(geometry) {
     payload_limit_.fill(~0u);
@@ -76,30 +75,31 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
     while (p < end) {
         // A block of words that cannot overflow the CD buffer (a word emits at most 12 events) nor the packed word
         // counts, so that the loop over its words checks neither.
-        const auto words = std::min<std::size_t>({static_cast<std::size_t>(end - p) / kWordBytes,
-                                                  static_cast<std::size_t>(cd_end - cd) / kMaxEventsPerWord,
-                                                  kMaxBlockWords});
+        const auto words =
+            std::min<std::size_t>({static_cast<std::size_t>(end - p) / kWordBytes,
+                                   static_cast<std::size_t>(cd_end - cd) / kMaxEventsPerWord, kMaxBlockWords});
         if (words == 0) break;
         const std::uint8_t* const block_end = p + words * kWordBytes;
-        // Decode with a cheap conservative test (a row or column beyond the sensor raises a flag); only if it is
-        // raised, decode the block again from where it started, checking every event, so as to stop at the exact
-        // word with every event before it kept.
-        const State before = s;
-        EventCD* const block_cd = cd;
-        const std::size_t block_triggers = out.triggers->size();
-        const WordCounts block_counts = counts_;
-        if (!decode_block<false>(p, block_end, 0, s, cd, *out.triggers).second) [[unlikely]] {
+        // Decode with a cheap conservative test: a row or column word beyond the sensor raises a flag (and so
+        // does starting on such a row). Only then is the block decoded again from where it started, checking every
+        // event, to stop at the exact word with every event before it kept.
+        if (s.y < limits_.height) {
+            const State before = s;
+            EventCD* const block_cd = cd;
+            const std::size_t block_triggers = out.triggers->size();
+            const WordCounts block_counts = counts_;
+            if (decode_block<false>(p, block_end, 0, s, cd, *out.triggers).second) [[likely]] {
+                p = block_end;
+                continue;
+            }
             s = before;
             cd = block_cd;
             out.triggers->resize(block_triggers);
             counts_ = block_counts;
-            p = decode_block<true>(p, block_end, consumed_ + static_cast<std::uint64_t>(p - begin), s, cd,
-                                   *out.triggers)
-                    .first;
-            if (problem_) break;
-            continue;
         }
-        p = block_end;
+        p = decode_block<true>(p, block_end, consumed_ + static_cast<std::uint64_t>(p - begin), s, cd, *out.triggers)
+                .first;
+        if (problem_) break;
     }
     state_ = s;
     out.cd_count = static_cast<std::size_t>(cd - out.cd);
@@ -110,8 +110,8 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
 
 template <bool kChecked>
 std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p, const std::uint8_t* const block_end,
-                                          std::uint64_t block_offset, State& state, EventCD*& cd_out,
-                                          std::vector<EventExtTrigger>& triggers) {
+                                                           std::uint64_t block_offset, State& state, EventCD*& cd_out,
+                                                           std::vector<EventExtTrigger>& triggers) {
     const std::uint8_t* const block_begin = p;
     EventCD* cd = cd_out;
     std::int64_t base = state.base;
@@ -300,21 +300,20 @@ void Encoder::encode(std::span<const EventCD> cd, std::span<const EventExtTrigge
         if (j < triggers.size() && (i == cd.size() || triggers[j].t <= cd[i].t)) {
             const EventExtTrigger& e = triggers[j++];
             if (e.t < 0 || (e.p != 0 && e.p != 1) || e.id < 0 || e.id > static_cast<int>(kTriggerIdMask)) {
-                throw std::invalid_argument(fmt::format(
-                    "EVT3 cannot carry trigger (p={}, id={}, t={}): expected p 0 or 1, id 0-15, t >= 0", e.p, e.id,
-                    e.t));
+                throw std::invalid_argument(
+                    fmt::format("EVT3 cannot carry trigger (p={}, id={}, t={}): expected p 0 or 1, id 0-15, t >= 0",
+                                e.p, e.id, e.t));
             }
             set_time(e.t, out);
-            append_word(out, word(kExtTrigger, (static_cast<unsigned>(e.id) << kTriggerIdShift) |
-                                                   static_cast<unsigned>(e.p)));
+            append_word(
+                out, word(kExtTrigger, (static_cast<unsigned>(e.id) << kTriggerIdShift) | static_cast<unsigned>(e.p)));
             continue;
         }
         // A run: same microsecond, row and polarity, x strictly rising. Triggers of this microsecond went first.
         const EventCD& head = cd[i];
         check(head);
         std::size_t k = i + 1;
-        while (k < cd.size() && cd[k].t == head.t && cd[k].y == head.y && cd[k].p == head.p &&
-               cd[k].x > cd[k - 1].x) {
+        while (k < cd.size() && cd[k].t == head.t && cd[k].y == head.y && cd[k].p == head.p && cd[k].x > cd[k - 1].x) {
             check(cd[k]);
             ++k;
         }

@@ -5,9 +5,9 @@
 
 #include <fmt/format.h>
 
+#include "../writer_impl.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/version.hpp"
-#include "../writer_impl.hpp"
 
 namespace ergbd::raw {
 namespace {
@@ -92,9 +92,9 @@ void apply_format_line(const std::string& value, RawHeader& h, const std::string
         if (key == "width" || key == "height") {
             const auto n = parse_int(val);
             if (!n || *n <= 0 || *n > 2048) {
-                throw InputError(name, std::nullopt,
-                                 fmt::format("header line '% format {}': {} '{}' is not a size from 1 to 2048", value,
-                                             key, val));
+                throw InputError(
+                    name, std::nullopt,
+                    fmt::format("header line '% format {}': {} '{}' is not a size from 1 to 2048", value, key, val));
             }
             (key == "width" ? width : height) = *n;
         } else if (key == "endianness") {
@@ -165,8 +165,7 @@ RawHeader parse_raw_header(std::span<const std::uint8_t> bytes, const std::strin
     const std::string* system_id_text = h.text.find("system_ID");
     std::optional<int> system_id = system_id_text ? parse_int(*system_id_text) : std::nullopt;
     if (const KnownCamera* c = find_camera(plugin ? *plugin : "", system_id)) {
-        const std::string camera = plugin ? fmt::format("plugin {}", *plugin)
-                                          : fmt::format("system ID {}", *system_id);
+        const std::string camera = plugin ? fmt::format("plugin {}", *plugin) : fmt::format("system ID {}", *system_id);
         if (!h.geometry.known()) {
             h.geometry = c->geometry;
             h.geometry_source = camera;
@@ -184,8 +183,8 @@ std::string make_raw_header(EventFormat format, Geometry geometry) {
     const char* name = format == EventFormat::Evt2 ? "EVT2" : format == EventFormat::Evt21 ? "EVT21" : "EVT3";
     std::string h = fmt::format("% date {}\n% evt {}\n", detail::header_date_now(), evt);
     if (geometry.known()) {
-        h += fmt::format("% format {};height={};width={}\n% geometry {}x{}\n", name, geometry.height,
-                         geometry.width, geometry.width, geometry.height);
+        h += fmt::format("% format {};height={};width={}\n% geometry {}x{}\n", name, geometry.height, geometry.width,
+                         geometry.width, geometry.height);
     } else {
         h += fmt::format("% format {}\n", name);
     }

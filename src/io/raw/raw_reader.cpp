@@ -44,10 +44,10 @@ public:
             } else if (!chunk_.empty() && chunk_.size() < Decoder::kWordBytes) {
                 // Chunks hold whole words, so a partial word can only be the end of the file.
                 truncated_tail_ = chunk_.size();
-                error_.set(InputError(
-                    source_->name(), info_.data_offset + decoder_.bytes_consumed(),
-                    fmt::format("the file is truncated: it ends with {} byte(s) of a {}-byte {} word", chunk_.size(),
-                                Decoder::kWordBytes, format_description(info_.format))));
+                error_.set(
+                    InputError(source_->name(), info_.data_offset + decoder_.bytes_consumed(),
+                               fmt::format("the file is truncated: it ends with {} byte(s) of a {}-byte {} word",
+                                           chunk_.size(), Decoder::kWordBytes, format_description(info_.format))));
                 done_ = true;
             } else if (used == 0 && !chunk_.empty()) {
                 break;  // the batch is full
@@ -123,23 +123,24 @@ std::unique_ptr<EventReader> make_raw_reader(std::unique_ptr<ByteSource> source,
         info.geometry = *options.geometry;
         info.geometry_source = "--geometry";
     }
-    if (info.geometry.known() && (info.geometry.width > raw::kMaxEvtCoordinate ||
-                                  info.geometry.height > raw::kMaxEvtCoordinate)) {
-        throw InputError(info.path, std::nullopt,
-                         fmt::format("geometry {} is beyond what EVT formats address (2048x2048)", info.geometry.str()));
+    if (info.geometry.known() &&
+        (info.geometry.width > raw::kMaxEvtCoordinate || info.geometry.height > raw::kMaxEvtCoordinate)) {
+        throw InputError(
+            info.path, std::nullopt,
+            fmt::format("geometry {} is beyond what EVT formats address (2048x2048)", info.geometry.str()));
     }
     const Geometry g = info.geometry;
     switch (info.format) {
         case EventFormat::Evt2:
             return std::make_unique<RawReader<raw::evt2::Decoder>>(std::move(source), std::move(info),
-                                                                    raw::evt2::Decoder(g), raw::evt2::kWordTypeNames);
+                                                                   raw::evt2::Decoder(g), raw::evt2::kWordTypeNames);
         case EventFormat::Evt21:
-            return std::make_unique<RawReader<raw::evt21::Decoder>>(
-                std::move(source), std::move(info), raw::evt21::Decoder(g, header.evt21_legacy_order),
-                raw::evt21::kWordTypeNames);
+            return std::make_unique<RawReader<raw::evt21::Decoder>>(std::move(source), std::move(info),
+                                                                    raw::evt21::Decoder(g, header.evt21_legacy_order),
+                                                                    raw::evt21::kWordTypeNames);
         case EventFormat::Evt3:
             return std::make_unique<RawReader<raw::evt3::Decoder>>(std::move(source), std::move(info),
-                                                                    raw::evt3::Decoder(g), raw::evt3::kWordTypeNames);
+                                                                   raw::evt3::Decoder(g), raw::evt3::kWordTypeNames);
         default:
             break;
     }

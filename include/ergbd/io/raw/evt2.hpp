@@ -52,8 +52,7 @@ class Encoder {
 public:
     /// Appends the words for `cd` and `triggers`, merged in time order (a trigger goes before CD events of the same
     /// microsecond), to `out`.
-    void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers,
-                std::vector<std::uint8_t>& out);
+    void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers, std::vector<std::uint8_t>& out);
 
 private:
     void set_time(std::int64_t t, std::vector<std::uint8_t>& out);

@@ -6,8 +6,8 @@
 
 #include <array>
 #include <cstdint>
-#include <utility>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "ergbd/io/raw/decoder.hpp"
@@ -52,8 +52,8 @@ public:
 
 private:
     struct State {
-        std::int64_t base = 0;      // wraps * 2^24 + (time_high << 12)
-        std::int64_t time = 0;      // base + time_low
+        std::int64_t base = 0;  // wraps * 2^24 + (time_high << 12)
+        std::int64_t time = 0;  // base + time_low
         std::uint32_t y = 0;
         std::uint32_t x_base = 0;
         std::uint32_t polarity = 0;
@@ -80,8 +80,7 @@ private:
 /// polarity not 0/1, negative time, trigger id above 15, or time running back across a counter wrap).
 class Encoder {
 public:
-    void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers,
-                std::vector<std::uint8_t>& out);
+    void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers, std::vector<std::uint8_t>& out);
 
 private:
     void set_time(std::int64_t t, std::vector<std::uint8_t>& out);

@@ -22,7 +22,7 @@ struct RawHeader {
     std::string format_source;          ///< which line said so
     Geometry geometry;                  ///< unknown if the header does not tell
     std::string geometry_source;
-    bool evt21_legacy_order = true;     ///< EVT 2.1 "endianness=legacy" (the default) swaps the 32-bit halves
+    bool evt21_legacy_order = true;  ///< EVT 2.1 "endianness=legacy" (the default) swaps the 32-bit halves
 };
 
 /// Parses the header at the start of `bytes` (the whole header, or all of a shorter file). `name` is for messages.
