@@ -119,7 +119,6 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
     std::uint32_t y = state.y;
     std::uint32_t x_base = state.x_base;
     std::uint32_t polarity = state.polarity;
-    std::uint32_t cd_rows = state.cd_rows;
     std::uint64_t common_counts = 0;  // four 16-bit lanes, see CommonWord::count_lane
     std::uint32_t suspect = 0;        // a row or column beyond the sensor was seen
     auto& by_type = counts_.by_type;
@@ -133,8 +132,9 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
             const CommonWord& op = kCommonWords[type];
             const std::uint32_t payload = w & kCoordMask;
             const std::uint32_t bit11 = (w >> kPolarityShift) & 1u;
-            const std::uint32_t emit = op.emit & cd_rows;
+            std::uint32_t emit = op.emit;
             if constexpr (kChecked) {
+                emit &= static_cast<std::uint32_t>(y != kEmRow);
                 if (emit != 0 && (payload >= limits_.width || y >= limits_.height)) {
                     fail_outside(block_offset + static_cast<std::uint64_t>(p - block_begin), payload, y);
                     break;
@@ -147,7 +147,6 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
                           static_cast<std::int16_t>(bit11), time};
             cd += emit;
             y = (y & ~op.row) | (payload & op.row);
-            cd_rows |= op.row & 1u;
             x_base = (x_base & ~op.base) | (payload & op.base);
             polarity = (polarity & ~op.base) | (bit11 & op.base);
             time = (time & ~op.time_low) | ((base + (w & kTimeMask)) & op.time_low);
@@ -156,7 +155,7 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
         }
         if constexpr (kChecked) {
             const std::uint32_t valid = w & (type == kVect12 ? 0xFFFu : type == kVect8 ? 0xFFu : 0u);
-            if (valid != 0 && cd_rows != 0) {
+            if (valid != 0 && y != kEmRow) {
                 const std::uint32_t x_last = x_base + 31u - static_cast<std::uint32_t>(std::countl_zero(valid));
                 if (x_last >= limits_.width || y >= limits_.height) {
                     fail_outside(block_offset + static_cast<std::uint64_t>(p - block_begin), x_last, y);
@@ -167,14 +166,17 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
         ++by_type[type];
         switch (type) {
             case kEmAddrY:
-                cd_rows = 0;
+                // Exposure-measurement events follow, which are not decoded. Rare: left to the checked pass, which
+                // knows the sentinel row.
+                y = kEmRow;
+                if constexpr (!kChecked) suspect = 1;
                 break;
             case kVect12:
             case kVect8: {
                 // Each vector word stands on its own: no fixed VECT_12, VECT_12, VECT_8 grouping is assumed.
                 const bool twelve = type == kVect12;
                 const std::uint32_t valid = w & (twelve ? 0xFFFu : 0xFFu);
-                if (cd_rows != 0 && valid != 0) {
+                if (valid != 0 && (!kChecked || y != kEmRow)) {
                     if constexpr (!kChecked) {
                         const std::uint32_t x_last = x_base + 31u - static_cast<std::uint32_t>(std::countl_zero(valid));
                         suspect |= static_cast<std::uint32_t>(x_last >= limits_.width);
@@ -202,7 +204,7 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
         }
     }
     flush_common_counts(common_counts);
-    state = State{base, time, y, x_base, polarity, cd_rows};
+    state = State{base, time, y, x_base, polarity};
     cd_out = cd;
     return {p, suspect == 0};
 }

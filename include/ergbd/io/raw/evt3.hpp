@@ -57,8 +57,10 @@ private:
         std::uint32_t y = 0;
         std::uint32_t x_base = 0;
         std::uint32_t polarity = 0;
-        std::uint32_t cd_rows = 1;  // 1 while the last row word was EVT_ADDR_Y (CD), 0 after EM_ADDR_Y
     };
+    // The row after EM_ADDR_Y: beyond any sensor, so that blocks with EM rows take the checked pass, which skips
+    // their events.
+    static constexpr std::uint32_t kEmRow = 0xFFFF;
 
     // Decodes [p, block_end), whose first byte is at `block_offset` in the stream. Returns where it stopped, and
     // false if a row or column beyond the sensor went by (the unchecked pass does not say whether an event was
