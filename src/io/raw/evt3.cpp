@@ -41,6 +41,17 @@ constexpr std::array<CommonWord, 16> kCommonWords = [] {
 }();
 constexpr std::size_t kMaxBlockWords = 0xFFFF;  // a lane cannot overflow within a block
 
+// Writes the events of a vector word: slot i is `first` moved i columns right, kept if bit i of `valid` is set.
+template <unsigned kSlots>
+inline EventCD* emit_vector(EventCD* cd, EventCD first, std::uint32_t valid) {
+    for (unsigned i = 0; i < kSlots; ++i) {
+        *cd = first;
+        cd->x = static_cast<std::uint16_t>(first.x + i);
+        cd += (valid >> i) & 1u;
+    }
+    return cd;
+}
+
 inline std::uint16_t word(unsigned type, unsigned payload) {
     return static_cast<std::uint16_t>((type << kTypeShift) | payload);
 }
@@ -181,11 +192,13 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
                         const std::uint32_t x_last = x_base + 31u - static_cast<std::uint32_t>(std::countl_zero(valid));
                         suspect |= static_cast<std::uint32_t>(x_last >= limits_.width);
                     }
-                    // All twelve slots written, one kept per valid bit: no branch on the bits.
-                    for (std::uint32_t i = 0; i < 12; ++i) {
-                        *cd = EventCD{static_cast<std::uint16_t>(x_base + i), static_cast<std::uint16_t>(y),
-                                      static_cast<std::int16_t>(polarity), time};
-                        cd += (valid >> i) & 1u;
+                    // Every slot written, one kept per valid bit: no branch on the bits.
+                    const EventCD slot{static_cast<std::uint16_t>(x_base), static_cast<std::uint16_t>(y),
+                                       static_cast<std::int16_t>(polarity), time};
+                    if (twelve) {
+                        cd = emit_vector<12>(cd, slot, valid);
+                    } else {
+                        cd = emit_vector<8>(cd, slot, valid);
                     }
                 }
                 x_base = std::min(x_base + (twelve ? 12u : 8u), kVectorBaseCeiling);
