@@ -20,26 +20,14 @@ constexpr std::int64_t kMaxLoopsPerGap = 1 << 16;
 // The vector base saturates here, beyond any sensor (events from it fail the geometry check) but low enough that
 // base + 11 still fits an EventCD's 16-bit x: a flood of vector words cannot wrap it around to a valid column.
 constexpr unsigned kVectorBaseCeiling = 1u << 12;
-// The word types decoded on the branch-free path, and what each does to the state, as masks. Their counts go to
-// 16-bit lanes of one register (a counter in memory indexed by type would chain each word to the last through a
-// store).
+// The word types decoded on the branch-free path. What each does to the state is a row of masks in a table (see
+// Decoder::CommonWord); their counts, and whether a coordinate beyond the sensor went by, are lanes of one
+// register: kept in memory indexed by type they would chain each word to the last through a store.
 constexpr std::uint32_t kCommonTypes = (1u << kAddrY) | (1u << kAddrX) | (1u << kVectBaseX) | (1u << kTimeLow);
-struct CommonWord {
-    std::uint32_t row = 0;      // all ones: the payload is the new row
-    std::uint32_t base = 0;     // all ones: the payload and bit 11 are the new vector base and polarity
-    std::uint32_t emit = 0;     // 1: one event at (payload, row)
-    std::int64_t time_low = 0;  // all ones: the low 12 bits are the new time low
-    std::uint64_t count_lane = 0;
-};
-constexpr std::array<CommonWord, 16> kCommonWords = [] {
-    std::array<CommonWord, 16> ops{};
-    ops[kAddrY] = {.row = ~0u, .count_lane = std::uint64_t{1}};
-    ops[kAddrX] = {.emit = 1, .count_lane = std::uint64_t{1} << 16};
-    ops[kVectBaseX] = {.base = ~0u, .count_lane = std::uint64_t{1} << 32};
-    ops[kTimeLow] = {.time_low = ~std::int64_t{0}, .count_lane = std::uint64_t{1} << 48};
-    return ops;
-}();
-constexpr std::size_t kMaxBlockWords = 0xFFFF;  // a lane cannot overflow within a block
+constexpr unsigned kLaneBits = 13;  // lane 0: suspect words; lanes 1-4: EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X, TIME_LOW
+constexpr std::uint64_t kLaneMask = (std::uint64_t{1} << kLaneBits) - 1;
+constexpr std::size_t kMaxBlockWords = kLaneMask;  // so that no lane overflows within a block
+constexpr std::uint64_t lane(unsigned i) { return std::uint64_t{1} << (i * kLaneBits); }
 
 // Writes the events of a vector word: slot i is `first` moved i columns right, kept if bit i of `valid` is set.
 template <unsigned kSlots>
@@ -63,9 +51,10 @@ const WordTypeNames kWordTypeNames{
     "EVT_TIME_HIGH", nullptr,     "EXT_TRIGGER", nullptr,       nullptr,   "IMU",    "OTHERS",       "CONTINUED_12"};
 
 Decoder::Decoder(Geometry geometry) : DecoderBase(geometry) {
-    payload_limit_.fill(~0u);
-    payload_limit_[kAddrX] = limits_.width;
-    payload_limit_[kAddrY] = limits_.height;
+    common_[kAddrY] = {.row = ~0u, .last_valid = limits_.height - 1, .count_lane = lane(1)};
+    common_[kAddrX] = {.emit_bytes = sizeof(EventCD), .last_valid = limits_.width - 1, .count_lane = lane(2)};
+    common_[kVectBaseX] = {.base = ~0u, .count_lane = lane(3)};
+    common_[kTimeLow] = {.time_low = ~std::int64_t{0}, .count_lane = lane(4)};
 }
 
 std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& out) {
@@ -130,8 +119,7 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
     std::uint32_t y = state.y;
     std::uint32_t x_base = state.x_base;
     std::uint32_t polarity = state.polarity;
-    std::uint64_t common_counts = 0;  // four 16-bit lanes, see CommonWord::count_lane
-    std::uint32_t suspect = 0;        // a row or column beyond the sensor was seen
+    std::uint64_t lanes = 0;  // counts of the common word types, and of suspect words (see kLaneBits)
     auto& by_type = counts_.by_type;
     for (; p < block_end; p += kWordBytes) {
         const std::uint32_t w = load_le<std::uint16_t>(p);
@@ -140,28 +128,28 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
             // EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X and EVT_TIME_LOW are nine words in ten of real data. They update
             // the state through the masks of their table entry, without a branch on the type: a switch mispredicts
             // on most words, and that was a third of the decoding time.
-            const CommonWord& op = kCommonWords[type];
+            const CommonWord& op = common_[type];
             const std::uint32_t payload = w & kCoordMask;
             const std::uint32_t bit11 = (w >> kPolarityShift) & 1u;
-            std::uint32_t emit = op.emit;
+            std::uint32_t emit_bytes = op.emit_bytes;
             if constexpr (kChecked) {
-                emit &= static_cast<std::uint32_t>(y != kEmRow);
-                if (emit != 0 && (payload >= limits_.width || y >= limits_.height)) {
+                if (y == kEmRow) emit_bytes = 0;
+                if (emit_bytes != 0 && (payload >= limits_.width || y >= limits_.height)) {
                     fail_outside(block_offset + static_cast<std::uint64_t>(p - block_begin), payload, y);
                     break;
                 }
             } else {
-                suspect |= static_cast<std::uint32_t>(payload >= payload_limit_[type]);
+                lanes += (op.last_valid - payload) >> 31;  // 1 if the payload is beyond the sensor (it wraps)
             }
             // Written always (there is room), kept only for an event.
             *cd = EventCD{static_cast<std::uint16_t>(payload), static_cast<std::uint16_t>(y),
                           static_cast<std::int16_t>(bit11), time};
-            cd += emit;
+            cd = reinterpret_cast<EventCD*>(reinterpret_cast<char*>(cd) + emit_bytes);
             y = (y & ~op.row) | (payload & op.row);
             x_base = (x_base & ~op.base) | (payload & op.base);
             polarity = (polarity & ~op.base) | (bit11 & op.base);
             time = (time & ~op.time_low) | ((base + (w & kTimeMask)) & op.time_low);
-            common_counts += op.count_lane;
+            lanes += op.count_lane;
             continue;
         }
         if constexpr (kChecked) {
@@ -180,7 +168,7 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
                 // Exposure-measurement events follow, which are not decoded. Rare: left to the checked pass, which
                 // knows the sentinel row.
                 y = kEmRow;
-                if constexpr (!kChecked) suspect = 1;
+                if constexpr (!kChecked) lanes += 1;
                 break;
             case kVect12:
             case kVect8: {
@@ -190,7 +178,7 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
                 if (valid != 0 && (!kChecked || y != kEmRow)) {
                     if constexpr (!kChecked) {
                         const std::uint32_t x_last = x_base + 31u - static_cast<std::uint32_t>(std::countl_zero(valid));
-                        suspect |= static_cast<std::uint32_t>(x_last >= limits_.width);
+                        lanes += std::uint64_t{x_last >= limits_.width};
                     }
                     // Every slot written, one kept per valid bit: no branch on the bits.
                     const EventCD slot{static_cast<std::uint16_t>(x_base), static_cast<std::uint16_t>(y),
@@ -216,17 +204,17 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
                 break;
         }
     }
-    flush_common_counts(common_counts);
+    flush_common_counts(lanes);
     state = State{base, time, y, x_base, polarity};
     cd_out = cd;
-    return {p, suspect == 0};
+    return {p, (lanes & kLaneMask) == 0};
 }
 
-void Decoder::flush_common_counts(std::uint64_t packed) {
-    counts_.by_type[kAddrY] += packed & 0xFFFF;
-    counts_.by_type[kAddrX] += (packed >> 16) & 0xFFFF;
-    counts_.by_type[kVectBaseX] += (packed >> 32) & 0xFFFF;
-    counts_.by_type[kTimeLow] += packed >> 48;
+void Decoder::flush_common_counts(std::uint64_t lanes) {
+    counts_.by_type[kAddrY] += (lanes >> kLaneBits) & kLaneMask;
+    counts_.by_type[kAddrX] += (lanes >> (2 * kLaneBits)) & kLaneMask;
+    counts_.by_type[kVectBaseX] += (lanes >> (3 * kLaneBits)) & kLaneMask;
+    counts_.by_type[kTimeLow] += (lanes >> (4 * kLaneBits)) & kLaneMask;
 }
 
 void Encoder::set_time(std::int64_t t, std::vector<std::uint8_t>& out) {

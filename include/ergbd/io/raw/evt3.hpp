@@ -70,10 +70,20 @@ private:
     std::pair<const std::uint8_t*, bool> decode_block(const std::uint8_t* p, const std::uint8_t* block_end,
                                                       std::uint64_t block_offset, State& state, EventCD*& cd,
                                                       std::vector<EventExtTrigger>& triggers);
-    void flush_common_counts(std::uint64_t packed);
+    void flush_common_counts(std::uint64_t lanes);
+
+    // What a common word (EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X, EVT_TIME_LOW) does to the state, as masks.
+    struct CommonWord {
+        std::uint32_t row = 0;        // all ones: the payload is the new row
+        std::uint32_t base = 0;       // all ones: the payload and bit 11 are the new vector base and polarity
+        std::uint32_t emit_bytes = 0;           // sizeof(EventCD): one event at (payload, row)
+        std::uint32_t last_valid = 0x7FFFFFFF;  // a payload above it is beyond the sensor
+        std::int64_t time_low = 0;    // all ones: the low 12 bits are the new time low
+        std::uint64_t count_lane = 0; // the word's lane in the packed counts
+    };
 
     State state_;
-    std::array<std::uint32_t, 16> payload_limit_{};  // per word type: a payload at or above it is suspect
+    std::array<CommonWord, 16> common_{};  // by word type; the limits are this decoder's geometry
 };
 
 /// Encodes events into EVT 3.0 words, continuing from one call to the next. Consecutive CD events of the same
