@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <unistd.h>
 
@@ -67,10 +69,29 @@ private:
     bool shown_ = false;
 };
 
+/// Refuses an output that would replace a file the conversion reads (the input, or the trigger file beside it).
+void check_not_overwriting(const RecordingInfo& input, const std::filesystem::path& output, EventFormat format) {
+    std::vector<std::filesystem::path> reads{input.path};
+    if (!input.trigger_path.empty()) reads.emplace_back(input.trigger_path);
+    std::vector<std::filesystem::path> writes{output};
+    if (format == EventFormat::Dat || format == EventFormat::Csv) writes.push_back(trigger_sibling_path(output));
+    for (const auto& w : writes) {
+        for (const auto& r : reads) {
+            std::error_code ec;
+            if (std::filesystem::exists(w, ec) && std::filesystem::equivalent(w, r, ec)) {
+                throw std::invalid_argument(
+                    fmt::format("writing {} would replace {}, which this conversion reads: choose another output name",
+                                w.string(), r.string()));
+            }
+        }
+    }
+}
+
 void run_convert(const ConvertOptions& o) {
     auto reader = open_reader(o.input, o.input_options.reader_options());
     const RecordingInfo& info = reader->info();
     const EventFormat format = output_format(o, info.format);
+    check_not_overwriting(info, o.output, format);
     auto writer = open_writer(o.output, format, {.geometry = info.geometry});
 
     const timestamp_us start = o.start_us.value_or(std::numeric_limits<timestamp_us>::min());

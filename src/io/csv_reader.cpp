@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <charconv>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
@@ -24,7 +25,8 @@ public:
             const auto newline = std::find(chunk_.begin(), chunk_.end(), std::uint8_t{'\n'});
             if (newline != chunk_.end()) {
                 const auto n = static_cast<std::size_t>(newline - chunk_.begin());
-                if (carry_.empty()) {
+                const std::size_t carried = carry_.size();  // the start of the line, from the previous chunk
+                if (carried == 0) {
                     line = std::string_view(reinterpret_cast<const char*>(chunk_.data()), n);
                 } else {
                     carry_.append(reinterpret_cast<const char*>(chunk_.data()), n);
@@ -33,10 +35,10 @@ public:
                     line = line_buffer_;
                 }
                 chunk_ = chunk_.subspan(n + 1);
-                return finish(line, n + 1);
+                return finish(line, carried + n + 1);
             }
             if (carry_.size() + chunk_.size() > kMaxLineBytes) {
-                throw InputError(source_->name(), line_offset_,
+                throw InputError(source_->name(), next_offset_,
                                  fmt::format("line {} is longer than {} bytes: not a CSV event file", line_number_ + 1,
                                              kMaxLineBytes));
             }
@@ -96,6 +98,9 @@ bool parse_fields(std::string_view line, std::array<std::int64_t, N>& out) {
     return p == end;
 }
 
+// Times beyond this (146,000 years) are refused, so that differences of times cannot overflow downstream.
+constexpr std::int64_t kMaxTime = std::int64_t{1} << 62;
+
 bool is_comment_or_blank(std::string_view line) {
     return line.empty() || line.front() == '%' || line.front() == '#';
 }
@@ -110,7 +115,7 @@ public:
     CsvRecordFile(std::unique_ptr<ByteSource> source, Geometry geometry)
         : lines_(std::move(source)), geometry_(geometry) {}
 
-    std::size_t read(std::vector<Event>& out, std::size_t max) override {
+    std::size_t read(BatchVector<Event>& out, std::size_t max) override {
         if (done_) {
             if (error_.pending()) error_.raise();
             return 0;
@@ -153,7 +158,7 @@ public:
     }
 
 private:
-    bool parse(std::string_view line, std::vector<EventCD>& out) {
+    bool parse(std::string_view line, EventCDBuffer& out) {
         std::array<std::int64_t, 4> f{};
         if (!parse_fields(line, f)) return fail(line, "expected four integers x,y,p,t");
         const auto [x, y, p, t] = f;
@@ -162,6 +167,7 @@ private:
                                                 : "x,y outside 0-65535");
         }
         if (p != 0 && p != 1) return fail(line, "expected polarity 0 or 1");
+        if (t < -kMaxTime || t > kMaxTime) return fail(line, "expected a time within +-2^62 us");
         out.push_back(
             EventCD{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::int16_t>(p), t});
         return true;
@@ -172,6 +178,7 @@ private:
         const auto [p, id, t] = f;
         if (p != 0 && p != 1) return fail(line, "expected polarity 0 or 1");
         if (id < 0 || id > 32767) return fail(line, "expected a channel id from 0 to 32767");
+        if (t < -kMaxTime || t > kMaxTime) return fail(line, "expected a time within +-2^62 us");
         out.push_back(EventExtTrigger{static_cast<std::int16_t>(p), t, static_cast<std::int16_t>(id)});
         return true;
     }
@@ -190,39 +197,55 @@ private:
     DeferredError error_;
 };
 
-/// The "%geometry:W,H" line OpenEB's CSV tools write first.
-Geometry csv_geometry(ByteSource& source) {
+struct CsvLayout {
+    Geometry geometry;             ///< from OpenEB's "%geometry:W,H" first line
+    std::optional<bool> triggers;  ///< the first event line has three fields (p,id,t), not four; unset if none
+};
+
+CsvLayout csv_layout(ByteSource& source) {
+    CsvLayout layout;
     const std::vector<std::uint8_t> prefix = read_prefix(source, 4096);
-    const std::string_view text(reinterpret_cast<const char*>(prefix.data()), prefix.size());
-    constexpr std::string_view kKey = "%geometry:";
-    if (!text.starts_with(kKey)) return {};
-    const std::string_view rest = text.substr(kKey.size(), text.find('\n') - kKey.size());
-    std::array<std::int64_t, 2> wh{};
-    std::string_view trimmed = rest;
-    if (!trimmed.empty() && trimmed.back() == '\r') trimmed.remove_suffix(1);
-    if (!parse_fields(trimmed, wh) || wh[0] <= 0 || wh[1] <= 0 || wh[0] > 65535 || wh[1] > 65535) {
-        throw InputError(source.name(), 0, fmt::format("'%geometry:{}': expected %geometry:WIDTH,HEIGHT", trimmed));
+    std::string_view text(reinterpret_cast<const char*>(prefix.data()), prefix.size());
+    for (bool first = true; !text.empty(); first = false) {
+        const std::size_t end = std::min(text.find('\n'), text.size());
+        std::string_view line = text.substr(0, end);
+        text.remove_prefix(std::min(end + 1, text.size()));
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        constexpr std::string_view kKey = "%geometry:";
+        if (first && line.starts_with(kKey)) {
+            std::array<std::int64_t, 2> wh{};
+            const std::string_view value = line.substr(kKey.size());
+            if (!parse_fields(value, wh) || wh[0] <= 0 || wh[1] <= 0 || wh[0] > 65535 || wh[1] > 65535) {
+                throw InputError(source.name(), 0, fmt::format("'{}': expected %geometry:WIDTH,HEIGHT", line));
+            }
+            layout.geometry = {static_cast<int>(wh[0]), static_cast<int>(wh[1])};
+            continue;
+        }
+        if (is_comment_or_blank(line) || !starts_like_number(line)) continue;
+        layout.triggers = std::count(line.begin(), line.end(), ',') == 2;
+        break;
     }
-    return {static_cast<int>(wh[0]), static_cast<int>(wh[1])};
+    return layout;
 }
 
 }  // namespace
 
 std::unique_ptr<EventReader> make_csv_reader(std::unique_ptr<ByteSource> source,
-                                             std::unique_ptr<ByteSource> trigger_source, bool triggers_only,
+                                             std::unique_ptr<ByteSource> trigger_source, bool named_as_triggers,
                                              const ReaderOptions& options) {
     RecordingInfo info;
     info.path = source->name();
     info.size_bytes = source->size();
     info.format = EventFormat::Csv;
     info.format_source = "CSV lines";
-    info.geometry = csv_geometry(*source);
+    const CsvLayout layout = csv_layout(*source);
+    info.geometry = layout.geometry;
     info.geometry_source = info.geometry.known() ? "'%geometry:' line" : "unknown";
     if (options.geometry) {
         info.geometry = *options.geometry;
         info.geometry_source = "--geometry";
     }
-    if (triggers_only) {
+    if (layout.triggers.value_or(named_as_triggers)) {
         auto triggers = std::make_unique<CsvRecordFile<EventExtTrigger>>(std::move(source), Geometry{});
         return std::make_unique<PairedReader>(std::move(info), nullptr, std::move(triggers));
     }

@@ -1,6 +1,8 @@
 // Writing CSV: "x,y,p,t" per CD event after OpenEB's "%geometry:W,H" line; "p,id,t" per trigger edge in
 // "<name>_trigger.csv" beside it.
 
+#include <stdexcept>
+
 #include <fmt/format.h>
 
 #include "ergbd/io/reader.hpp"
@@ -12,43 +14,54 @@ namespace {
 
 class CsvWriter final : public EventWriter {
 public:
-    CsvWriter(const std::filesystem::path& path, Geometry geometry) : cd_(path), triggers_(trigger_sibling_path(path)) {
+    CsvWriter(const std::filesystem::path& path, Geometry geometry)
+        : cd_(path), triggers_(trigger_sibling_path(path)), geometry_(geometry) {
         if (geometry.known()) cd_.write(fmt::format("%geometry:{},{}\n", geometry.width, geometry.height));
-    }
-    ~CsvWriter() override {
-        try {
-            close();
-        } catch (...) {  // a destructor must not throw; call close() to see the error
-        }
     }
 
     void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
+        // What the CSV reader refuses is refused here, before anything is written.
+        check_inside(cd, geometry_, "CSV");
         for (const EventCD& e : cd) {
-            fmt::format_to(std::back_inserter(cd_text_), "{},{},{},{}\n", e.x, e.y, e.p, e.t);
-            if (cd_text_.size() >= kFlushBytes) flush(cd_, cd_text_);
+            if ((e.p != 0 && e.p != 1) || e.t < -kMaxTime || e.t > kMaxTime) {
+                throw std::invalid_argument(
+                    fmt::format("CSV: CD event (x={}, y={}, p={}, t={}): expected p 0 or 1 and |t| <= 2^62 us", e.x,
+                                e.y, e.p, e.t));
+            }
         }
         for (const EventExtTrigger& e : triggers) {
-            fmt::format_to(std::back_inserter(trigger_text_), "{},{},{}\n", e.p, e.id, e.t);
+            if ((e.p != 0 && e.p != 1) || e.id < 0 || e.t < -kMaxTime || e.t > kMaxTime) {
+                throw std::invalid_argument(fmt::format(
+                    "CSV: trigger (p={}, id={}, t={}): expected p 0 or 1, id >= 0 and |t| <= 2^62 us", e.p, e.id, e.t));
+            }
         }
-        flush(triggers_, trigger_text_);
+        fmt::memory_buffer text;
+        for (const EventCD& e : cd) {
+            fmt::format_to(std::back_inserter(text), "{},{},{},{}\n", e.x, e.y, e.p, e.t);
+            if (text.size() >= OutputFile::kFlushBytes) flush(cd_, text);
+        }
+        flush(cd_, text);
+        for (const EventExtTrigger& e : triggers)
+            fmt::format_to(std::back_inserter(text), "{},{},{}\n", e.p, e.id, e.t);
+        flush(triggers_, text);
     }
     void close() override {
-        flush(cd_, cd_text_);
         cd_.close();
         triggers_.close();
     }
     [[nodiscard]] std::vector<std::filesystem::path> paths() const override { return {cd_.path(), triggers_.path()}; }
 
 private:
-    static void flush(OutputFile& file, std::string& text) {
-        file.write(text);
+    static constexpr std::int64_t kMaxTime = std::int64_t{1} << 62;  // as the CSV reader
+
+    static void flush(OutputFile& file, fmt::memory_buffer& text) {
+        file.write(std::string_view(text.data(), text.size()));
         text.clear();
     }
 
     OutputFile cd_;
     OutputFile triggers_;
-    std::string cd_text_;
-    std::string trigger_text_;
+    Geometry geometry_;
 };
 
 }  // namespace

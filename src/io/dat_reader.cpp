@@ -1,7 +1,5 @@
 // Reading DAT files: one RecordFile per file, paired by PairedReader.
 
-#include <charconv>
-
 #include <fmt/format.h>
 
 #include "ergbd/io/dat.hpp"
@@ -20,11 +18,7 @@ struct DatHeader {
 
 std::optional<int> header_int(const PercentHeader& h, std::string_view key) {
     const std::string* v = h.find(key);
-    if (v == nullptr) return std::nullopt;
-    int n = 0;
-    const auto [ptr, ec] = std::from_chars(v->data(), v->data() + v->size(), n);
-    if (ec != std::errc{} || ptr != v->data() + v->size()) return std::nullopt;
-    return n;
+    return v != nullptr ? parse_int(*v) : std::nullopt;
 }
 
 DatHeader parse_dat_header(std::span<const std::uint8_t> prefix, const std::string& name, bool headerless_ok) {
@@ -81,7 +75,7 @@ public:
         source_->seek(data_offset);
     }
 
-    std::size_t read(std::vector<Event>& out, std::size_t max) override {
+    std::size_t read(BatchVector<Event>& out, std::size_t max) override {
         if (done_) {
             if (error_.pending()) error_.raise();
             return 0;
@@ -103,10 +97,9 @@ public:
             const std::uint8_t* p = chunk_.data();
             const auto t_raw = raw::load_le<std::uint32_t>(p);
             const auto word = raw::load_le<std::uint32_t>(p + 4);
-            if (t_raw < last_t_raw_ && last_t_raw_ - t_raw > (std::uint32_t{1} << 31)) ++wraps_;
-            const timestamp_us t = wraps_ * dat::kTimeWrap + t_raw;
+            const timestamp_us t = unwrap(t_raw);
             if (!decode(word, t, out)) break;
-            last_t_raw_ = t_raw;
+            last_t_ = t;
             chunk_ = chunk_.subspan(dat::kRecordBytes);
             ++records_;
             ++n;
@@ -125,7 +118,7 @@ public:
     }
 
 private:
-    bool decode(std::uint32_t word, timestamp_us t, std::vector<EventCD>& out) {
+    bool decode(std::uint32_t word, timestamp_us t, EventCDBuffer& out) {
         const unsigned x = word & dat::kCoordMask;
         const unsigned y = (word >> dat::kYShift) & dat::kCoordMask;
         const unsigned p = word >> dat::kPolarityShift;
@@ -145,6 +138,17 @@ private:
                                       static_cast<std::int16_t>((word >> dat::kTriggerIdShift) & dat::kTriggerIdMask)});
         return true;
     }
+    // The 32-bit time as the full time nearest the previous event's: forward across a wrap, or a few microseconds
+    // back across one, both come out right as long as steps stay below 2^31 us (the writer guarantees it).
+    timestamp_us unwrap(std::uint32_t t_raw) {
+        if (last_t_ < 0) return t_raw;
+        const timestamp_us epoch = last_t_ & ~(dat::kTimeWrap - 1);
+        timestamp_us t = epoch + t_raw;
+        if (t - last_t_ > dat::kTimeWrap / 2 && epoch > 0) t -= dat::kTimeWrap;
+        if (last_t_ - t > dat::kTimeWrap / 2) t += dat::kTimeWrap;
+        if ((t >> 32) > (last_t_ >> 32)) ++wraps_;
+        return t;
+    }
     bool fail(std::string message) {
         error_.set(InputError(source_->name(), bytes_consumed(), std::move(message)));
         done_ = true;
@@ -156,7 +160,7 @@ private:
     Geometry geometry_;
     std::span<const std::uint8_t> chunk_;
     std::uint64_t records_ = 0;
-    std::uint32_t last_t_raw_ = 0;
+    timestamp_us last_t_ = -1;
     std::int64_t wraps_ = 0;
     std::uint64_t truncated_ = 0;
     bool done_ = false;

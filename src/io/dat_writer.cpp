@@ -7,7 +7,7 @@
 #include "ergbd/io/dat.hpp"
 #include "ergbd/io/reader.hpp"
 #include "output_file.hpp"
-#include "raw/word_writer.hpp"
+#include "raw/encoding.hpp"
 #include "writer_impl.hpp"
 
 namespace ergbd::detail {
@@ -27,8 +27,8 @@ public:
     }
 
     void put(timestamp_us t, std::uint32_t word) {
-        // The reader unwraps 32-bit time by watching for large falls, so the first time must fit in 32 bits and no
-        // step may exceed half the range.
+        // The reader unwraps 32-bit time to the value nearest the previous one, so the first time must fit in 32
+        // bits and no step, forward or back, may reach half the range.
         const bool first = last_t_ < 0;
         if (t < 0 || (first && t >= dat::kTimeWrap) ||
             (!first && (t - last_t_ >= dat::kTimeWrap / 2 || last_t_ - t >= dat::kTimeWrap / 2))) {
@@ -38,39 +38,27 @@ public:
                 t, last_t_));
         }
         last_t_ = t;
-        raw::append_word(buffer_, static_cast<std::uint32_t>(t & 0xFFFFFFFF));
-        raw::append_word(buffer_, word);
-        if (buffer_.size() >= kFlushBytes) flush();
+        raw::append_word(file_.buffer(), static_cast<std::uint32_t>(t & 0xFFFFFFFF));
+        raw::append_word(file_.buffer(), word);
+        file_.flush_if_full();
     }
-    void close() {
-        flush();
-        file_.close();
-    }
+    void close() { file_.close(); }
     [[nodiscard]] const std::filesystem::path& path() const { return file_.path(); }
 
 private:
-    void flush() {
-        file_.write(buffer_);
-        buffer_.clear();
-    }
-
     OutputFile file_;
-    std::vector<std::uint8_t> buffer_;
     timestamp_us last_t_ = -1;
 };
 
 class DatWriter final : public EventWriter {
 public:
     DatWriter(const std::filesystem::path& path, Geometry geometry)
-        : cd_(path, dat::kEventCd, geometry), triggers_(trigger_sibling_path(path), dat::kEventExtTrigger, {}) {}
-    ~DatWriter() override {
-        try {
-            close();
-        } catch (...) {  // a destructor must not throw; call close() to see the error
-        }
-    }
+        : cd_(path, dat::kEventCd, geometry),
+          triggers_(trigger_sibling_path(path), dat::kEventExtTrigger, {}),
+          geometry_(geometry) {}
 
     void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
+        check_inside(cd, geometry_, "DAT");
         for (const EventCD& e : cd) {
             if (e.x > dat::kCoordMask || e.y > dat::kCoordMask || (e.p != 0 && e.p != 1)) {
                 throw std::invalid_argument(
@@ -98,6 +86,7 @@ public:
 private:
     DatFile cd_;
     DatFile triggers_;
+    Geometry geometry_;
 };
 
 }  // namespace

@@ -4,11 +4,16 @@
 
 #include <limits>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "reader_impl.hpp"
 
 namespace ergbd::detail {
+
+/// Where a batch keeps events of each kind.
+template <class Event>
+using BatchVector = std::conditional_t<std::is_same_v<Event, EventCD>, EventCDBuffer, std::vector<Event>>;
 
 /// One file of records of one kind, read in order.
 template <class Event>
@@ -17,7 +22,7 @@ public:
     virtual ~RecordFile() = default;
     /// Appends up to `max` events to `out` and returns how many; 0 at the end. Throws InputError at a problem,
     /// once the events before it have been returned.
-    virtual std::size_t read(std::vector<Event>& out, std::size_t max) = 0;
+    virtual std::size_t read(BatchVector<Event>& out, std::size_t max) = 0;
     [[nodiscard]] virtual std::uint64_t bytes_consumed() const = 0;
     [[nodiscard]] virtual ReaderStats stats() const = 0;
 };
@@ -27,41 +32,36 @@ public:
     /// Either file may be missing (a trigger-only recording has no CD file).
     PairedReader(RecordingInfo info, std::unique_ptr<RecordFile<EventCD>> cd,
                  std::unique_ptr<RecordFile<EventExtTrigger>> triggers)
-        : cd_(std::move(cd)), triggers_(std::move(triggers)) {
+        : cd_(std::move(cd)), triggers_(std::move(triggers)), cd_done_(!cd_) {
         info_ = std::move(info);
     }
 
     bool read(EventBatch& batch, std::size_t max_cd_events) override {
         batch.clear();
-        const std::size_t max = std::max<std::size_t>(max_cd_events, 1);
-        if (cd_ && !cd_done_) {
-            try {
-                if (cd_->read(batch.cd, max) == 0) cd_done_ = true;
-            } catch (const InputError& e) {
-                error_.set(e);
-                cd_done_ = true;
-            }
-        }
-        // Triggers up to the batch's last CD event; all that are left once the CD file is done.
-        const bool cd_over = !cd_ || cd_done_;
-        const timestamp_us limit = cd_over ? std::numeric_limits<timestamp_us>::max() : batch.cd.back().t;
-        while (triggers_ && batch.triggers.size() < (cd_ ? std::numeric_limits<std::size_t>::max() : max)) {
-            if (next_trigger_ == pending_triggers_.size()) {
-                pending_triggers_.clear();
-                next_trigger_ = 0;
-                if (triggers_done_) break;
+        if (stopped_) return false;
+        const std::size_t max = batch_capacity(max_cd_events);
+        // Triggers owed to CD events already handed out come first, so that no batch puts a trigger after CD
+        // events later than it; then the next CD events and the triggers up to the last of them.
+        if (add_triggers_until(batch, handed_out_until_, max)) {
+            if (cd_ && !cd_done_) {
                 try {
-                    if (triggers_->read(pending_triggers_, 4096) == 0) triggers_done_ = true;
+                    if (cd_->read(batch.cd, max) == 0) cd_done_ = true;
                 } catch (const InputError& e) {
-                    error_.set(e);
-                    triggers_done_ = true;
+                    error_.set(e);  // triggers stay limited to the last good CD event
+                    cd_done_ = true;
                 }
-                if (pending_triggers_.empty()) break;
             }
-            if (pending_triggers_[next_trigger_].t > limit) break;
-            batch.triggers.push_back(pending_triggers_[next_trigger_++]);
+            if (!batch.cd.empty()) {
+                handed_out_until_ = batch.cd.back().t;
+            } else if (cd_done_ && !error_.pending()) {
+                handed_out_until_ = std::numeric_limits<timestamp_us>::max();  // no CD events left: every trigger
+            }
+            add_triggers_until(batch, handed_out_until_, max);
         }
-        if (batch.empty() && error_.pending()) error_.raise();
+        if (batch.empty() && error_.pending()) {
+            stopped_ = true;
+            error_.raise();
+        }
         return !batch.empty();
     }
 
@@ -80,12 +80,36 @@ public:
     }
 
 private:
+    // Adds the triggers up to time `limit` until the batch holds `max` of them; true when none up to `limit` is left.
+    bool add_triggers_until(EventBatch& batch, timestamp_us limit, std::size_t max) {
+        while (triggers_) {
+            if (next_trigger_ == pending_triggers_.size()) {
+                pending_triggers_.clear();
+                next_trigger_ = 0;
+                if (triggers_done_) return true;
+                try {
+                    if (triggers_->read(pending_triggers_, 4096) == 0) triggers_done_ = true;
+                } catch (const InputError& e) {
+                    error_.set(e);
+                    triggers_done_ = true;
+                }
+                if (pending_triggers_.empty()) return true;
+            }
+            if (pending_triggers_[next_trigger_].t > limit) return true;
+            if (batch.triggers.size() == max) return false;
+            batch.triggers.push_back(pending_triggers_[next_trigger_++]);
+        }
+        return true;
+    }
+
     std::unique_ptr<RecordFile<EventCD>> cd_;
     std::unique_ptr<RecordFile<EventExtTrigger>> triggers_;
     std::vector<EventExtTrigger> pending_triggers_;
     std::size_t next_trigger_ = 0;
+    timestamp_us handed_out_until_ = std::numeric_limits<timestamp_us>::min();
     bool cd_done_ = false;
     bool triggers_done_ = false;
+    bool stopped_ = false;
     DeferredError error_;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 
 namespace ergbd {
 namespace {
@@ -19,6 +20,13 @@ std::string_view trim(std::string_view s) {
 }
 
 }  // namespace
+
+std::optional<int> parse_int(std::string_view text) {
+    int value = 0;
+    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc{} || ptr != text.data() + text.size()) return std::nullopt;
+    return value;
+}
 
 const std::string* PercentHeader::find(std::string_view key) const {
     for (const auto& f : fields) {

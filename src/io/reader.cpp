@@ -1,7 +1,6 @@
 #include "ergbd/io/reader.hpp"
 
 #include <cctype>
-#include <charconv>
 
 #include <fmt/format.h>
 
@@ -24,13 +23,12 @@ std::string Geometry::str() const {
 Geometry parse_geometry(const std::string& text) {
     const std::size_t sep = text.find_first_of("x,X");
     auto parse = [&](std::string_view s) {
-        int v = 0;
-        const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-        if (ec != std::errc{} || ptr != s.data() + s.size() || v <= 0 || v > 65535) {
+        const std::optional<int> v = parse_int(s);
+        if (!v || *v <= 0 || *v > 65535) {
             throw std::invalid_argument(
                 fmt::format("'{}' is not a geometry: expected WIDTHxHEIGHT such as 640x480", text));
         }
-        return v;
+        return *v;
     };
     if (sep == std::string::npos) {
         throw std::invalid_argument(fmt::format("'{}' is not a geometry: expected WIDTHxHEIGHT such as 640x480", text));
@@ -124,9 +122,9 @@ std::unique_ptr<EventReader> open_detected(std::unique_ptr<ByteSource> source,
         case Container::Dat:
             return detail::make_dat_reader(std::move(source), sibling(), prefix, options);
         case Container::Csv: {
-            const bool triggers_only = path && path->stem().string().ends_with("_trigger");
-            return detail::make_csv_reader(std::move(source), triggers_only ? nullptr : sibling(), triggers_only,
-                                           options);
+            // A trigger file ("p,id,t" lines) is told by its lines; its name decides only when it has none.
+            const bool named_as_triggers = path && path->stem().string().ends_with("_trigger");
+            return detail::make_csv_reader(std::move(source), sibling(), named_as_triggers, options);
         }
     }
     return nullptr;

@@ -1,6 +1,7 @@
 #pragma once
 // The readers behind open_reader(). Internal to the library.
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -34,6 +35,11 @@ private:
 /// file can end inside a word.
 inline constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
 
+/// The buffer size for a batch of `max_cd_events`: bounded, so that a huge request cannot exhaust memory.
+inline std::size_t batch_capacity(std::size_t max_cd_events) {
+    return std::clamp<std::size_t>(max_cd_events, 1, kMaxBatchEvents);
+}
+
 /// The first bytes of a source (up to `max_bytes`), copied, for format detection and header parsing.
 std::vector<std::uint8_t> read_prefix(ByteSource& source, std::size_t max_bytes);
 
@@ -43,7 +49,7 @@ std::unique_ptr<EventReader> make_dat_reader(std::unique_ptr<ByteSource> source,
                                              std::unique_ptr<ByteSource> trigger_source,
                                              std::span<const std::uint8_t> prefix, const ReaderOptions& options);
 std::unique_ptr<EventReader> make_csv_reader(std::unique_ptr<ByteSource> source,
-                                             std::unique_ptr<ByteSource> trigger_source, bool triggers_only,
+                                             std::unique_ptr<ByteSource> trigger_source, bool named_as_triggers,
                                              const ReaderOptions& options);
 
 }  // namespace ergbd::detail

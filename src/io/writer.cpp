@@ -3,6 +3,8 @@
 #include <ctime>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "writer_impl.hpp"
 
 namespace ergbd {
@@ -16,6 +18,18 @@ std::string header_date_now() {
     char date[32];
     std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S", &utc);
     return date;
+}
+
+void check_inside(std::span<const EventCD> cd, Geometry geometry, std::string_view format) {
+    if (!geometry.known()) return;
+    for (const EventCD& e : cd) {
+        if (!geometry.contains(e.x, e.y)) {
+            throw std::invalid_argument(
+                fmt::format("{}: CD event at x={}, y={} (t={}) is outside the {} sensor the file "
+                            "states",
+                            format, e.x, e.y, e.t, geometry.str()));
+        }
+    }
 }
 
 }  // namespace detail

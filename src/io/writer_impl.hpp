@@ -3,12 +3,13 @@
 
 #include <filesystem>
 #include <memory>
+#include <span>
+#include <string>
+#include <string_view>
 
 #include "ergbd/io/writer.hpp"
 
 namespace ergbd::detail {
-
-inline constexpr std::size_t kFlushBytes = std::size_t{1} << 20;
 
 std::unique_ptr<EventWriter> make_raw_writer(const std::filesystem::path& path, EventFormat format,
                                              const WriterOptions& options);
@@ -17,5 +18,9 @@ std::unique_ptr<EventWriter> make_csv_writer(const std::filesystem::path& path, 
 
 /// "YYYY-MM-DD HH:MM:SS", UTC, for file headers.
 std::string header_date_now();
+
+/// Throws std::invalid_argument naming the first event outside `geometry` (when it is known): the writer's own
+/// reader would refuse the file.
+void check_inside(std::span<const EventCD> cd, Geometry geometry, std::string_view format);
 
 }  // namespace ergbd::detail

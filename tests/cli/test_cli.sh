@@ -51,7 +51,10 @@ has "\"total\": $want"
 # Triggers survive EVT3 -> DAT -> EVT3.
 run 0 "$ergbd" convert "$data/imx636_evt3_trigger.raw" "$work/trig_cd.dat"
 run 0 "$ergbd" convert "$work/trig_cd.dat" "$work/trig.raw"
-run 0 "$ergbd" info --json "$work/trig.raw"; has '"rising": 1'; has '"total": 82469'
+run 0 "$ergbd" info --json "$work/trig.raw"; has '"rising": 1'; has '"falling": 1'; has '"total": 82469'
+run 0 "$ergbd" convert "$work/trig.raw" "$work/trig_back.csv"
+[[ "$(cat "$work/trig_back_trigger.csv")" == $'0,0,14547491\n1,0,14549491' ]] \
+  || fail "trigger edges after EVT3 -> DAT -> EVT3 -> CSV: $(cat "$work/trig_back_trigger.csv")"
 
 # Bad input: a truncated file. info reports and exits 2; convert keeps what it decoded and exits 2.
 head -c 100001 "$data/gen3_evt2_faery.raw" > "$work/truncated.raw"   # 166 header bytes + 24958 words + 3 bytes
@@ -68,6 +71,13 @@ run 2 "$ergbd" info "$work/text.raw";                   has "text.raw: byte 0"
 run 105 "$ergbd" info "$work/does-not-exist.raw"        # CLI11: the file must exist
 run 1 "$ergbd" convert "$data/gen3_evt2_faery.raw" "$work/out.xyz";  has "--format"
 run 2 "$ergbd" info --geometry 320x240 "$data/gen3_evt2_faery.raw";  has "outside the 320x240 sensor"
+
+# convert never replaces what it reads: the input itself, or the trigger file beside a DAT input.
+cp "$data/gen3_evt2_faery.raw" "$work/self.raw"
+run 1 "$ergbd" convert "$work/self.raw" "$work/self.raw";   has "would replace"
+run 0 "$ergbd" info "$work/self.raw";                        has "521,252"
+run 1 "$ergbd" convert "$work/trig_cd.dat" "$work/trig.dat"; has "trig_trigger.dat"
+run 0 "$ergbd" info --json "$work/trig_cd.dat";              has '"falling": 1'
 
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

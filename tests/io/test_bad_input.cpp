@@ -93,6 +93,7 @@ TEST_F(BadInput, HeaderThatLiesAboutTheFormat) {
     const Outcome o2 = read_until_error(path("lying2.raw"));
     ASSERT_TRUE(o2.error);
     EXPECT_TRUE(o2.error->byte_offset().has_value());
+    EXPECT_NE(message(o2).find("outside the 1280x720 sensor"), std::string::npos) << message(o2);
 }
 
 TEST_F(BadInput, HeaderThatContradictsItself) {
@@ -102,7 +103,10 @@ TEST_F(BadInput, HeaderThatContradictsItself) {
     EXPECT_NE(message(o).find("contradicts"), std::string::npos) << message(o);
 
     test::write_bytes(path("sizes.raw"), test::bytes_of("% format EVT3;width=640;height=480\n% geometry 320x240\n"));
-    EXPECT_TRUE(read_until_error(path("sizes.raw")).error);
+    const Outcome sizes = read_until_error(path("sizes.raw"));
+    ASSERT_TRUE(sizes.error);
+    EXPECT_NE(message(sizes).find("'% geometry 320x240'"), std::string::npos) << message(sizes);
+    EXPECT_NE(message(sizes).find("640x480"), std::string::npos) << message(sizes);
 }
 
 TEST_F(BadInput, RawHeaderWithoutAFormat) {
@@ -197,6 +201,26 @@ TEST_F(BadInput, CsvMalformedLineNamesTheLineAndOffset) {
 
     test::write_bytes(path("outside.csv"), test::bytes_of("%geometry:640,480\n640,2,1,100\n"));
     EXPECT_NE(message(read_until_error(path("outside.csv"))).find("outside the 640x480"), std::string::npos);
+}
+
+TEST_F(BadInput, CsvOffsetsStayExactPastTheFirstMegabyte) {
+    // Lines that straddle the reader's 1 MiB chunks must not shift the reported offsets.
+    std::string text = "%geometry:640,480\n";
+    while (text.size() < 3 * (std::size_t{1} << 20)) text += "123,456,1,1234567890\n";
+    const std::size_t bad_at = text.size();
+    text += "1,2,3,4,5\n";
+    test::write_bytes(path("big.csv"), test::bytes_of(text));
+    const Outcome o = read_until_error(path("big.csv"));
+    ASSERT_TRUE(o.error);
+    EXPECT_EQ(o.error->byte_offset(), bad_at);
+    EXPECT_EQ(o.cd.size(), (bad_at - 18) / 21);
+}
+
+TEST_F(BadInput, CsvTimesTooLargeToSubtractAreRefused) {
+    test::write_bytes(path("huge.csv"), test::bytes_of("1,1,1,9223372036854775807\n1,1,1,-9223372036854775807\n"));
+    const Outcome o = read_until_error(path("huge.csv"));
+    ASSERT_TRUE(o.error);
+    EXPECT_NE(message(o).find("2^62"), std::string::npos) << message(o);
 }
 
 TEST_F(BadInput, MissingFileIsAFileError) {

@@ -57,7 +57,12 @@ TEST(Evt2Decoder, OthersContinuedAndUnknownWordsAreSkippedAndCounted) {
     auto reader = b.reader();
     const Recording r = read_all(*reader);
     ASSERT_EQ(r.cd.size(), 1u);
-    EXPECT_EQ(reader->stats().unknown_words, 2u);
+    const ReaderStats stats = reader->stats();
+    EXPECT_EQ(stats.unknown_words, 2u);
+    const std::vector<std::pair<std::string, std::uint64_t>> expected{{"CD_OFF", 1},        {"unknown type 0x3", 1},
+                                                                      {"EVT_TIME_HIGH", 1}, {"unknown type 0xc", 1},
+                                                                      {"OTHERS", 1},        {"CONTINUED", 1}};
+    EXPECT_EQ(stats.words_by_type, expected);
 }
 
 TEST(Evt2Decoder, EventOutsideTheGeometryStopsWithItsByteOffset) {

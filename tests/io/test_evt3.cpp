@@ -90,7 +90,26 @@ TEST(Evt3Decoder, OthersContinuedImuAndUnknownWordsAreSkippedAndCounted) {
     const Recording r = read_all(*reader);
     ASSERT_EQ(r.cd.size(), 1u);
     EXPECT_EQ(r.cd[0], (EventCD{7, 3, 0, 0}));
-    EXPECT_EQ(reader->stats().unknown_words, 2u);
+    const ReaderStats stats = reader->stats();
+    EXPECT_EQ(stats.unknown_words, 2u);
+    const std::vector<std::pair<std::string, std::uint64_t>> expected{
+        {"EVT_ADDR_Y", 1},       {"EVT_ADDR_X", 1}, {"CONTINUED_4", 1}, {"EVT_TIME_HIGH", 1}, {"unknown type 0x9", 1},
+        {"unknown type 0xb", 1}, {"IMU", 1},        {"OTHERS", 1},      {"CONTINUED_12", 1}};
+    EXPECT_EQ(stats.words_by_type, expected);
+}
+
+TEST(Evt3Decoder, WordCountsStayExactInLongRunsOfOneType) {
+    // More words of one type in a block than a small counter holds.
+    RawBuilder b(test::kEvt3Header640);
+    b.w16(kTimeHigh, 0);
+    for (int i = 0; i < 6000; ++i) b.w16(kTimeLow, static_cast<unsigned>(i % 4096));
+    for (int i = 0; i < 9000; ++i) b.w16(kAddrY, static_cast<unsigned>(i % 480));
+    auto reader = b.reader();
+    read_all(*reader);
+    const ReaderStats stats = reader->stats();
+    const std::vector<std::pair<std::string, std::uint64_t>> expected{
+        {"EVT_ADDR_Y", 9000}, {"EVT_TIME_LOW", 6000}, {"EVT_TIME_HIGH", 1}};
+    EXPECT_EQ(stats.words_by_type, expected);
 }
 
 TEST(Evt3Decoder, EmRowsEmitNoCdEvents) {

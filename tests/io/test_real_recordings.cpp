@@ -154,13 +154,15 @@ class EveryRecording : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(EveryRecording, BatchSizeDoesNotChangeTheEvents) {
     const Recording whole = read_all(real_data(GetParam()));
-    for (const std::size_t batch_size : {std::size_t{1}, std::size_t{7}, std::size_t{4096}}) {
+    for (const std::size_t batch_size : {std::size_t{1}, std::size_t{7}, std::size_t{4096}, SIZE_MAX}) {
         auto reader = open_reader(real_data(GetParam()));
         std::vector<EventCD> cd;
         std::vector<EventExtTrigger> triggers;
         EventBatch batch;
         while (reader->read(batch, batch_size)) {
-            ASSERT_LE(batch.cd.size(), batch_size + 31);
+            // At most the size asked, except that a batch always has room for one EVT word's events.
+            ASSERT_LE(batch.cd.size(), std::max<std::size_t>(batch_size, 12));
+            ASSERT_LE(batch.triggers.size(), std::max<std::size_t>(batch_size, 12));
             cd.insert(cd.end(), batch.cd.begin(), batch.cd.end());
             triggers.insert(triggers.end(), batch.triggers.begin(), batch.triggers.end());
         }

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include "ergbd/io/random_events.hpp"
 #include "ergbd/io/raw/evt2.hpp"
 #include "ergbd/io/raw/evt3.hpp"
@@ -27,7 +29,7 @@ protected:
     // Writes `batches` batches of generated events to `target`, reads them back, and compares.
     void check(const Target& target, const RandomEventsOptions& options, std::size_t batches, std::size_t per_batch) {
         RandomEvents generator(options);
-        EventBatch expected;
+        Recording expected;
         const auto path = this->path(target.file);
         {
             auto writer = open_writer(path, target.format, {.geometry = options.geometry});
@@ -93,6 +95,61 @@ TEST_F(RoundTrip, DatAcrossIts32BitTimestampWrap) {
     check({EventFormat::Dat, "wraps_cd.dat"}, o, 4, 5'000);
 }
 
+TEST_F(RoundTrip, DatStepBackAcrossItsTimestampWrap) {
+    // Real data steps back a few microseconds; across the 32-bit wrap that must not cost (or gain) a wrap.
+    const std::int64_t wrap = std::int64_t{1} << 32;
+    std::vector<EventCD> cd;
+    const std::int64_t quarter = wrap / 4;
+    for (const std::int64_t t : {wrap - 10, wrap + 5, wrap - 3, wrap + 10, wrap + quarter, wrap + 2 * quarter,
+                                 wrap + 3 * quarter, 2 * wrap - 5, 2 * wrap + 2, 2 * wrap - 2}) {
+        cd.push_back({1, 2, 1, t});
+    }
+    const std::vector<EventExtTrigger> triggers{{1, wrap - 4, 0}, {0, wrap + 1, 0}, {1, wrap - 1, 0}};
+    {
+        auto writer = open_writer(path("back_cd.dat"), EventFormat::Dat, {});
+        writer->write(cd, triggers);
+        writer->close();
+    }
+    const Recording back = read_all(path("back_cd.dat"));
+    EXPECT_EQ(back.cd, cd);
+    EXPECT_EQ(back.triggers, triggers);
+}
+
+TEST_F(RoundTrip, WritersRefuseEventsOutsideTheirGeometry) {
+    const EventCD outside{700, 10, 1, 5};
+    for (const Target& t : kTargets) {
+        auto writer = open_writer(path(t.file), t.format, {.geometry = {640, 480}});
+        EXPECT_THROW(writer->write(std::span(&outside, 1), {}), std::invalid_argument) << format_name(t.format);
+    }
+    auto csv = open_writer(path("bad.csv"), EventFormat::Csv, {});
+    const EventCD polarity2{1, 1, 2, 5};
+    EXPECT_THROW(csv->write(std::span(&polarity2, 1), {}), std::invalid_argument);
+    const EventExtTrigger negative_id{1, 5, -1};
+    EXPECT_THROW(csv->write({}, std::span(&negative_id, 1)), std::invalid_argument);
+}
+
+TEST_F(RoundTrip, CsvNamedLikeATriggerFileStillHoldsCdEvents) {
+    // The kind of a CSV file is told by its lines (four fields, or three), not by a "_trigger" in its name.
+    RandomEventsOptions o;
+    o.seed = 14;
+    o.trigger_period_us = 300;
+    check({EventFormat::Csv, "scene_trigger.csv"}, o, 1, 3000);
+    const Recording triggers_alone = read_all(path("scene_trigger_trigger.csv"));
+    EXPECT_TRUE(triggers_alone.cd.empty());
+    EXPECT_FALSE(triggers_alone.triggers.empty());
+}
+
+TEST_F(RoundTrip, TriggerFileReadOnItsOwn) {
+    RandomEventsOptions o;
+    o.seed = 15;
+    o.trigger_period_us = 500;
+    check({EventFormat::Dat, "alone_cd.dat"}, o, 1, 5000);
+    const Recording both = read_all(path("alone_cd.dat"));
+    const Recording alone = read_all(path("alone_trigger.dat"));
+    EXPECT_TRUE(alone.cd.empty());
+    EXPECT_EQ(alone.triggers, both.triggers);
+}
+
 TEST_F(RoundTrip, Evt3UsesVectorsWhereTheyAreShorter) {
     RandomEventsOptions runs;
     runs.seed = 12;
@@ -118,7 +175,7 @@ TEST_F(RoundTrip, Evt3UsesVectorsWhereTheyAreShorter) {
     auto single_reader = open_reader(path("singles.raw"));
     read_all(*single_reader);
     for (const auto& [name, n] : single_reader->stats().words_by_type) {
-        EXPECT_NE(name, "VECT_12");  // isolated events gain nothing from vectors
+        EXPECT_TRUE(name != "VECT_12" && name != "VECT_8" && name != "VECT_BASE_X") << name;  // no gain for singles
     }
 }
 
@@ -134,6 +191,24 @@ TEST_F(RoundTrip, EncoderRefusesWhatTheFormatCannotCarry) {
     const EventCD late{1, 1, 1, std::int64_t{1} << 33};
     EXPECT_THROW(dat->write(std::span(&late, 1), {}), std::invalid_argument);
     EXPECT_THROW(open_writer(path("x.raw"), EventFormat::Evt21, {}), std::invalid_argument);
+}
+
+TEST_F(RoundTrip, TriggerHeavyCsvKeepsBatchesBounded) {
+    // One CD event and many trigger edges: no batch may hold more triggers than asked.
+    std::string cd = "%geometry:640,480\n5,5,1,10\n";
+    std::string trig;
+    for (int i = 0; i < 20000; ++i) trig += fmt::format("{},3,{}\n", i % 2, i);
+    test::write_bytes(path("few.csv"), test::bytes_of(cd));
+    test::write_bytes(path("few_trigger.csv"), test::bytes_of(trig));
+    auto reader = open_reader(path("few.csv"));
+    EventBatch batch;
+    std::vector<EventExtTrigger> all;
+    while (reader->read(batch, 10)) {
+        ASSERT_LE(batch.triggers.size(), 10u);
+        all.insert(all.end(), batch.triggers.begin(), batch.triggers.end());
+    }
+    ASSERT_EQ(all.size(), 20000u);
+    for (std::size_t i = 0; i < all.size(); ++i) ASSERT_EQ(all[i].t, static_cast<timestamp_us>(i));
 }
 
 class RealRoundTrip : public test::ScratchDir, public ::testing::WithParamInterface<const char*> {};

@@ -4,7 +4,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace ergbd {
@@ -18,11 +22,6 @@ struct EventCD {
     std::uint16_t y;
     std::int16_t p;
     timestamp_us t;
-
-    /// Leaves the fields unset, so that growing a buffer of events costs nothing: decoders write every event.
-    EventCD() noexcept {}  // NOLINT: deliberately no member initialisers
-    constexpr EventCD(std::uint16_t x_, std::uint16_t y_, std::int16_t p_, timestamp_us t_) noexcept
-        : x(x_), y(y_), p(p_), t(t_) {}
 
     friend bool operator==(const EventCD&, const EventCD&) = default;
 };
@@ -51,10 +50,36 @@ struct Geometry {
 /// Parses "640x480" (also "640,480"); throws std::invalid_argument naming the text on anything else.
 Geometry parse_geometry(const std::string& text);
 
+/// An allocator that default-initialises what a vector grows by (which leaves plain structs unset) instead of
+/// zeroing it: a reader sizes a batch buffer before the decoder writes every event it keeps, and zeroing a megabyte
+/// per batch cost 15% of EVT 2.0 decoding.
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = DefaultInitAllocator<U>;
+    };
+    DefaultInitAllocator() = default;
+    template <class U>
+    DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+
+    template <class U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+/// CD events as a reader hands them out: a std::vector in all but its allocator.
+using EventCDBuffer = std::vector<EventCD, DefaultInitAllocator<EventCD>>;
+
 /// The events decoded from one stretch of a recording. CD events and trigger edges come from the same stretch of
 /// the stream, so a batch's triggers fall in the time span of its CD events (and before the next batch's).
 struct EventBatch {
-    std::vector<EventCD> cd;
+    EventCDBuffer cd;
     std::vector<EventExtTrigger> triggers;
 
     void clear() {

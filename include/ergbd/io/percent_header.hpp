@@ -2,6 +2,7 @@
 // The "% key value" text headers that open Prophesee RAW and DAT files.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -23,6 +24,9 @@ struct PercentHeader {
     /// The value of the first field with this key (case-insensitive), or nullptr.
     [[nodiscard]] const std::string* find(std::string_view key) const;
 };
+
+/// The whole of `text` as a decimal int, or nothing (no sign other than '-', no spaces, no trailing characters).
+std::optional<int> parse_int(std::string_view text);
 
 /// Reads header lines from the start of `bytes`. Header lines begin with "% " and end with '\n'. Lines are kept
 /// as text; a header line containing a NUL byte ends the header there (it is data, not text).

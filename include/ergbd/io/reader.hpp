@@ -26,6 +26,8 @@
 namespace ergbd {
 
 inline constexpr std::size_t kDefaultBatchEvents = std::size_t{1} << 16;
+/// The most CD events a batch holds, whatever is asked (16 M events, 256 MiB).
+inline constexpr std::size_t kMaxBatchEvents = std::size_t{1} << 24;
 
 struct ReaderOptions {
     std::optional<EventFormat> format;  ///< read as this format instead of detecting it (e.g. headerless EVT data)
@@ -62,8 +64,10 @@ public:
 
     [[nodiscard]] const RecordingInfo& info() const { return info_; }
 
-    /// Clears `batch` and fills it with the next CD events (about `max_cd_events`; RAW vectors may add up to 31)
-    /// and the trigger edges of the same stretch of the recording. Returns false, with an empty batch, at the end.
+    /// Clears `batch` and fills it with the next CD events, at most `max_cd_events` (but always room for one
+    /// word's events: 12 in EVT 3.0, 32 in EVT 2.1), and with the trigger edges up to the last of them (at most
+    /// `max_cd_events` of those too; the rest follow first in the next batch). Returns false, with an empty batch,
+    /// at the end.
     virtual bool read(EventBatch& batch, std::size_t max_cd_events = kDefaultBatchEvents) = 0;
 
     [[nodiscard]] virtual ReaderStats stats() const = 0;

@@ -18,6 +18,7 @@ struct DurationHistogram {
 
     void add(timestamp_us d) { ++counts[d]; }
     [[nodiscard]] std::uint64_t total() const;
+    // min(), max() and median() need at least one value (see empty()).
     [[nodiscard]] timestamp_us min() const { return counts.begin()->first; }
     [[nodiscard]] timestamp_us max() const { return counts.rbegin()->first; }
     /// The lower median.

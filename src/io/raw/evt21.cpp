@@ -3,14 +3,6 @@
 #include <bit>
 
 namespace ergbd::raw::evt21 {
-namespace {
-
-constexpr unsigned kTimeLowBits = 6;
-constexpr std::int64_t kTimeLoop = std::int64_t{1} << 34;
-constexpr std::int64_t kLoopThreshold = (std::int64_t{kTimeHighMask} - 10) << kTimeLowBits;
-
-}  // namespace
-
 const WordTypeNames kWordTypeNames{"EVT_NEG", "EVT_POS", nullptr,         nullptr,    nullptr,       nullptr,
                                    nullptr,   nullptr,   "EVT_TIME_HIGH", nullptr,    "EXT_TRIGGER", nullptr,
                                    nullptr,   nullptr,   "OTHERS",        "CONTINUED"};
@@ -64,8 +56,8 @@ std::size_t Decoder::decode(std::span<const std::uint8_t> bytes, DecodeTarget& o
                 break;
             }
             case kTimeHigh:
-                base = next_time_base<kTimeLoop, kLoopThreshold>(
-                    base, static_cast<std::int64_t>((w >> kTimeHighShift) & kTimeHighMask) << kTimeLowBits);
+                base = next_time_base<kTimeHighBits, kTimeLowBits>(
+                    base, static_cast<std::int64_t>((w >> kTimeHighShift) & kTimeHighMask));
                 break;
             case kExtTrigger:
                 out.triggers->push_back(

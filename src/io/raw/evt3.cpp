@@ -7,16 +7,11 @@
 
 #include <fmt/format.h>
 
-#include "word_writer.hpp"
+#include "encoding.hpp"
 
 namespace ergbd::raw::evt3 {
 namespace {
 
-// OpenEB declares a wrap when TIME_HIGH falls by at least the counter's range less 10 steps (of 4096 us).
-constexpr std::int64_t kLoopThresholdSteps = 10;
-constexpr std::int64_t kLoopThreshold = (std::int64_t{kTimeMask} - kLoopThresholdSteps) << kTimeLowBits;
-// A gap longer than this many wraps (about 13 days) is refused rather than written as a flood of TIME_HIGH words.
-constexpr std::int64_t kMaxLoopsPerGap = 1 << 16;
 // The vector base saturates here, beyond any sensor (events from it fail the geometry check) but low enough that
 // base + 11 still fits an EventCD's 16-bit x: a flood of vector words cannot wrap it around to a valid column.
 constexpr unsigned kVectorBaseCeiling = 1u << 12;
@@ -24,10 +19,13 @@ constexpr unsigned kVectorBaseCeiling = 1u << 12;
 // Decoder::CommonWord); their counts, and whether a coordinate beyond the sensor went by, are lanes of one
 // register: kept in memory indexed by type they would chain each word to the last through a store.
 constexpr std::uint32_t kCommonTypes = (1u << kAddrY) | (1u << kAddrX) | (1u << kVectBaseX) | (1u << kTimeLow);
-constexpr unsigned kLaneBits = 13;  // lane 0: suspect words; lanes 1-4: EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X, TIME_LOW
+constexpr unsigned kLaneBits = 12;  // lane 0: suspect words; lanes 1-4: EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X, TIME_LOW
 constexpr std::uint64_t kLaneMask = (std::uint64_t{1} << kLaneBits) - 1;
 constexpr std::size_t kMaxBlockWords = kLaneMask;  // so that no lane overflows within a block
-constexpr std::uint64_t lane(unsigned i) { return std::uint64_t{1} << (i * kLaneBits); }
+constexpr std::uint64_t lane(unsigned i) {
+    return std::uint64_t{1} << (i * kLaneBits);
+}
+static_assert(5 * kLaneBits <= 64, "five lanes must fit one register");
 
 // Writes the events of a vector word: slot i is `first` moved i columns right, kept if bit i of `valid` is set.
 template <unsigned kSlots>
@@ -193,7 +191,7 @@ std::pair<const std::uint8_t*, bool> Decoder::decode_block(const std::uint8_t* p
                 break;
             }
             case kTimeHigh:
-                base = next_time_base<kTimeLoop, kLoopThreshold>(base, std::int64_t{w & kTimeMask} << kTimeLowBits);
+                base = next_time_base<kTimeHighBits, kTimeLowBits>(base, std::int64_t{w & kTimeMask});
                 time = base;
                 break;
             case kExtTrigger:
@@ -218,40 +216,9 @@ void Decoder::flush_common_counts(std::uint64_t lanes) {
 }
 
 void Encoder::set_time(std::int64_t t, std::vector<std::uint8_t>& out) {
-    const std::int64_t th = t >> kTimeLowBits;
-    auto put_time_high = [&out](std::int64_t field) {
-        append_word(out, word(kTimeHigh, static_cast<unsigned>(field & kTimeMask)));
-    };
-    if (time_high_ < 0) {
-        // Start the counter at zero so that the decoder counts the wraps up to the first event: absolute times
-        // survive the round trip.
-        put_time_high(0);
-        time_high_ = 0;
-        time_ = 0;
-    }
-    if (th != time_high_) {
-        const std::int64_t loops_now = time_high_ >> kTimeLowBits;
-        const std::int64_t loops_new = th >> kTimeLowBits;
-        if (th > time_high_) {
-            if (loops_new - loops_now > kMaxLoopsPerGap) {
-                throw std::invalid_argument(fmt::format(
-                    "EVT3: time {} us is {} counter periods (2^24 us) after the previous event; shift the times first",
-                    t, loops_new - loops_now));
-            }
-            // Cross each wrap as the sensor does: the counter's last value, then zero.
-            for (std::int64_t loop = loops_now; loop < loops_new; ++loop) {
-                if ((time_high_ & kTimeMask) != kTimeMask) put_time_high(kTimeMask);
-                put_time_high(0);
-                time_high_ = (loop + 1) << kTimeLowBits;
-            }
-        } else if (loops_new != loops_now || time_high_ - th >= kTimeMask - kLoopThresholdSteps) {
-            throw std::invalid_argument(
-                fmt::format("EVT3: time {} us runs back across a counter wrap; events must be in time order", t));
-        }
-        if (th != time_high_) put_time_high(th);
-        time_high_ = th;
-        time_ = th << kTimeLowBits;
-    }
+    const bool new_high = counter_.advance(
+        t, "EVT3", [&out](std::int64_t field) { append_word(out, word(kTimeHigh, static_cast<unsigned>(field))); });
+    if (new_high) time_ = t >> kTimeLowBits << kTimeLowBits;  // a TIME_HIGH resets the low bits to zero
     if (time_ != t) {
         append_word(out, word(kTimeLow, static_cast<unsigned>(t & kTimeMask)));
         time_ = t;
@@ -289,45 +256,32 @@ void Encoder::encode_run(const EventCD* first, const EventCD* last, std::vector<
 void Encoder::encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers,
                      std::vector<std::uint8_t>& out) {
     out.reserve(out.size() + (cd.size() + triggers.size()) * 3 + 64);
-    auto check = [](const EventCD& e) {
-        if (e.t < 0 || (e.p != 0 && e.p != 1) || e.x > kCoordMask || e.y > kCoordMask) {
-            throw std::invalid_argument(
-                fmt::format("EVT3 cannot carry CD event (x={}, y={}, p={}, t={}): expected x and y below 2048, p 0 "
-                            "or 1, t >= 0",
-                            e.x, e.y, e.p, e.t));
-        }
-    };
-    std::size_t i = 0;
-    std::size_t j = 0;
-    while (i < cd.size() || j < triggers.size()) {
-        if (j < triggers.size() && (i == cd.size() || triggers[j].t <= cd[i].t)) {
-            const EventExtTrigger& e = triggers[j++];
-            if (e.t < 0 || (e.p != 0 && e.p != 1) || e.id < 0 || e.id > static_cast<int>(kTriggerIdMask)) {
-                throw std::invalid_argument(
-                    fmt::format("EVT3 cannot carry trigger (p={}, id={}, t={}): expected p 0 or 1, id 0-15, t >= 0",
-                                e.p, e.id, e.t));
-            }
+    merge_by_time(
+        cd, triggers,
+        [&](const EventExtTrigger& e) {
+            check_evt_trigger(e, kTriggerIdMask, "EVT3");
             set_time(e.t, out);
             append_word(
                 out, word(kExtTrigger, (static_cast<unsigned>(e.id) << kTriggerIdShift) | static_cast<unsigned>(e.p)));
-            continue;
-        }
-        // A run: same microsecond, row and polarity, x strictly rising. Triggers of this microsecond went first.
-        const EventCD& head = cd[i];
-        check(head);
-        std::size_t k = i + 1;
-        while (k < cd.size() && cd[k].t == head.t && cd[k].y == head.y && cd[k].p == head.p && cd[k].x > cd[k - 1].x) {
-            check(cd[k]);
-            ++k;
-        }
-        set_time(head.t, out);
-        if (y_ != head.y) {
-            append_word(out, word(kAddrY, head.y));
-            y_ = head.y;
-        }
-        encode_run(cd.data() + i, cd.data() + k, out);
-        i = k;
-    }
+        },
+        [&](std::size_t i) {
+            // A run: same microsecond, row and polarity, x strictly rising. Triggers of this microsecond went first.
+            const EventCD& head = cd[i];
+            check_evt_cd(head, "EVT3");
+            std::size_t k = i + 1;
+            while (k < cd.size() && cd[k].t == head.t && cd[k].y == head.y && cd[k].p == head.p &&
+                   cd[k].x > cd[k - 1].x) {
+                check_evt_cd(cd[k], "EVT3");
+                ++k;
+            }
+            set_time(head.t, out);
+            if (y_ != head.y) {
+                append_word(out, word(kAddrY, head.y));
+                y_ = head.y;
+            }
+            encode_run(cd.data() + i, cd.data() + k, out);
+            return k;
+        });
 }
 
 }  // namespace ergbd::raw::evt3

@@ -1,7 +1,6 @@
 #include "ergbd/io/raw/header.hpp"
 
 #include <array>
-#include <charconv>
 
 #include <fmt/format.h>
 
@@ -42,13 +41,6 @@ const KnownCamera* find_camera(std::string_view plugin, std::optional<int> syste
         }
     }
     return nullptr;
-}
-
-std::optional<int> parse_int(std::string_view s) {
-    int value = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-    if (ec != std::errc{} || ptr != s.data() + s.size()) return std::nullopt;
-    return value;
 }
 
 std::optional<EventFormat> format_from_evt_version(std::string_view v) {
@@ -165,7 +157,9 @@ RawHeader parse_raw_header(std::span<const std::uint8_t> bytes, const std::strin
     const std::string* system_id_text = h.text.find("system_ID");
     std::optional<int> system_id = system_id_text ? parse_int(*system_id_text) : std::nullopt;
     if (const KnownCamera* c = find_camera(plugin ? *plugin : "", system_id)) {
-        const std::string camera = plugin ? fmt::format("plugin {}", *plugin) : fmt::format("system ID {}", *system_id);
+        const bool by_plugin = plugin != nullptr && c->plugin == *plugin;
+        const std::string camera =
+            by_plugin ? fmt::format("plugin {}", *plugin) : fmt::format("system ID {}", *system_id);
         if (!h.geometry.known()) {
             h.geometry = c->geometry;
             h.geometry_source = camera;

@@ -26,7 +26,8 @@ public:
             if (error_.pending()) error_.raise();
             return false;
         }
-        batch.cd.resize(std::max<std::size_t>(max_cd_events, 1) + Decoder::kMaxEventsPerWord);
+        // At most max_cd_events: the decoder stops while a whole word's events still fit (12 for EVT 3.0).
+        batch.cd.resize(std::max(batch_capacity(max_cd_events), Decoder::kMaxEventsPerWord));
         raw::DecodeTarget target{batch.cd.data(), batch.cd.size(), 0, &batch.triggers};
         while (!done_) {
             if (chunk_.empty()) {

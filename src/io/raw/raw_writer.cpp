@@ -12,35 +12,24 @@ namespace {
 template <class Encoder>
 class RawWriter final : public EventWriter {
 public:
-    RawWriter(const std::filesystem::path& path, EventFormat format, Geometry geometry) : file_(path) {
+    RawWriter(const std::filesystem::path& path, EventFormat format, Geometry geometry)
+        : file_(path), format_(format), geometry_(geometry) {
         file_.write(raw::make_raw_header(format, geometry));
-    }
-    ~RawWriter() override {
-        try {
-            close();
-        } catch (...) {  // a destructor must not throw; call close() to see the error
-        }
     }
 
     void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
-        encoder_.encode(cd, triggers, buffer_);
-        if (buffer_.size() >= kFlushBytes) flush();
+        check_inside(cd, geometry_, format_description(format_));
+        encoder_.encode(cd, triggers, file_.buffer());
+        file_.flush_if_full();
     }
-    void close() override {
-        flush();
-        file_.close();
-    }
+    void close() override { file_.close(); }
     [[nodiscard]] std::vector<std::filesystem::path> paths() const override { return {file_.path()}; }
 
 private:
-    void flush() {
-        file_.write(buffer_);
-        buffer_.clear();
-    }
-
     OutputFile file_;
+    EventFormat format_;
+    Geometry geometry_;
     Encoder encoder_;
-    std::vector<std::uint8_t> buffer_;
 };
 
 }  // namespace

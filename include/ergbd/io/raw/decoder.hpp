@@ -9,6 +9,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <string>
 #include <vector>
@@ -84,11 +85,14 @@ protected:
         return p;
     }
 
-    /// The time base after a TIME_HIGH whose field, shifted into place, is `high`. A fall of at least `kThreshold`
-    /// is the counter wrapping (OpenEB's rule: its range less 10 steps); a smaller fall is time stepping back.
-    template <std::int64_t kLoop, std::int64_t kThreshold>
-    std::int64_t next_time_base(std::int64_t base, std::int64_t high) {
-        std::int64_t next = (base & ~(kLoop - 1)) + high;
+    /// The time base after a TIME_HIGH word carrying `field` (kHighBits wide, above kLowBits of low time). A fall of
+    /// at least the counter's range less 10 steps is the counter wrapping (OpenEB's rule); a smaller fall is time
+    /// stepping back, and events keep the earlier time.
+    template <unsigned kHighBits, unsigned kLowBits>
+    std::int64_t next_time_base(std::int64_t base, std::int64_t field) {
+        constexpr std::int64_t kLoop = std::int64_t{1} << (kHighBits + kLowBits);
+        constexpr std::int64_t kThreshold = ((std::int64_t{1} << kHighBits) - 1 - 10) << kLowBits;
+        std::int64_t next = (base & ~(kLoop - 1)) + (field << kLowBits);
         if (next < base && base - next >= kThreshold) {
             next += kLoop;
             ++counts_.time_high_loops;
@@ -111,7 +115,7 @@ static_assert(std::endian::native == std::endian::little, "the EVT decoders assu
 template <class T>
 inline T load_le(const std::uint8_t* p) {
     T v;
-    __builtin_memcpy(&v, p, sizeof v);
+    std::memcpy(&v, p, sizeof v);
     return v;
 }
 

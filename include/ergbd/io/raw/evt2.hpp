@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ergbd/io/raw/decoder.hpp"
+#include "ergbd/io/raw/time_high_counter.hpp"
 
 namespace ergbd::raw::evt2 {
 
@@ -47,7 +48,7 @@ public:
 
 /// Encodes events into EVT 2.0 words, continuing from one call to the next. Throws std::invalid_argument for an
 /// event the format cannot carry (coordinates beyond 11 bits, polarity not 0/1, negative time, a trigger id above
-/// 31, or time running back more than half a counter period).
+/// 31, time running back across a counter wrap, or a gap of more than 1024 wraps).
 class Encoder {
 public:
     /// Appends the words for `cd` and `triggers`, merged in time order (a trigger goes before CD events of the same
@@ -55,8 +56,7 @@ public:
     void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers, std::vector<std::uint8_t>& out);
 
 private:
-    void set_time(std::int64_t t, std::vector<std::uint8_t>& out);
-    std::int64_t time_high_ = -1;  // absolute t >> 6 of the last TIME_HIGH written; -1 before the first
+    TimeHighCounter<kTimeHighBits, kTimeLowBits, 1024> counter_;
 };
 
 }  // namespace ergbd::raw::evt2

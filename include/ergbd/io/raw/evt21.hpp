@@ -30,6 +30,8 @@ inline constexpr std::uint64_t kTimeHighMask = 0x0FFFFFFF;
 inline constexpr unsigned kTriggerEdgeShift = 32;
 inline constexpr unsigned kTriggerIdShift = 40;
 inline constexpr std::uint64_t kTriggerIdMask = 0x1F;
+inline constexpr unsigned kTimeHighBits = 28;  // the time counter, as in EVT 2.0: t = wraps * 2^34 + high << 6 + low
+inline constexpr unsigned kTimeLowBits = 6;
 
 extern const WordTypeNames kWordTypeNames;
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ergbd/io/raw/decoder.hpp"
+#include "ergbd/io/raw/time_high_counter.hpp"
 
 namespace ergbd::raw::evt3 {
 
@@ -34,6 +35,7 @@ inline constexpr std::uint16_t kCoordMask = 0x7FF;
 inline constexpr unsigned kPolarityShift = 11;
 inline constexpr std::uint16_t kTimeMask = 0xFFF;
 inline constexpr unsigned kTimeLowBits = 12;
+inline constexpr unsigned kTimeHighBits = 12;
 inline constexpr unsigned kTriggerIdShift = 8;
 inline constexpr std::uint16_t kTriggerIdMask = 0xF;
 inline constexpr std::int64_t kTimeLoop = std::int64_t{1} << 24;  // 16,777,216 us
@@ -74,12 +76,12 @@ private:
 
     // What a common word (EVT_ADDR_Y, EVT_ADDR_X, VECT_BASE_X, EVT_TIME_LOW) does to the state, as masks.
     struct CommonWord {
-        std::uint32_t row = 0;        // all ones: the payload is the new row
-        std::uint32_t base = 0;       // all ones: the payload and bit 11 are the new vector base and polarity
+        std::uint32_t row = 0;                  // all ones: the payload is the new row
+        std::uint32_t base = 0;                 // all ones: the payload and bit 11 are the new vector base and polarity
         std::uint32_t emit_bytes = 0;           // sizeof(EventCD): one event at (payload, row)
         std::uint32_t last_valid = 0x7FFFFFFF;  // a payload above it is beyond the sensor
-        std::int64_t time_low = 0;    // all ones: the low 12 bits are the new time low
-        std::uint64_t count_lane = 0; // the word's lane in the packed counts
+        std::int64_t time_low = 0;              // all ones: the low 12 bits are the new time low
+        std::uint64_t count_lane = 0;           // the word's lane in the packed counts
     };
 
     State state_;
@@ -89,9 +91,11 @@ private:
 /// Encodes events into EVT 3.0 words, continuing from one call to the next. Consecutive CD events of the same
 /// microsecond, row and polarity with rising x go into VECT_12 / VECT_8 words where that takes fewer words than one
 /// EVT_ADDR_X each. Throws std::invalid_argument for an event the format cannot carry (coordinates beyond 11 bits,
-/// polarity not 0/1, negative time, trigger id above 15, or time running back across a counter wrap).
+/// polarity not 0/1, negative time, a trigger id above 15, time running back across a counter wrap, or a gap of more
+/// than 65536 wraps, about 13 days).
 class Encoder {
 public:
+    /// Appends the words for `cd` and `triggers`, merged in time order, to `out`.
     void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers, std::vector<std::uint8_t>& out);
 
 private:
@@ -99,9 +103,9 @@ private:
     // Encodes cd[first, last): one microsecond, one row, one polarity, x strictly rising.
     void encode_run(const EventCD* first, const EventCD* last, std::vector<std::uint8_t>& out);
 
-    std::int64_t time_high_ = -1;  // absolute t >> 12 of the last TIME_HIGH written; -1 before the first
-    std::int64_t time_ = -1;       // the decoder's current time after the words written so far
-    int y_ = -1;                   // the row the decoder is on; -1 before the first EVT_ADDR_Y
+    TimeHighCounter<kTimeHighBits, kTimeLowBits, 1 << 16> counter_;
+    std::int64_t time_ = -1;  // the decoder's current time after the words written so far
+    int y_ = -1;              // the row the decoder is on; -1 before the first EVT_ADDR_Y
 };
 
 }  // namespace ergbd::raw::evt3
