@@ -7,8 +7,6 @@
 #include "encoding.hpp"
 
 namespace ergbd::raw::evt2 {
-namespace {}  // namespace
-
 const WordTypeNames kWordTypeNames{"CD_OFF", "CD_ON", nullptr,         nullptr,    nullptr,       nullptr,
                                    nullptr,  nullptr, "EVT_TIME_HIGH", nullptr,    "EXT_TRIGGER", nullptr,
                                    nullptr,  nullptr, "OTHERS",        "CONTINUED"};
