@@ -18,11 +18,15 @@ add_library(ergbd_lib
   io/recording_stats.cpp
   io/random_events.cpp
   io/writer.cpp
+  pattern/export.cpp
+  pattern/lightcrafter.cpp
+  pattern/render.cpp
+  pattern/sequence.cpp
 )
 add_library(ergbd::ergbd ALIAS ergbd_lib)
 set_target_properties(ergbd_lib PROPERTIES OUTPUT_NAME ergbd)
 target_include_directories(ergbd_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ergbd_lib PUBLIC fmt::fmt)
+target_link_libraries(ergbd_lib PUBLIC fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs PRIVATE yaml-cpp PkgConfig::HIDAPI nlohmann_json::nlohmann_json)
 target_compile_options(ergbd_lib PRIVATE ${ERGBD_WARNINGS})

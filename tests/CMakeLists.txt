@@ -8,6 +8,9 @@ add_executable(ergbd_tests
   io/test_real_recordings.cpp
   io/test_recording_stats.cpp
   io/test_round_trip.cpp
+  pattern/test_dmd.cpp
+  pattern/test_lightcrafter.cpp
+  pattern/test_sequence.cpp
 )
 target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main)
 target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "ergbd/io/errors.hpp"
+#include "ergbd/pattern/sequence.hpp"
 #include "ergbd/version.hpp"
 
 int main(int argc, char** argv) {
@@ -19,12 +20,17 @@ int main(int argc, char** argv) {
     app.get_formatter()->column_width(34);
     ergbd::cli::add_info_command(app);
     ergbd::cli::add_convert_command(app);
+    ergbd::cli::add_patterns_command(app);
+    ergbd::cli::add_projector_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const ergbd::cli::ExitCode& e) {
         return e.code;
+    } catch (const ergbd::pattern::SequenceError& e) {
+        fmt::print(stderr, "ergbd: error: {}\n", e.what());
+        return 2;
     } catch (const ergbd::InputError& e) {
         fmt::print(stderr, "ergbd: error: {}\n", e.what());
         return 2;

@@ -79,5 +79,21 @@ run 0 "$ergbd" info "$work/self.raw";                        has "521,252"
 run 1 "$ergbd" convert "$work/trig_cd.dat" "$work/trig.dat"; has "trig_trigger.dat"
 run 0 "$ergbd" info --json "$work/trig_cd.dat";              has '"falling": 1'
 
+# Sequences: the pattern set, and the projector's command stream without a projector.
+run 0 "$ergbd" patterns --help;  has "M3L45"; has "--out"
+run 0 "$ergbd" patterns M3L23 --out "$work/M3L23"
+has "27 (ID 270 us, then 235 us each)"; has "6.380 ms"; has "variable-exposure mode, 27 LUT entries, 2 flash images"
+[[ -f "$work/M3L23/contact_sheet.png" ]] || fail "no contact sheet"
+[[ $(ls "$work/M3L23/native" | wc -l) -eq 27 && $(ls "$work/M3L23/preview" | wc -l) -eq 27 ]] || fail "pattern PNGs"
+[[ -f "$work/M3L23/lightcrafter/image_00.bmp" && -f "$work/M3L23/lightcrafter/image_01.bmp" ]] || fail "no BMPs"
+[[ $(head -c 2 "$work/M3L23/lightcrafter/image_00.bmp") == "BM" ]] || fail "the flash image is not a BMP"
+grep -q '"first_column": 179' "$work/M3L23/sequence.json" || fail "sequence.json columns"
+run 2 "$ergbd" patterns M3L99X --out "$work/bad";  has "not a sequence name"
+printf 'mode: 3\ncount: 10\nexposure_us: 200\n' > "$work/short.yaml"
+run 2 "$ergbd" patterns "$work/short.yaml" --out "$work/bad";  has "35 us below"
+run 0 "$ergbd" projector upload M2L1 --dry-run
+has "# variable-exposure configuration"; has "40 03 08 00 40 1a 01 00 01 00 00 01"
+run 1 "$ergbd" projector upload M2L1;  has "no LightCrafter 4500 found"
+
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

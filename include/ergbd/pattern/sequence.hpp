@@ -1,0 +1,162 @@
+#pragma once
+// A structured-light sequence: the single description of what the projector shows, the trigger timing the decoder
+// expects, which projector columns the depth patterns light, and what the simulator projects.
+//
+//     auto seq = ergbd::pattern::make_sequence(ergbd::pattern::parse_sequence_name("M3L45-dense"));
+//     seq.lines[m].first_column;   // the Columns array of the paper
+//     seq.duration_us;             // one scan
+//     seq.trigger_edges(t0);       // TRIG_OUT_1 as the camera records it
+//
+// Modes (the paper's figure of sequences): 1 colour only (ID, R, G, B); 2 depth only (ID, D1..Dn); 3 depth then
+// colour (ID, D1..Dn, R, G, B); 4 depth and colour (ID, D1..Dn in red, in green, in blue). The ID pattern is
+// blank; its exposure names the mode (250, 260, 270, 280 us by default).
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ergbd/io/events.hpp"
+#include "ergbd/pattern/dmd.hpp"
+
+namespace ergbd::pattern {
+
+/// LEDs as the DLPC350 selects them (bit 0 red, bit 1 green, bit 2 blue).
+enum class Led : std::uint8_t { Off = 0, Red = 1, Green = 2, Blue = 4, White = 7 };
+std::string_view led_name(Led led);
+
+/// What a pattern shows.
+enum class PatternKind {
+    Blank,       ///< every mirror off (the ID pattern)
+    Solid,       ///< every mirror on
+    Lines,       ///< one vertical line of native columns per depth pattern
+    Dots,        ///< a grid of dots per depth pattern, shifted from one pattern to the next
+    RandomDots,  ///< seeded pseudo-random dots per depth pattern
+    DepthUnion,  ///< every line or dot of the depth patterns at once (a colour pattern that matches the depth part)
+};
+std::string_view kind_name(PatternKind kind);
+
+enum class Role { Id, Depth, Colour };
+
+/// How much of the DMD the depth lines or dots spread over: the paper's wide, normal and dense categories.
+enum class Spread { Wide, Normal, Dense };
+std::string_view spread_name(Spread spread);
+/// The share of the DMD's width (and, for dots, height) each spread covers.
+double spread_fraction(Spread spread);
+
+/// The sequence as a user writes it: by name (parse_sequence_name) or in a YAML file (load_sequence_file).
+struct SequenceSpec {
+    int mode = 3;
+    int count = 23;                          ///< n: depth patterns (lines or dot sets); 0 in mode 1
+    PatternKind depth_kind = PatternKind::Lines;
+    Spread spread = Spread::Normal;
+    int line_width = 3;                      ///< native DMD columns per line
+    std::optional<int> line_gap;             ///< dark columns between consecutive lines (else from the spread)
+    std::optional<int> first_column;         ///< of the first line (else the lines are centred)
+    int dot_size = 6;                        ///< dot side in orthogonal units (6 = 3 mirrors wide, 6 rows tall)
+    std::optional<int> dot_pitch;            ///< between dots of one pattern, orthogonal units (else from count)
+    int random_dots = 300;                   ///< dots per random-dot pattern
+    std::uint64_t random_seed = 1;
+    PatternKind colour_kind = PatternKind::Solid;  ///< mode 1 and 3: Solid or DepthUnion (mode 4 uses the depth)
+    Led depth_led = Led::White;              ///< modes 2 and 3
+    int exposure_us = 235;                   ///< every pattern but the ID
+    std::optional<int> id_exposure_us;       ///< else 240 + 10 * mode
+    int gap_us = 0;                          ///< dark time after each pattern: period = exposure + gap
+    /// Per-pattern changes, keyed by label ("ID", "D1".., "R", "G", "B"; in mode 4 "D1R", "D1G", "D1B"..).
+    struct Override {
+        std::optional<int> exposure_us;
+        std::optional<int> period_us;
+        std::optional<Led> led;
+    };
+    std::map<std::string, Override> overrides;
+    std::string name;                        ///< what the user called it (for reports)
+};
+
+/// A vertical line of native columns [first_column, first_column + width), in every row.
+struct Line {
+    int first_column = 0;
+    int width = 1;
+    /// Its centre in orthogonal coordinates (see Dmd::line_center_x): the projector x the tagger triangulates.
+    [[nodiscard]] double center_x() const { return Dmd::line_center_x(first_column, width); }
+};
+
+/// A square dot centred on a mirror, in orthogonal coordinates.
+struct Dot {
+    OrthoPoint center;
+    int size = 6;  ///< side, orthogonal units
+};
+
+struct Pattern {
+    std::string label;   ///< "ID", "D7", "R", ..., unique in the sequence
+    Role role = Role::Id;
+    PatternKind kind = PatternKind::Blank;
+    int depth_index = -1;  ///< which line or dot set (0-based) for Lines, Dots and RandomDots patterns
+    Led led = Led::White;
+    int exposure_us = 0;
+    int period_us = 0;     ///< from its start to the next pattern's start
+};
+
+/// One edge of TRIG_OUT_1 (high during each exposure): as the camera's trigger input records it.
+struct TriggerEdge {
+    timestamp_us t = 0;
+    bool rising = true;
+    int pattern = 0;  ///< index into Sequence::patterns
+};
+
+/// The computed sequence. Built by make_sequence(), which checks it against the DLPC350's limits.
+struct Sequence {
+    SequenceSpec spec;
+    std::string name;
+    std::vector<Pattern> patterns;          ///< in projection order, ID first
+    std::vector<Line> lines;                ///< Lines: one per depth pattern (the paper's Columns)
+    std::vector<std::vector<Dot>> dots;     ///< Dots, RandomDots: the dots of each depth pattern
+    double coverage_percentage = 0;         ///< lit share of the area the depth patterns span, in percent
+    timestamp_us duration_us = 0;           ///< one scan
+    [[nodiscard]] double scan_rate_hz() const { return 1e6 / static_cast<double>(duration_us); }
+    [[nodiscard]] int id_exposure_us() const { return patterns.front().exposure_us; }
+    /// The first and last native columns the depth patterns light (lines), or the orthogonal x span (dots).
+    [[nodiscard]] std::pair<double, double> depth_span_x() const;
+
+    /// TRIG_OUT_1 edges of `scans` scans starting at t0: a rising edge at each exposure's start, a falling edge at
+    /// its end.
+    [[nodiscard]] std::vector<TriggerEdge> trigger_edges(timestamp_us t0 = 0, int scans = 1) const;
+    /// Whether native mirror (column, row) is on in pattern p.
+    [[nodiscard]] bool mirror_on(int p, int column, int row) const;
+};
+
+/// A sequence the hardware cannot show, or a description that does not parse; the message names the limit and by
+/// how much it is missed.
+class SequenceError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// "M1", "M2L1", "M3L45", "M3D45", "M4L23", "M3R30" (random dots), optionally "-wide", "-normal" or "-dense".
+SequenceSpec parse_sequence_name(std::string_view name);
+/// A YAML description (see docs/sequences.md). Throws SequenceError naming the file and the key.
+SequenceSpec load_sequence_file(const std::filesystem::path& path);
+/// A name or a path: names are tried first.
+SequenceSpec sequence_spec_from_argument(const std::string& name_or_path);
+
+/// Computes the patterns, lines or dots, coverage, timing; throws SequenceError if the DLPC350 cannot show it.
+Sequence make_sequence(const SequenceSpec& spec);
+
+/// The limits make_sequence() enforces, from TI's DLPC350 Programmer's Guide as quoted by TI's own API sources.
+struct Dlpc350Limits {
+    static constexpr int kMinExposure1BitUs = 235;
+    static constexpr int kMinDarkGapUs = 230;      ///< period - exposure is 0 or more than this
+    static constexpr int kMaxLutEntries = 128;
+    static constexpr int kMaxImages = 64;
+    static constexpr int kPatternsPerImage = 24;   ///< 1-bit planes in a 24-bit image
+};
+/// How far apart ID exposures must be from each other and from the pattern exposure for the sequencer to tell them
+/// apart from trigger pulse widths (the paper's IDs are 10 us apart).
+inline constexpr int kMinIdSeparationUs = 10;
+/// The default ID exposure of each mode.
+constexpr int default_id_exposure_us(int mode) { return 240 + 10 * mode; }
+
+}  // namespace ergbd::pattern

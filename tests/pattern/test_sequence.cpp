@@ -1,0 +1,213 @@
+// Sequences: names, files, the geometry of lines and dots, coverage, timing, and the DLPC350's limits.
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "ergbd/pattern/sequence.hpp"
+#include "test_support.hpp"
+
+namespace ergbd::pattern {
+namespace {
+
+Sequence named(const char* name) { return make_sequence(parse_sequence_name(name)); }
+
+TEST(SequenceNames, ThePapersNamesParse) {
+    const SequenceSpec m3d45 = parse_sequence_name("M3D45-dense");
+    EXPECT_EQ(m3d45.mode, 3);
+    EXPECT_EQ(m3d45.depth_kind, PatternKind::Dots);
+    EXPECT_EQ(m3d45.count, 45);
+    EXPECT_EQ(m3d45.spread, Spread::Dense);
+    EXPECT_EQ(parse_sequence_name("M1").mode, 1);
+    EXPECT_EQ(parse_sequence_name("M2L1").count, 1);
+    EXPECT_EQ(parse_sequence_name("M4L23-wide").spread, Spread::Wide);
+    EXPECT_EQ(parse_sequence_name("M3R30").depth_kind, PatternKind::RandomDots);
+    for (const char* bad : {"M5L3", "M3", "M1L4", "M3X4", "m3l45-huge", "L45", ""}) {
+        EXPECT_THROW(parse_sequence_name(bad), SequenceError) << bad;
+    }
+}
+
+TEST(SequencePatterns, OrderAndLedsFollowTheModes) {
+    auto labels = [](const Sequence& s) {
+        std::vector<std::string> v;
+        for (const auto& p : s.patterns) v.push_back(p.label + ":" + std::string(led_name(p.led)));
+        return v;
+    };
+    EXPECT_EQ(labels(named("M1")), (std::vector<std::string>{"ID:white", "R:red", "G:green", "B:blue"}));
+    EXPECT_EQ(labels(named("M2L2")), (std::vector<std::string>{"ID:white", "D1:white", "D2:white"}));
+    EXPECT_EQ(labels(named("M3L2")),
+              (std::vector<std::string>{"ID:white", "D1:white", "D2:white", "R:red", "G:green", "B:blue"}));
+    EXPECT_EQ(labels(named("M4L2")), (std::vector<std::string>{"ID:white", "D1R:red", "D2R:red", "D1G:green",
+                                                               "D2G:green", "D1B:blue", "D2B:blue"}));
+    const Sequence m4 = named("M4L2");
+    EXPECT_EQ(m4.patterns[3].depth_index, 0);  // D1G shows line 1 again, in green
+    EXPECT_EQ(m4.patterns[3].kind, PatternKind::Lines);
+}
+
+TEST(SequenceTiming, ScanDurationsAreTheSumOfThePeriods) {
+    // ID exposures 250/260/270/280 us, 235 us patterns, no dark gap: the hardware's fastest.
+    EXPECT_EQ(named("M1").duration_us, 250 + 3 * 235);
+    EXPECT_EQ(named("M2L1").duration_us, 260 + 235);
+    EXPECT_EQ(named("M3L23").duration_us, 270 + 26 * 235);  // 6.38 ms; the paper quotes 7.4 (docs/sequences.md)
+    EXPECT_EQ(named("M3L45").duration_us, 270 + 48 * 235);  // 11.55 ms; the paper quotes 12.57
+    EXPECT_EQ(named("M4L23").duration_us, 280 + 69 * 235);  // 16.495 ms; the paper quotes 17.23
+    SequenceSpec gapped = parse_sequence_name("M2L3");
+    gapped.gap_us = 300;
+    const Sequence g = make_sequence(gapped);
+    EXPECT_EQ(g.duration_us, (260 + 300) + 3 * (235 + 300));
+    EXPECT_NEAR(g.scan_rate_hz(), 1e6 / static_cast<double>(g.duration_us), 1e-9);
+}
+
+TEST(SequenceTiming, TriggerEdgesRiseAtEachExposureAndFallAtItsEnd) {
+    SequenceSpec spec = parse_sequence_name("M2L2");
+    spec.gap_us = 240;
+    const Sequence seq = make_sequence(spec);
+    const auto edges = seq.trigger_edges(1000, 2);
+    ASSERT_EQ(edges.size(), 2u * 3u * 2u);
+    const std::vector<std::pair<timestamp_us, bool>> first_scan{{1000, true},        {1000 + 260, false},
+                                                                {1500, true},        {1500 + 235, false},
+                                                                {1500 + 475, true},  {1500 + 475 + 235, false}};
+    for (std::size_t i = 0; i < first_scan.size(); ++i) {
+        EXPECT_EQ(edges[i].t, first_scan[i].first) << i;
+        EXPECT_EQ(edges[i].rising, first_scan[i].second) << i;
+    }
+    EXPECT_EQ(edges[6].t, 1000 + seq.duration_us);  // the second scan's ID
+    EXPECT_EQ(edges[6].pattern, 0);
+}
+
+TEST(SequenceLines, ColumnsWidthsAndGapsAsDescribed) {
+    SequenceSpec spec = parse_sequence_name("M3L10");
+    spec.line_width = 4;
+    spec.line_gap = 6;
+    spec.first_column = 100;
+    const Sequence seq = make_sequence(spec);
+    ASSERT_EQ(seq.lines.size(), 10u);
+    for (int m = 0; m < 10; ++m) {
+        EXPECT_EQ(seq.lines[static_cast<std::size_t>(m)].first_column, 100 + 10 * m);
+        EXPECT_EQ(seq.lines[static_cast<std::size_t>(m)].width, 4);
+    }
+    // CP: lit share of the area between the first and the last line.
+    EXPECT_DOUBLE_EQ(seq.coverage_percentage, 100.0 * 40 / (40 + 9 * 6));
+    // Mirror on exactly where its line is.
+    EXPECT_TRUE(seq.mirror_on(1, 100, 0));
+    EXPECT_TRUE(seq.mirror_on(1, 103, 1139));
+    EXPECT_FALSE(seq.mirror_on(1, 104, 7));
+    EXPECT_FALSE(seq.mirror_on(1, 99, 7));
+    EXPECT_TRUE(seq.mirror_on(10, 190, 500));
+}
+
+TEST(SequenceLines, SpreadsCentreTheLinesAndSetTheirDensity) {
+    double previous_cp = 0;
+    for (const char* name : {"M3L45-wide", "M3L45-normal", "M3L45-dense"}) {
+        const Sequence seq = named(name);
+        const int first = seq.lines.front().first_column;
+        const int last = seq.lines.back().first_column + seq.lines.back().width - 1;
+        EXPECT_LE(std::abs(first - (Dmd::kColumns - 1 - last)), 1) << name;  // centred on the DMD
+        EXPECT_GT(seq.coverage_percentage, previous_cp) << name;             // denser and denser
+        previous_cp = seq.coverage_percentage;
+        const double span = last - first + 1;
+        EXPECT_NEAR(span / Dmd::kColumns, spread_fraction(seq.spec.spread), 0.05) << name;
+    }
+}
+
+TEST(SequenceDots, DotsAreCentredOnMirrorsInsideTheDmd) {
+    const Sequence seq = named("M3D45");
+    ASSERT_EQ(seq.dots.size(), 45u);
+    std::set<std::pair<double, double>> all;
+    for (const auto& set : seq.dots) {
+        ASSERT_FALSE(set.empty());
+        for (const Dot& d : set) {
+            const int row = static_cast<int>(d.center.y);
+            const int column = Dmd::column_at(d.center.x, row);
+            EXPECT_DOUBLE_EQ(Dmd::mirror_center(column, row).x, d.center.x);
+            EXPECT_TRUE(Dmd::contains(column, row));
+            all.insert({d.center.x, d.center.y});
+        }
+    }
+    // The patterns shift the grid: together they light many more distinct places than one pattern.
+    EXPECT_GT(all.size(), 30 * seq.dots.front().size());
+}
+
+TEST(SequenceLimits, WhatTheHardwareCannotShowIsRefusedWithTheMargin) {
+    auto message_of = [](SequenceSpec spec) -> std::string {
+        try {
+            make_sequence(spec);
+        } catch (const SequenceError& e) {
+            return e.what();
+        }
+        return "(accepted)";
+    };
+    SequenceSpec short_exposure = parse_sequence_name("M3L23");
+    short_exposure.exposure_us = 200;
+    EXPECT_NE(message_of(short_exposure).find("35 us below"), std::string::npos) << message_of(short_exposure);
+
+    SequenceSpec small_gap = parse_sequence_name("M3L23");
+    small_gap.gap_us = 100;
+    EXPECT_NE(message_of(small_gap).find("131 us short"), std::string::npos) << message_of(small_gap);
+
+    SequenceSpec outside = parse_sequence_name("M3L23");
+    outside.first_column = 800;
+    EXPECT_NE(message_of(outside).find("the DMD has columns 0 to 911"), std::string::npos) << message_of(outside);
+
+    SequenceSpec id_close = parse_sequence_name("M3L23");
+    id_close.id_exposure_us = 240;
+    EXPECT_NE(message_of(id_close).find("within 5 us of pattern D1"), std::string::npos) << message_of(id_close);
+
+    SequenceSpec other_mode = parse_sequence_name("M3L23");
+    other_mode.id_exposure_us = 262;
+    EXPECT_NE(message_of(other_mode).find("mode 2's ID"), std::string::npos) << message_of(other_mode);
+
+    EXPECT_EQ(message_of(parse_sequence_name("M4L42")), "(accepted)");
+}
+
+class SequenceFiles : public test::ScratchDir {};
+
+TEST_F(SequenceFiles, AFileCanSetEverything) {
+    std::ofstream(path("seq.yaml")) << R"(name: my-scan
+mode: 3
+depth: lines
+count: 12
+line_width: 2
+line_gap: 5
+first_column: 30
+colour: depth
+depth_led: green
+exposure_us: 300
+id_exposure_us: 330
+gap_us: 240
+overrides:
+  D1: {exposure_us: 500, led: blue}
+  B: {period_us: 800}
+)";
+    const Sequence seq = make_sequence(load_sequence_file(path("seq.yaml")));
+    EXPECT_EQ(seq.name, "my-scan");
+    EXPECT_EQ(seq.lines.size(), 12u);
+    EXPECT_EQ(seq.lines[11].first_column, 30 + 11 * 7);
+    EXPECT_EQ(seq.patterns[0].exposure_us, 330);
+    EXPECT_EQ(seq.patterns[1].exposure_us, 500);
+    EXPECT_EQ(seq.patterns[1].period_us, 740);
+    EXPECT_EQ(seq.patterns[1].led, Led::Blue);
+    EXPECT_EQ(seq.patterns[2].led, Led::Green);
+    EXPECT_EQ(seq.patterns.back().period_us, 800);
+    EXPECT_EQ(seq.patterns.back().kind, PatternKind::DepthUnion);
+    EXPECT_TRUE(seq.mirror_on(13, 30, 0));  // R shows every line at once
+}
+
+TEST_F(SequenceFiles, MistakesNameTheFileTheLineAndTheKey) {
+    std::ofstream(path("typo.yaml")) << "mode: 3\ncount: 4\nline_widht: 3\n";
+    try {
+        load_sequence_file(path("typo.yaml"));
+        FAIL();
+    } catch (const SequenceError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("typo.yaml: line 3: 'line_widht': unknown key"), std::string::npos) << m;
+    }
+    std::ofstream(path("led.yaml")) << "mode: 2\ncount: 4\ndepth_led: purple\n";
+    EXPECT_THROW(load_sequence_file(path("led.yaml")), SequenceError);
+    std::ofstream(path("broken.yaml")) << "mode: [3\n";
+    EXPECT_THROW(load_sequence_file(path("broken.yaml")), SequenceError);
+    EXPECT_THROW(load_sequence_file(path("missing.yaml")), SequenceError);
+}
+
+}  // namespace
+}  // namespace ergbd::pattern
