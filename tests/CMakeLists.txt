@@ -15,7 +15,8 @@ add_executable(ergbd_tests
 target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main)
 target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ergbd_tests PRIVATE ${ERGBD_WARNINGS})
-target_compile_definitions(ergbd_tests PRIVATE ERGBD_REAL_DATA_DIR="${ERGBD_SHARED_DIR}/data/real")
+target_compile_definitions(ergbd_tests PRIVATE ERGBD_REAL_DATA_DIR="${ERGBD_SHARED_DIR}/data/real"
+                                               ERGBD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(ergbd_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:ergbd> ${ERGBD_SHARED_DIR}/data/real)

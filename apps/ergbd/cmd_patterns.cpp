@@ -25,26 +25,27 @@ void print_summary(const pattern::Sequence& seq, const pattern::lcr4500::Program
                             : seq.spec.mode == 2 ? "depth only"
                             : seq.spec.mode == 3 ? "depth then colour"
                                                  : "depth and colour"));
-    row("patterns", fmt::format("{} (ID {} us, then {} us each)", seq.patterns.size(), seq.id_exposure_us(),
-                                seq.spec.exposure_us));
-    row("scan", fmt::format("{:.3f} ms, {:.1f} scans/s", static_cast<double>(seq.duration_us) / 1000.0,
-                            seq.scan_rate_hz()));
+    row("patterns",
+        fmt::format("{} (ID {} us, then {} us each)", seq.patterns.size(), seq.id_exposure_us(), seq.spec.exposure_us));
+    row("scan",
+        fmt::format("{:.3f} ms, {:.1f} scans/s", static_cast<double>(seq.duration_us) / 1000.0, seq.scan_rate_hz()));
     if (!seq.lines.empty()) {
-        row("lines", fmt::format("{} of {} columns, gap {} columns", seq.lines.size(), seq.lines.front().width,
-                                 seq.lines.size() > 1 ? seq.lines[1].first_column - seq.lines[0].first_column -
-                                                            seq.lines[0].width
-                                                      : 0));
-        row("columns", fmt::format("{} to {} of 0-{}", seq.lines.front().first_column,
-                                   seq.lines.back().first_column + seq.lines.back().width - 1,
-                                   pattern::Dmd::kColumns - 1));
+        row("lines",
+            fmt::format(
+                "{} of {} columns, gap {} columns", seq.lines.size(), seq.lines.front().width,
+                seq.lines.size() > 1 ? seq.lines[1].first_column - seq.lines[0].first_column - seq.lines[0].width : 0));
+        row("columns",
+            fmt::format("{} to {} of 0-{}", seq.lines.front().first_column,
+                        seq.lines.back().first_column + seq.lines.back().width - 1, pattern::Dmd::kColumns - 1));
     }
     if (!seq.dots.empty()) {
         row("dots", fmt::format("{} patterns of {} dots ({} units)", seq.dots.size(), seq.dots.front().size(),
                                 seq.spec.dot_size));
     }
     if (seq.spec.mode >= 2) row("coverage", fmt::format("{:.1f}% (CP)", seq.coverage_percentage));
-    row("lightcrafter", fmt::format("{} mode, {} LUT entries, {} flash images", program.variable_exposure ?
-                                    "variable-exposure" : "standard", program.lut.size(), program.images.size()));
+    row("lightcrafter", fmt::format("{} mode, {} LUT entries, {} flash images",
+                                    program.variable_exposure ? "variable-exposure" : "standard", program.lut.size(),
+                                    program.images.size()));
     row("wrote", files.contact_sheet.string());
     row("", fmt::format("{} native and {} preview PNGs, {}", files.native.size(), files.previews.size(),
                         files.sequence_json.string()));
@@ -56,7 +57,8 @@ void print_summary(const pattern::Sequence& seq, const pattern::lcr4500::Program
 
 void add_patterns_command(CLI::App& app) {
     auto o = std::make_shared<PatternsOptions>();
-    CLI::App* cmd = app.add_subcommand("patterns", "Write a sequence's patterns, contact sheet and LightCrafter export");
+    CLI::App* cmd =
+        app.add_subcommand("patterns", "Write a sequence's patterns, contact sheet and LightCrafter export");
     cmd->footer(
         "SEQUENCE is a name (M1, M2L1, M3L23, M3L45, M3D45, M4L23, ... with -wide, -normal or -dense) or a YAML "
         "file (docs/sequences.md). Writes to DIR: native/ (912x1140 DMD images), preview/ (orthogonal 1824x1140), "

@@ -22,7 +22,9 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
     if (!out) throw FileError(fmt::format("{}: cannot write", path.string()));
 }
 
-std::string hex(std::uint32_t v, int digits) { return fmt::format("0x{:0{}x}", v, digits); }
+std::string hex(std::uint32_t v, int digits) {
+    return fmt::format("0x{:0{}x}", v, digits);
+}
 
 }  // namespace
 
@@ -38,7 +40,9 @@ std::string sequence_json(const Sequence& seq) {
     nlohmann::json patterns = nlohmann::json::array();
     for (const Pattern& p : seq.patterns) {
         patterns.push_back({{"label", p.label},
-                            {"role", p.role == Role::Id ? "id" : p.role == Role::Depth ? "depth" : "colour"},
+                            {"role", p.role == Role::Id      ? "id"
+                                     : p.role == Role::Depth ? "depth"
+                                                             : "colour"},
                             {"kind", std::string(kind_name(p.kind))},
                             {"depth_index", p.depth_index},
                             {"led", std::string(led_name(p.led))},
@@ -60,7 +64,8 @@ std::string sequence_json(const Sequence& seq) {
     j["dots"] = dots;
     j["dot_size"] = seq.spec.dot_size;
     nlohmann::json edges = nlohmann::json::array();
-    for (const TriggerEdge& e : seq.trigger_edges()) edges.push_back({{"t_us", e.t}, {"rising", e.rising}, {"pattern", e.pattern}});
+    for (const TriggerEdge& e : seq.trigger_edges())
+        edges.push_back({{"t_us", e.t}, {"rising", e.rising}, {"pattern", e.pattern}});
     j["trigger_edges"] = edges;
     return j.dump(2);
 }

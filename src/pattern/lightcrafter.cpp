@@ -39,7 +39,9 @@ constexpr int kMaxVarExpEntries = 1824;
 constexpr int kMaxVarExpImages = 256;
 
 // Which byte of a BGR pixel, and which bit of it, holds pattern number p (0-7 green, 8-15 red, 16-23 blue).
-constexpr int channel_of(int p) { return p < 8 ? 1 : p < 16 ? 2 : 0; }
+constexpr int channel_of(int p) {
+    return p < 8 ? 1 : p < 16 ? 2 : 0;
+}
 
 void put_u16(std::vector<std::uint8_t>& v, std::uint32_t x) {
     v.push_back(static_cast<std::uint8_t>(x));
@@ -60,7 +62,8 @@ std::vector<std::uint8_t> image_lut_bytes(const std::vector<int>& image_lut) {
 }  // namespace
 
 std::uint32_t LutEntry::word() const {
-    return (static_cast<std::uint32_t>(trigger_type) & 0x3) | ((static_cast<std::uint32_t>(pattern_number) & 0x3F) << 2) |
+    return (static_cast<std::uint32_t>(trigger_type) & 0x3) |
+           ((static_cast<std::uint32_t>(pattern_number) & 0x3F) << 2) |
            ((static_cast<std::uint32_t>(bit_depth) & 0xF) << 8) | ((static_cast<std::uint32_t>(led) & 0x7) << 12) |
            (std::uint32_t{invert} << 16) | (std::uint32_t{insert_black} << 17) | (std::uint32_t{buffer_swap} << 18) |
            (std::uint32_t{trig_out_prev} << 19);
@@ -71,7 +74,8 @@ std::vector<cv::Mat3b> pack_bit_planes(const std::vector<cv::Mat1b>& planes) {
     for (std::size_t k = 0; k < planes.size(); ++k) {
         const cv::Mat1b& plane = planes[k];
         CV_Assert(plane.rows == Dmd::kRows && plane.cols == Dmd::kColumns);
-        if (k % Dlpc350Limits::kPatternsPerImage == 0) images.emplace_back(Dmd::kRows, Dmd::kColumns, cv::Vec3b(0, 0, 0));
+        if (k % Dlpc350Limits::kPatternsPerImage == 0)
+            images.emplace_back(Dmd::kRows, Dmd::kColumns, cv::Vec3b(0, 0, 0));
         cv::Mat3b& image = images.back();
         const int p = static_cast<int>(k % Dlpc350Limits::kPatternsPerImage);
         const int channel = channel_of(p);
@@ -177,7 +181,8 @@ HidMessage make_message(std::string what, std::uint16_t command, std::vector<std
     for (std::size_t at = 0; at < bytes.size(); at += kReportBytes) {
         std::array<std::uint8_t, kReportBytes> report{};
         std::copy(bytes.begin() + static_cast<std::ptrdiff_t>(at),
-                  bytes.begin() + static_cast<std::ptrdiff_t>(std::min(bytes.size(), at + kReportBytes)), report.begin());
+                  bytes.begin() + static_cast<std::ptrdiff_t>(std::min(bytes.size(), at + kReportBytes)),
+                  report.begin());
         m.reports.push_back(report);
     }
     return m;
@@ -223,10 +228,11 @@ std::vector<HidMessage> command_stream(const Program& program) {
         write("open the mailbox: image LUT", kMailboxOpen, {1});
         write("mailbox address 0", kVarExpMailboxAddress, {0, 0});
     } else {
-        write(fmt::format("pattern configuration: {} entries, repeat, TRIG_OUT_2 every {}, {} images", n, trig2, images),
-              kPatternConfig,
-              {static_cast<std::uint8_t>(n - 1), 1, static_cast<std::uint8_t>(trig2 - 1),
-               static_cast<std::uint8_t>(images - 1)});
+        write(
+            fmt::format("pattern configuration: {} entries, repeat, TRIG_OUT_2 every {}, {} images", n, trig2, images),
+            kPatternConfig,
+            {static_cast<std::uint8_t>(n - 1), 1, static_cast<std::uint8_t>(trig2 - 1),
+             static_cast<std::uint8_t>(images - 1)});
         std::vector<std::uint8_t> timing;
         put_u32(timing, static_cast<std::uint32_t>(program.exposure_us));
         put_u32(timing, static_cast<std::uint32_t>(program.period_us));
@@ -258,10 +264,11 @@ void upload(const std::vector<HidMessage>& stream) {
     hid_device* device = hid_open(kUsbVendorId, kUsbProductId, nullptr);
     if (device == nullptr) {
         hid_exit();
-        throw std::runtime_error(fmt::format(
-            "no LightCrafter 4500 found on USB (vendor {:04x}, product {:04x}): connect and power it, and let this user "
-            "open /dev/hidraw* (a udev rule); --dry-run prints the bytes instead",
-            kUsbVendorId, kUsbProductId));
+        throw std::runtime_error(
+            fmt::format("no LightCrafter 4500 found on USB (vendor {:04x}, product {:04x}): connect and power it, and "
+                        "let this user "
+                        "open /dev/hidraw* (a udev rule); --dry-run prints the bytes instead",
+                        kUsbVendorId, kUsbProductId));
     }
     auto fail = [&](const std::string& message) {
         hid_close(device);

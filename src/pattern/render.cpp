@@ -42,11 +42,16 @@ cv::Mat1b render_native(const Sequence& seq, int p) {
     cv::Mat1b img(Dmd::kRows, Dmd::kColumns, static_cast<unsigned char>(0));
     const Pattern& pattern = seq.patterns.at(static_cast<std::size_t>(p));
     switch (pattern.kind) {
-        case PatternKind::Blank: break;
-        case PatternKind::Solid: img.setTo(255); break;
+        case PatternKind::Blank:
+            break;
+        case PatternKind::Solid:
+            img.setTo(255);
+            break;
         case PatternKind::Lines:
         case PatternKind::Dots:
-        case PatternKind::RandomDots: draw_depth(seq, pattern.depth_index, img); break;
+        case PatternKind::RandomDots:
+            draw_depth(seq, pattern.depth_index, img);
+            break;
         case PatternKind::DepthUnion:
             for (int m = 0; m < seq.spec.count; ++m) draw_depth(seq, m, img);
             break;
@@ -75,12 +80,11 @@ cv::Mat3b contact_sheet(const Sequence& seq, int columns) {
     const int n = static_cast<int>(seq.patterns.size());
     const int rows = (n + columns - 1) / columns;
     const int title_h = 30;
-    cv::Mat3b sheet(title_h + rows * (kTileH + kLabelH + kMargin) + kMargin,
-                    columns * (kTileW + kMargin) + kMargin, cv::Vec3b(40, 40, 40));
+    cv::Mat3b sheet(title_h + rows * (kTileH + kLabelH + kMargin) + kMargin, columns * (kTileW + kMargin) + kMargin,
+                    cv::Vec3b(40, 40, 40));
     cv::putText(sheet,
                 fmt::format("{}: {} patterns, {:.3f} ms per scan ({:.1f} Hz), CP {:.1f}%", seq.name, n,
-                            static_cast<double>(seq.duration_us) / 1000.0, seq.scan_rate_hz(),
-                            seq.coverage_percentage),
+                            static_cast<double>(seq.duration_us) / 1000.0, seq.scan_rate_hz(), seq.coverage_percentage),
                 {kMargin, 21}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
     for (int p = 0; p < n; ++p) {
         const Pattern& pattern = seq.patterns[static_cast<std::size_t>(p)];

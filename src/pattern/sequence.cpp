@@ -18,8 +18,7 @@ constexpr const char* kColourLetters[3] = {"R", "G", "B"};
 // The centre of the mirror nearest an orthogonal point, so that a dot is symmetric about its centre.
 OrthoPoint snap_to_mirror(double x, double y) {
     const int row = std::clamp(static_cast<int>(std::floor(y)), 0, Dmd::kRows - 1);
-    const int column =
-        std::clamp(static_cast<int>(std::lround((x - (row & 1) - 1.0) / 2.0)), 0, Dmd::kColumns - 1);
+    const int column = std::clamp(static_cast<int>(std::lround((x - (row & 1) - 1.0) / 2.0)), 0, Dmd::kColumns - 1);
     return Dmd::mirror_center(column, row);
 }
 
@@ -45,7 +44,17 @@ void layout_lines(const SequenceSpec& spec, Sequence& seq) {
     const int w = spec.line_width;
     if (w < 1) throw SequenceError(fmt::format("line_width {} must be at least 1 DMD column", w));
     int gap = 0;
-    if (spec.line_gap) {
+    std::optional<int> first = spec.first_column;
+    if (spec.region) {
+        const auto [a, b] = *spec.region;
+        if (b < a) throw SequenceError(fmt::format("region [{}, {}]: the last column is before the first", a, b));
+        if (b - a + 1 < n * w) {
+            throw SequenceError(fmt::format("region [{}, {}] holds {} columns, fewer than {} lines of {} ({})", a, b,
+                                            b - a + 1, n, w, n * w));
+        }
+        first = a;
+        gap = n > 1 ? (b - a + 1 - n * w) / (n - 1) : 0;
+    } else if (spec.line_gap) {
         gap = *spec.line_gap;
         if (gap < 0) throw SequenceError(fmt::format("line_gap {} must not be negative", gap));
     } else if (n > 1) {
@@ -53,14 +62,13 @@ void layout_lines(const SequenceSpec& spec, Sequence& seq) {
         gap = std::max(0, static_cast<int>(std::lround(room / (n - 1))));
     }
     const int span = n * w + (n - 1) * gap;
-    const int first = spec.first_column.value_or((Dmd::kColumns - span) / 2);
-    if (first < 0 || first + span > Dmd::kColumns) {
+    const int start = first.value_or((Dmd::kColumns - span) / 2);
+    if (start < 0 || start + span > Dmd::kColumns) {
         throw SequenceError(fmt::format(
             "{} lines of {} columns with gaps of {} span columns {} to {}: the DMD has columns 0 to {} ({} too many)",
-            n, w, gap, first, first + span - 1, Dmd::kColumns - 1,
-            std::max(-first, first + span - Dmd::kColumns)));
+            n, w, gap, start, start + span - 1, Dmd::kColumns - 1, std::max(-start, start + span - Dmd::kColumns)));
     }
-    for (int m = 0; m < n; ++m) seq.lines.push_back({first + m * (w + gap), w});
+    for (int m = 0; m < n; ++m) seq.lines.push_back({start + m * (w + gap), w});
     seq.coverage_percentage = 100.0 * n * w / span;
 }
 
@@ -95,9 +103,9 @@ void layout_dots(const SequenceSpec& spec, Sequence& seq) {
         for (int m = 0; m < n; ++m) {
             std::vector<Dot> set;
             for (int k = 0; k < spec.random_dots; ++k) {
-                set.push_back({snap_to_mirror(uniform(r.x0 + s / 2.0, r.x1 - s / 2.0),
-                                              uniform(r.y0 + s / 2.0, r.y1 - s / 2.0)),
-                               s});
+                set.push_back(
+                    {snap_to_mirror(uniform(r.x0 + s / 2.0, r.x1 - s / 2.0), uniform(r.y0 + s / 2.0, r.y1 - s / 2.0)),
+                     s});
             }
             seq.dots.push_back(std::move(set));
         }
@@ -119,8 +127,7 @@ void layout_dots(const SequenceSpec& spec, Sequence& seq) {
     seq.coverage_percentage = 100.0 * 2.0 * static_cast<double>(lit) / ((r.x1 - r.x0) * (r.y1 - r.y0));
 }
 
-Pattern make_pattern(std::string label, Role role, PatternKind kind, int depth_index, Led led, int exposure,
-                     int gap) {
+Pattern make_pattern(std::string label, Role role, PatternKind kind, int depth_index, Led led, int exposure, int gap) {
     return {std::move(label), role, kind, depth_index, led, exposure, exposure + gap};
 }
 
@@ -157,7 +164,8 @@ void build_patterns(const SequenceSpec& spec, Sequence& seq) {
         }
     }
     for (const auto& [label, o] : spec.overrides) {
-        auto it = std::find_if(seq.patterns.begin(), seq.patterns.end(), [&](const Pattern& p) { return p.label == label; });
+        auto it =
+            std::find_if(seq.patterns.begin(), seq.patterns.end(), [&](const Pattern& p) { return p.label == label; });
         if (it == seq.patterns.end()) {
             throw SequenceError(fmt::format("override for '{}': the sequence has no pattern of that name", label));
         }
@@ -179,18 +187,17 @@ void check_limits(const Sequence& seq) {
     }
     for (const Pattern& p : seq.patterns) {
         if (p.exposure_us < L::kMinExposure1BitUs) {
-            throw SequenceError(fmt::format("pattern {}: exposure {} us is {} us below the DLPC350's minimum of {} us "
-                                            "for 1-bit patterns",
-                                            p.label, p.exposure_us, L::kMinExposure1BitUs - p.exposure_us,
-                                            L::kMinExposure1BitUs));
+            throw SequenceError(
+                fmt::format("pattern {}: exposure {} us is {} us below the DLPC350's minimum of {} us "
+                            "for 1-bit patterns",
+                            p.label, p.exposure_us, L::kMinExposure1BitUs - p.exposure_us, L::kMinExposure1BitUs));
         }
         const int dark = p.period_us - p.exposure_us;
         if (dark < 0 || (dark > 0 && dark <= L::kMinDarkGapUs)) {
             throw SequenceError(fmt::format(
                 "pattern {}: period {} us and exposure {} us: the DLPC350 needs the period equal to the exposure or "
                 "more than {} us longer ({} us short)",
-                p.label, p.period_us, p.exposure_us, L::kMinDarkGapUs,
-                dark < 0 ? -dark : L::kMinDarkGapUs + 1 - dark));
+                p.label, p.period_us, p.exposure_us, L::kMinDarkGapUs, dark < 0 ? -dark : L::kMinDarkGapUs + 1 - dark));
         }
     }
     // The ID must be told apart by its pulse width: from every other pattern, and from the other modes' IDs.
@@ -198,18 +205,19 @@ void check_limits(const Sequence& seq) {
     for (std::size_t i = 1; i < seq.patterns.size(); ++i) {
         const int d = std::abs(seq.patterns[i].exposure_us - id);
         if (d < kMinIdSeparationUs) {
-            throw SequenceError(fmt::format("the ID exposure {} us is within {} us of pattern {}'s {} us: the "
-                                            "sequencer tells them apart by pulse width and needs {} us",
-                                            id, d, seq.patterns[i].label, seq.patterns[i].exposure_us,
-                                            kMinIdSeparationUs));
+            throw SequenceError(
+                fmt::format("the ID exposure {} us is within {} us of pattern {}'s {} us: the "
+                            "sequencer tells them apart by pulse width and needs {} us",
+                            id, d, seq.patterns[i].label, seq.patterns[i].exposure_us, kMinIdSeparationUs));
         }
     }
     for (int mode = 1; mode <= 4; ++mode) {
         const int d = std::abs(default_id_exposure_us(mode) - id);
         if (mode != seq.spec.mode && d < kMinIdSeparationUs) {
-            throw SequenceError(fmt::format("the ID exposure {} us is within {} us of mode {}'s ID ({} us): the "
-                                            "sequencer could not tell the modes apart (needs {} us)",
-                                            id, d, mode, default_id_exposure_us(mode), kMinIdSeparationUs));
+            throw SequenceError(
+                fmt::format("the ID exposure {} us is within {} us of mode {}'s ID ({} us): the "
+                            "sequencer could not tell the modes apart (needs {} us)",
+                            id, d, mode, default_id_exposure_us(mode), kMinIdSeparationUs));
         }
     }
 }
@@ -218,41 +226,58 @@ void check_limits(const Sequence& seq) {
 
 std::string_view led_name(Led led) {
     switch (led) {
-        case Led::Off: return "off";
-        case Led::Red: return "red";
-        case Led::Green: return "green";
-        case Led::Blue: return "blue";
-        case Led::White: return "white";
+        case Led::Off:
+            return "off";
+        case Led::Red:
+            return "red";
+        case Led::Green:
+            return "green";
+        case Led::Blue:
+            return "blue";
+        case Led::White:
+            return "white";
     }
     return "?";
 }
 
 std::string_view kind_name(PatternKind kind) {
     switch (kind) {
-        case PatternKind::Blank: return "blank";
-        case PatternKind::Solid: return "solid";
-        case PatternKind::Lines: return "lines";
-        case PatternKind::Dots: return "dots";
-        case PatternKind::RandomDots: return "random-dots";
-        case PatternKind::DepthUnion: return "depth";
+        case PatternKind::Blank:
+            return "blank";
+        case PatternKind::Solid:
+            return "solid";
+        case PatternKind::Lines:
+            return "lines";
+        case PatternKind::Dots:
+            return "dots";
+        case PatternKind::RandomDots:
+            return "random-dots";
+        case PatternKind::DepthUnion:
+            return "depth";
     }
     return "?";
 }
 
 std::string_view spread_name(Spread spread) {
     switch (spread) {
-        case Spread::Wide: return "wide";
-        case Spread::Normal: return "normal";
-        case Spread::Dense: return "dense";
+        case Spread::Wide:
+            return "wide";
+        case Spread::Normal:
+            return "normal";
+        case Spread::Dense:
+            return "dense";
     }
     return "?";
 }
 
 double spread_fraction(Spread spread) {
     switch (spread) {
-        case Spread::Wide: return 0.9;
-        case Spread::Normal: return 0.6;
-        case Spread::Dense: return 0.3;
+        case Spread::Wide:
+            return 0.9;
+        case Spread::Normal:
+            return 0.6;
+        case Spread::Dense:
+            return 0.3;
     }
     return 0.6;
 }
@@ -300,11 +325,14 @@ bool Sequence::mirror_on(int p, int column, int row) const {
         return std::any_of(set.begin(), set.end(), [&](const Dot& d) { return in_dot(d, c); });
     };
     switch (pattern.kind) {
-        case PatternKind::Blank: return false;
-        case PatternKind::Solid: return true;
+        case PatternKind::Blank:
+            return false;
+        case PatternKind::Solid:
+            return true;
         case PatternKind::Lines:
         case PatternKind::Dots:
-        case PatternKind::RandomDots: return depth_on(pattern.depth_index);
+        case PatternKind::RandomDots:
+            return depth_on(pattern.depth_index);
         case PatternKind::DepthUnion:
             for (int m = 0; m < spec.count; ++m) {
                 if (depth_on(m)) return true;
@@ -323,12 +351,16 @@ Sequence make_sequence(const SequenceSpec& spec) {
     if (seq.spec.mode >= 2) {
         if (spec.count < 1) throw SequenceError(fmt::format("mode {} needs at least one depth pattern", spec.mode));
         switch (spec.depth_kind) {
-            case PatternKind::Lines: layout_lines(seq.spec, seq); break;
+            case PatternKind::Lines:
+                layout_lines(seq.spec, seq);
+                break;
             case PatternKind::Dots:
-            case PatternKind::RandomDots: layout_dots(seq.spec, seq); break;
+            case PatternKind::RandomDots:
+                layout_dots(seq.spec, seq);
+                break;
             default:
-                throw SequenceError(fmt::format("depth patterns are lines, dots or random-dots, not {}",
-                                                kind_name(spec.depth_kind)));
+                throw SequenceError(
+                    fmt::format("depth patterns are lines, dots or random-dots, not {}", kind_name(spec.depth_kind)));
         }
     }
     build_patterns(seq.spec, seq);
@@ -356,7 +388,8 @@ SequenceSpec parse_sequence_name(std::string_view name) {
         spec.depth_kind = k == 'L' ? PatternKind::Lines : k == 'D' ? PatternKind::Dots : PatternKind::RandomDots;
         spec.count = std::stoi(m[3].str());
     } else if (spec.mode != 1) {
-        throw SequenceError(fmt::format("'{}': mode {} needs its depth part, such as M{}L23", name, spec.mode, spec.mode));
+        throw SequenceError(
+            fmt::format("'{}': mode {} needs its depth part, such as M{}L23", name, spec.mode, spec.mode));
     }
     if (m[4].matched) {
         const std::string s = m[4].str();
@@ -379,7 +412,8 @@ PatternKind parse_kind(const std::string& v, const std::string& where) {
                                 PatternKind::DepthUnion}) {
         if (v == kind_name(k)) return k;
     }
-    throw SequenceError(fmt::format("{}: pattern kind '{}': expected lines, dots, random-dots, solid or depth", where, v));
+    throw SequenceError(
+        fmt::format("{}: pattern kind '{}': expected lines, dots, random-dots, solid or depth", where, v));
 }
 
 }  // namespace
@@ -397,20 +431,20 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
     if (!root.IsMap()) throw SequenceError(fmt::format("{}: expected a map of keys such as 'mode: 3'", file));
     SequenceSpec spec;
     spec.name = path.stem().string();
-    static const std::set<std::string> kKeys{"name",         "mode",        "depth",        "count",
-                                              "spread",       "line_width",  "line_gap",     "first_column",
-                                              "dot_size",     "dot_pitch",   "random_dots",  "random_seed",
-                                              "colour",       "depth_led",   "exposure_us",  "id_exposure_us",
-                                              "gap_us",       "overrides"};
+    static const std::set<std::string> kKeys{
+        "name",         "mode",           "depth",     "count",       "spread",      "line_width", "line_gap",
+        "first_column", "dot_size",       "dot_pitch", "random_dots", "random_seed", "colour",     "depth_led",
+        "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region"};
     for (const auto& kv : root) {
         const std::string key = kv.first.as<std::string>();
         const std::string where = fmt::format("{}: line {}: '{}'", file, kv.first.Mark().line + 1, key);
         if (!kKeys.contains(key)) {
-            throw SequenceError(fmt::format("{}: unknown key (expected one of mode, depth, count, spread, "
-                                            "line_width, line_gap, first_column, dot_size, dot_pitch, random_dots, "
-                                            "random_seed, colour, depth_led, exposure_us, id_exposure_us, gap_us, "
-                                            "overrides, name)",
-                                            where));
+            throw SequenceError(
+                fmt::format("{}: unknown key (expected one of mode, depth, count, spread, "
+                            "line_width, line_gap, first_column, region, dot_size, dot_pitch, random_dots, "
+                            "random_seed, colour, depth_led, exposure_us, id_exposure_us, gap_us, "
+                            "overrides, name)",
+                            where));
         }
         try {
             const YAML::Node& v = kv.second;
@@ -428,6 +462,12 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
             if (key == "line_width") spec.line_width = v.as<int>();
             if (key == "line_gap") spec.line_gap = v.as<int>();
             if (key == "first_column") spec.first_column = v.as<int>();
+            if (key == "region") {
+                if (!v.IsSequence() || v.size() != 2) {
+                    throw SequenceError(fmt::format("{}: expected [first column, last column]", where));
+                }
+                spec.region = std::pair{v[0].as<int>(), v[1].as<int>()};
+            }
             if (key == "dot_size") spec.dot_size = v.as<int>();
             if (key == "dot_pitch") spec.dot_pitch = v.as<int>();
             if (key == "random_dots") spec.random_dots = v.as<int>();
@@ -449,9 +489,10 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
                         } else if (fk == "led") {
                             ov.led = parse_led(f.second.as<std::string>(), where);
                         } else {
-                            throw SequenceError(fmt::format("{}: override key '{}': expected exposure_us, period_us "
-                                                            "or led",
-                                                            where, fk));
+                            throw SequenceError(
+                                fmt::format("{}: override key '{}': expected exposure_us, period_us "
+                                            "or led",
+                                            where, fk));
                         }
                     }
                     spec.overrides[o.first.as<std::string>()] = ov;

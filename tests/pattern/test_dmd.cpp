@@ -79,8 +79,8 @@ TEST(Dmd, DotCentroidsLandWhereTheyWereAsked) {
                 int n = 0;
                 for (int row = static_cast<int>(d.center.y) - d.size; row <= static_cast<int>(d.center.y) + d.size;
                      ++row) {
-                    for (int col = static_cast<int>(d.center.x / 2) - d.size; col <= static_cast<int>(d.center.x / 2) + d.size;
-                         ++col) {
+                    for (int col = static_cast<int>(d.center.x / 2) - d.size;
+                         col <= static_cast<int>(d.center.x / 2) + d.size; ++col) {
                         if (!Dmd::contains(col, row) || native(row, col) == 0) continue;
                         const OrthoPoint c = Dmd::mirror_center(col, row);
                         if (std::abs(c.x - d.center.x) > d.size || std::abs(c.y - d.center.y) > d.size) continue;

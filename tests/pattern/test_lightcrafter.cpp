@@ -13,7 +13,9 @@
 namespace ergbd::pattern::lcr4500 {
 namespace {
 
-std::vector<std::uint8_t> bytes(std::initializer_list<int> v) { return {v.begin(), v.end()}; }
+std::vector<std::uint8_t> bytes(std::initializer_list<int> v) {
+    return {v.begin(), v.end()};
+}
 std::vector<std::uint8_t> head(const std::array<std::uint8_t, kReportBytes>& r, std::size_t n) {
     return {r.begin(), r.begin() + static_cast<std::ptrdiff_t>(n)};
 }
@@ -130,9 +132,9 @@ TEST(CommandStream, StandardModeWhenEveryPatternSharesItsTiming) {
     const Program program = make_program(seq);
     ASSERT_FALSE(program.variable_exposure);
     const auto stream = command_stream(program);
-    EXPECT_EQ(commands(stream), (std::vector<std::uint16_t>{0x1A24, 0x1A1B, 0x1A22, 0x1A31, 0x1A29, 0x1A23, 0x1A33,
-                                                            0x1A32, 0x1A34, 0x1A33, 0x1A33, 0x1A32, 0x1A34, 0x1A33,
-                                                            0x1A1A, 0x1A1A, 0x1A24}));
+    EXPECT_EQ(commands(stream),
+              (std::vector<std::uint16_t>{0x1A24, 0x1A1B, 0x1A22, 0x1A31, 0x1A29, 0x1A23, 0x1A33, 0x1A32, 0x1A34,
+                                          0x1A33, 0x1A33, 0x1A32, 0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
     EXPECT_EQ(stream[3].data, bytes({0x02, 0x01, 0x02, 0x00}));  // 3 entries, repeat, TRIG_OUT_2 every 3, 1 image
     EXPECT_EQ(stream[4].data, bytes({0xE8, 0x03, 0x00, 0x00, 0xE8, 0x03, 0x00, 0x00}));
     // Green, 1-bit patterns G0, G1, G2; buffer swap on the first.
@@ -150,7 +152,8 @@ TEST(Program, ModeFourSharesPlanesAcrossColours) {
 TEST(Program, TooManyEntriesForTheModeAreRefused) {
     Sequence seq;
     seq.name = "long";
-    for (int i = 0; i < 129; ++i) seq.patterns.push_back({fmt::format("P{}", i), Role::Colour, PatternKind::Solid, -1, Led::Red, 500, 500});
+    for (int i = 0; i < 129; ++i)
+        seq.patterns.push_back({fmt::format("P{}", i), Role::Colour, PatternKind::Solid, -1, Led::Red, 500, 500});
     try {
         make_program(seq);
         FAIL();

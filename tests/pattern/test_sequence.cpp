@@ -10,7 +10,9 @@
 namespace ergbd::pattern {
 namespace {
 
-Sequence named(const char* name) { return make_sequence(parse_sequence_name(name)); }
+Sequence named(const char* name) {
+    return make_sequence(parse_sequence_name(name));
+}
 
 TEST(SequenceNames, ThePapersNamesParse) {
     const SequenceSpec m3d45 = parse_sequence_name("M3D45-dense");
@@ -64,9 +66,9 @@ TEST(SequenceTiming, TriggerEdgesRiseAtEachExposureAndFallAtItsEnd) {
     const Sequence seq = make_sequence(spec);
     const auto edges = seq.trigger_edges(1000, 2);
     ASSERT_EQ(edges.size(), 2u * 3u * 2u);
-    const std::vector<std::pair<timestamp_us, bool>> first_scan{{1000, true},        {1000 + 260, false},
-                                                                {1500, true},        {1500 + 235, false},
-                                                                {1500 + 475, true},  {1500 + 475 + 235, false}};
+    const std::vector<std::pair<timestamp_us, bool>> first_scan{{1000, true},       {1000 + 260, false},
+                                                                {1500, true},       {1500 + 235, false},
+                                                                {1500 + 475, true}, {1500 + 475 + 235, false}};
     for (std::size_t i = 0; i < first_scan.size(); ++i) {
         EXPECT_EQ(edges[i].t, first_scan[i].first) << i;
         EXPECT_EQ(edges[i].rising, first_scan[i].second) << i;
@@ -191,6 +193,23 @@ overrides:
     EXPECT_EQ(seq.patterns.back().period_us, 800);
     EXPECT_EQ(seq.patterns.back().kind, PatternKind::DepthUnion);
     EXPECT_TRUE(seq.mirror_on(13, 30, 0));  // R shows every line at once
+}
+
+TEST_F(SequenceFiles, ARegionSetsTheFirstColumnAndTheGap) {
+    std::ofstream(path("region.yaml")) << "mode: 2\ncount: 11\nline_width: 4\nregion: [100, 803]\n";
+    const Sequence seq = make_sequence(load_sequence_file(path("region.yaml")));
+    ASSERT_EQ(seq.lines.size(), 11u);
+    EXPECT_EQ(seq.lines.front().first_column, 100);
+    EXPECT_EQ(seq.lines.back().first_column + seq.lines.back().width - 1, 803);  // (704 - 44) / 10 = 66 exactly
+    std::ofstream(path("tight.yaml")) << "mode: 2\ncount: 11\nline_width: 4\nregion: [100, 120]\n";
+    EXPECT_THROW(make_sequence(load_sequence_file(path("tight.yaml"))), SequenceError);
+}
+
+TEST_F(SequenceFiles, TheExampleReproducesThePapersM3L23ScanTime) {
+    const Sequence seq = make_sequence(
+        load_sequence_file(std::filesystem::path(ERGBD_SOURCE_DIR) / "examples/sequences/m3l23_paper_timing.yaml"));
+    EXPECT_EQ(seq.duration_us, 7400);
+    EXPECT_EQ(seq.lines.size(), 23u);
 }
 
 TEST_F(SequenceFiles, MistakesNameTheFileTheLineAndTheKey) {

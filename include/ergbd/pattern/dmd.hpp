@@ -21,10 +21,10 @@ struct Dmd {
     static constexpr int kColumns = 912;
     static constexpr int kRows = 1140;
     static constexpr int kOrthoWidth = 2 * kColumns;  // 1824
-    static constexpr int kOrthoHeight = kRows;         // 1140
-    static constexpr bool kOddRowsShiftRight = true;   // TI's convention; a flipped mount mirrors it
-    static constexpr double kMirrorPitchUm = 7.6;      // along the diamond's side
-    static constexpr double kOrthoUnitUm = 5.4;        // half a column pitch = one row pitch (7.6 / sqrt 2)
+    static constexpr int kOrthoHeight = kRows;        // 1140
+    static constexpr bool kOddRowsShiftRight = true;  // TI's convention; a flipped mount mirrors it
+    static constexpr double kMirrorPitchUm = 7.6;     // along the diamond's side
+    static constexpr double kOrthoUnitUm = 5.4;       // half a column pitch = one row pitch (7.6 / sqrt 2)
 
     /// The centre of mirror (column, row) in orthogonal coordinates.
     static constexpr OrthoPoint mirror_center(int column, int row) {

@@ -24,27 +24,27 @@ inline constexpr int kReportBytes = 64;  // hidapi writes a report id 0 before e
 
 /// One pattern LUT entry (bits as the DLPC350 takes them; sent least significant byte first).
 struct LutEntry {
-    int trigger_type = 3;    ///< bits 0-1: 0 internal, 1 external rising, 2 external falling, 3 continue
-    int pattern_number = 0;  ///< bits 2-7: 0-7 G0-G7, 8-15 R0-R7, 16-23 B0-B7 of the flash image
-    int bit_depth = 1;       ///< bits 8-11
-    Led led = Led::White;    ///< bits 12-14
-    bool invert = false;     ///< bit 16
+    int trigger_type = 3;        ///< bits 0-1: 0 internal, 1 external rising, 2 external falling, 3 continue
+    int pattern_number = 0;      ///< bits 2-7: 0-7 G0-G7, 8-15 R0-R7, 16-23 B0-B7 of the flash image
+    int bit_depth = 1;           ///< bits 8-11
+    Led led = Led::White;        ///< bits 12-14
+    bool invert = false;         ///< bit 16
     bool insert_black = false;   ///< bit 17 (needs more than 230 us of dark time)
     bool buffer_swap = false;    ///< bit 18: set whenever the flash image changes
     bool trig_out_prev = false;  ///< bit 19
-    int exposure_us = 0;     ///< variable-exposure mode: this entry's exposure
-    int period_us = 0;       ///< and its period
-    int image = 0;           ///< which packed image (index into Program::images)
+    int exposure_us = 0;         ///< variable-exposure mode: this entry's exposure
+    int period_us = 0;           ///< and its period
+    int image = 0;               ///< which packed image (index into Program::images)
 
     [[nodiscard]] std::uint32_t word() const;
 };
 
 struct Program {
     bool variable_exposure = false;
-    std::vector<LutEntry> lut;       ///< one per pattern, in order
-    std::vector<int> image_lut;      ///< the flash images in order of use (one per buffer swap)
-    std::vector<cv::Mat3b> images;   ///< 24-bit images, 1140 rows x 912 columns, BGR as written to BMP
-    int exposure_us = 0;             ///< standard mode: every pattern's
+    std::vector<LutEntry> lut;      ///< one per pattern, in order
+    std::vector<int> image_lut;     ///< the flash images in order of use (one per buffer swap)
+    std::vector<cv::Mat3b> images;  ///< 24-bit images, 1140 rows x 912 columns, BGR as written to BMP
+    int exposure_us = 0;            ///< standard mode: every pattern's
     int period_us = 0;
     int patterns_per_trig_out2 = 0;  ///< TRIG_OUT_2 pulses once per scan
 };

@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "ergbd/io/events.hpp"
@@ -51,21 +52,23 @@ double spread_fraction(Spread spread);
 /// The sequence as a user writes it: by name (parse_sequence_name) or in a YAML file (load_sequence_file).
 struct SequenceSpec {
     int mode = 3;
-    int count = 23;                          ///< n: depth patterns (lines or dot sets); 0 in mode 1
+    int count = 23;  ///< n: depth patterns (lines or dot sets); 0 in mode 1
     PatternKind depth_kind = PatternKind::Lines;
     Spread spread = Spread::Normal;
-    int line_width = 3;                      ///< native DMD columns per line
-    std::optional<int> line_gap;             ///< dark columns between consecutive lines (else from the spread)
-    std::optional<int> first_column;         ///< of the first line (else the lines are centred)
-    int dot_size = 6;                        ///< dot side in orthogonal units (6 = 3 mirrors wide, 6 rows tall)
-    std::optional<int> dot_pitch;            ///< between dots of one pattern, orthogonal units (else from count)
-    int random_dots = 300;                   ///< dots per random-dot pattern
+    int line_width = 3;               ///< native DMD columns per line
+    std::optional<int> line_gap;      ///< dark columns between consecutive lines (else from the spread)
+    std::optional<int> first_column;  ///< of the first line (else the lines are centred)
+    /// The columns the lines cover, first to last: sets the first column and the gap (instead of both).
+    std::optional<std::pair<int, int>> region;
+    int dot_size = 6;              ///< dot side in orthogonal units (6 = 3 mirrors wide, 6 rows tall)
+    std::optional<int> dot_pitch;  ///< between dots of one pattern, orthogonal units (else from count)
+    int random_dots = 300;         ///< dots per random-dot pattern
     std::uint64_t random_seed = 1;
     PatternKind colour_kind = PatternKind::Solid;  ///< mode 1 and 3: Solid or DepthUnion (mode 4 uses the depth)
-    Led depth_led = Led::White;              ///< modes 2 and 3
-    int exposure_us = 235;                   ///< every pattern but the ID
-    std::optional<int> id_exposure_us;       ///< else 240 + 10 * mode
-    int gap_us = 0;                          ///< dark time after each pattern: period = exposure + gap
+    Led depth_led = Led::White;                    ///< modes 2 and 3
+    int exposure_us = 235;                         ///< every pattern but the ID
+    std::optional<int> id_exposure_us;             ///< else 240 + 10 * mode
+    int gap_us = 0;                                ///< dark time after each pattern: period = exposure + gap
     /// Per-pattern changes, keyed by label ("ID", "D1".., "R", "G", "B"; in mode 4 "D1R", "D1G", "D1B"..).
     struct Override {
         std::optional<int> exposure_us;
@@ -73,7 +76,7 @@ struct SequenceSpec {
         std::optional<Led> led;
     };
     std::map<std::string, Override> overrides;
-    std::string name;                        ///< what the user called it (for reports)
+    std::string name;  ///< what the user called it (for reports)
 };
 
 /// A vertical line of native columns [first_column, first_column + width), in every row.
@@ -91,13 +94,13 @@ struct Dot {
 };
 
 struct Pattern {
-    std::string label;   ///< "ID", "D7", "R", ..., unique in the sequence
+    std::string label;  ///< "ID", "D7", "R", ..., unique in the sequence
     Role role = Role::Id;
     PatternKind kind = PatternKind::Blank;
     int depth_index = -1;  ///< which line or dot set (0-based) for Lines, Dots and RandomDots patterns
     Led led = Led::White;
     int exposure_us = 0;
-    int period_us = 0;     ///< from its start to the next pattern's start
+    int period_us = 0;  ///< from its start to the next pattern's start
 };
 
 /// One edge of TRIG_OUT_1 (high during each exposure): as the camera's trigger input records it.
@@ -111,11 +114,11 @@ struct TriggerEdge {
 struct Sequence {
     SequenceSpec spec;
     std::string name;
-    std::vector<Pattern> patterns;          ///< in projection order, ID first
-    std::vector<Line> lines;                ///< Lines: one per depth pattern (the paper's Columns)
-    std::vector<std::vector<Dot>> dots;     ///< Dots, RandomDots: the dots of each depth pattern
-    double coverage_percentage = 0;         ///< lit share of the area the depth patterns span, in percent
-    timestamp_us duration_us = 0;           ///< one scan
+    std::vector<Pattern> patterns;       ///< in projection order, ID first
+    std::vector<Line> lines;             ///< Lines: one per depth pattern (the paper's Columns)
+    std::vector<std::vector<Dot>> dots;  ///< Dots, RandomDots: the dots of each depth pattern
+    double coverage_percentage = 0;      ///< lit share of the area the depth patterns span, in percent
+    timestamp_us duration_us = 0;        ///< one scan
     [[nodiscard]] double scan_rate_hz() const { return 1e6 / static_cast<double>(duration_us); }
     [[nodiscard]] int id_exposure_us() const { return patterns.front().exposure_us; }
     /// The first and last native columns the depth patterns light (lines), or the orthogonal x span (dots).
@@ -148,15 +151,17 @@ Sequence make_sequence(const SequenceSpec& spec);
 /// The limits make_sequence() enforces, from TI's DLPC350 Programmer's Guide as quoted by TI's own API sources.
 struct Dlpc350Limits {
     static constexpr int kMinExposure1BitUs = 235;
-    static constexpr int kMinDarkGapUs = 230;      ///< period - exposure is 0 or more than this
+    static constexpr int kMinDarkGapUs = 230;  ///< period - exposure is 0 or more than this
     static constexpr int kMaxLutEntries = 128;
     static constexpr int kMaxImages = 64;
-    static constexpr int kPatternsPerImage = 24;   ///< 1-bit planes in a 24-bit image
+    static constexpr int kPatternsPerImage = 24;  ///< 1-bit planes in a 24-bit image
 };
 /// How far apart ID exposures must be from each other and from the pattern exposure for the sequencer to tell them
 /// apart from trigger pulse widths (the paper's IDs are 10 us apart).
 inline constexpr int kMinIdSeparationUs = 10;
 /// The default ID exposure of each mode.
-constexpr int default_id_exposure_us(int mode) { return 240 + 10 * mode; }
+constexpr int default_id_exposure_us(int mode) {
+    return 240 + 10 * mode;
+}
 
 }  // namespace ergbd::pattern
