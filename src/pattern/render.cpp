@@ -33,6 +33,7 @@ void draw_depth(const Sequence& seq, int m, cv::Mat1b& img) {
 }  // namespace
 
 cv::Vec3b led_colour(Led led) {
+    if (led == Led::Blue) return {255, 120, 40};  // pure blue is too dark to see on a dark tile
     const auto bits = static_cast<unsigned>(led);
     return {static_cast<unsigned char>((bits & 4) ? 255 : 0), static_cast<unsigned char>((bits & 2) ? 255 : 0),
             static_cast<unsigned char>((bits & 1) ? 255 : 0)};

@@ -19,7 +19,7 @@ cv::Mat1b render_preview(const cv::Mat1b& native);
 /// exposure, `columns` to a row.
 cv::Mat3b contact_sheet(const Sequence& seq, int columns = 8);
 
-/// The BGR colour of an LED in pictures.
+/// The BGR colour of an LED in pictures (blue a little lighter than the LED, to be seen).
 cv::Vec3b led_colour(Led led);
 
 }  // namespace ergbd::pattern
