@@ -33,10 +33,11 @@ constexpr std::uint8_t kFlagWrite = 0x40;  // write, reply (ACK) wanted
 constexpr std::uint8_t kFlagRead = 0xC0;
 constexpr std::uint8_t kReplyNack = 0x20;
 
-constexpr int kMaxStandardEntries = Dlpc350Limits::kMaxLutEntries;
-constexpr int kMaxStandardImages = Dlpc350Limits::kMaxImages;
-constexpr int kMaxVarExpEntries = 1824;
-constexpr int kMaxVarExpImages = 256;
+constexpr std::uint16_t kLedEnable = 0x1A07;
+constexpr std::uint16_t kTrigOut1 = 0x1A1D;
+constexpr std::uint8_t kTrigDelayZero = 0xBB;  // delays count 107.2 ns steps from 0xBB = 0 us
+
+using L = Dlpc350Limits;
 
 // Which byte of a BGR pixel, and which bit of it, holds pattern number p (0-7 green, 8-15 red, 16-23 blue).
 constexpr int channel_of(int p) {
@@ -150,8 +151,8 @@ Program make_program(const Sequence& seq) {
     }
     program.patterns_per_trig_out2 = static_cast<int>(program.lut.size());
 
-    const int max_entries = program.variable_exposure ? kMaxVarExpEntries : kMaxStandardEntries;
-    const int max_images = program.variable_exposure ? kMaxVarExpImages : kMaxStandardImages;
+    const int max_entries = program.variable_exposure ? L::kMaxVarExpLutEntries : L::kMaxLutEntries;
+    const int max_images = program.variable_exposure ? L::kMaxVarExpImages : L::kMaxImages;
     const char* mode = program.variable_exposure ? "variable-exposure" : "standard";
     if (static_cast<int>(program.lut.size()) > max_entries) {
         throw SequenceError(fmt::format("{} needs {} LUT entries: the DLPC350's {} pattern mode holds {} ({} too many)",
@@ -200,6 +201,9 @@ std::vector<HidMessage> command_stream(const Program& program) {
     write("stop the sequence", kSequenceStartStop, {0});
     write("display mode: pattern sequence", kDisplayMode, {1});
     write("pattern source: flash", kPatternSource, {3});
+    // TRIG_OUT_1 high during each exposure, with no delay, as the sequencer's timeline assumes; LEDs by the LUT.
+    write("TRIG_OUT_1: not inverted, no rising or falling delay", kTrigOut1, {0, kTrigDelayZero, kTrigDelayZero});
+    write("LED enable: sequencer control", kLedEnable, {0x08});
     if (program.variable_exposure) {
         std::vector<std::uint8_t> config;
         put_u16(config, n - 1);
@@ -257,6 +261,15 @@ std::vector<HidMessage> command_stream(const Program& program) {
     s.push_back(make_message("read the validation status (until bit 7 clears)", kValidate, {}, true, 0));
     write("start the sequence", kSequenceStartStop, {2});
     return s;
+}
+
+bool device_connected() {
+    if (hid_init() != 0) return false;
+    hid_device_info* found = hid_enumerate(kUsbVendorId, kUsbProductId);
+    const bool any = found != nullptr;
+    hid_free_enumeration(found);
+    hid_exit();
+    return any;
 }
 
 void upload(const std::vector<HidMessage>& stream) {

@@ -66,15 +66,14 @@ cv::Mat1b render_preview(const cv::Mat1b& native) {
     for (int v = 0; v < preview.rows; ++v) {
         const unsigned char* src = native.ptr<unsigned char>(v);
         unsigned char* dst = preview.ptr<unsigned char>(v);
-        const int shift = v & 1;  // odd rows sit half a column (one cell) to the right
-        for (int u = shift; u < preview.cols; ++u) dst[u] = src[std::min((u - shift) / 2, Dmd::kColumns - 1)];
-        if (shift == 1 && (preview.cols - 1 - shift) / 2 >= Dmd::kColumns) dst[preview.cols - 1] = 0;
+        const int shift = Dmd::row_shift(v);  // the row's mirrors sit 0 or 1 cell to the right
+        for (int u = shift; u < std::min(preview.cols, shift + 2 * Dmd::kColumns); ++u) dst[u] = src[(u - shift) / 2];
     }
     return preview;
 }
 
 cv::Mat3b contact_sheet(const Sequence& seq, int columns) {
-    constexpr int kTileW = 228;  // a quarter of the orthogonal width
+    constexpr int kTileW = 228;  // an eighth of the orthogonal width
     constexpr int kTileH = 143;
     constexpr int kLabelH = 22;
     constexpr int kMargin = 6;
@@ -89,8 +88,11 @@ cv::Mat3b contact_sheet(const Sequence& seq, int columns) {
                 {kMargin, 21}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
     for (int p = 0; p < n; ++p) {
         const Pattern& pattern = seq.patterns[static_cast<std::size_t>(p)];
+        // Thickened before it is shrunk eightfold, so that thin lines and small dots stay visible.
+        cv::Mat1b preview = render_preview(render_native(seq, p));
+        cv::dilate(preview, preview, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
         cv::Mat1b small;
-        cv::resize(render_preview(render_native(seq, p)), small, {kTileW, kTileH}, 0, 0, cv::INTER_AREA);
+        cv::resize(preview, small, {kTileW, kTileH}, 0, 0, cv::INTER_AREA);
         const cv::Vec3b colour = pattern.role == Role::Id ? cv::Vec3b(128, 128, 128) : led_colour(pattern.led);
         const int x = kMargin + (p % columns) * (kTileW + kMargin);
         const int y = title_h + (p / columns) * (kTileH + kLabelH + kMargin);

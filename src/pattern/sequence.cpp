@@ -18,7 +18,8 @@ constexpr const char* kColourLetters[3] = {"R", "G", "B"};
 // The centre of the mirror nearest an orthogonal point, so that a dot is symmetric about its centre.
 OrthoPoint snap_to_mirror(double x, double y) {
     const int row = std::clamp(static_cast<int>(std::floor(y)), 0, Dmd::kRows - 1);
-    const int column = std::clamp(static_cast<int>(std::lround((x - (row & 1) - 1.0) / 2.0)), 0, Dmd::kColumns - 1);
+    const int column =
+        std::clamp(static_cast<int>(std::lround((x - Dmd::row_shift(row) - 1.0) / 2.0)), 0, Dmd::kColumns - 1);
     return Dmd::mirror_center(column, row);
 }
 
@@ -41,41 +42,47 @@ Region spread_region(Spread spread) {
 
 void layout_lines(const SequenceSpec& spec, Sequence& seq) {
     const int n = spec.count;
-    const int w = spec.line_width;
-    if (w < 1) throw SequenceError(fmt::format("line_width {} must be at least 1 DMD column", w));
-    int gap = 0;
-    std::optional<int> first = spec.first_column;
+    const int w = spec.line_width;  // ranges checked by check_inputs(): no product below can overflow
     if (spec.region) {
+        // Exactly from the first column to the last: the gaps differ by a column at most.
         const auto [a, b] = *spec.region;
-        if (b < a) throw SequenceError(fmt::format("region [{}, {}]: the last column is before the first", a, b));
+        if (a < 0 || b >= Dmd::kColumns || b < a) {
+            throw SequenceError(fmt::format("region [{}, {}]: expected first <= last within the DMD's columns 0 to {}",
+                                            a, b, Dmd::kColumns - 1));
+        }
         if (b - a + 1 < n * w) {
             throw SequenceError(fmt::format("region [{}, {}] holds {} columns, fewer than {} lines of {} ({})", a, b,
                                             b - a + 1, n, w, n * w));
         }
-        first = a;
-        gap = n > 1 ? (b - a + 1 - n * w) / (n - 1) : 0;
-    } else if (spec.line_gap) {
+        for (int m = 0; m < n; ++m) {
+            const int start =
+                n > 1 ? a + static_cast<int>(std::lround(static_cast<double>(m) * (b - a + 1 - w) / (n - 1))) : a;
+            seq.lines.push_back({start, w});
+        }
+        seq.coverage_percentage = 100.0 * n * w / (b - a + 1);
+        return;
+    }
+    int gap = 0;
+    if (spec.line_gap) {
         gap = *spec.line_gap;
-        if (gap < 0) throw SequenceError(fmt::format("line_gap {} must not be negative", gap));
     } else if (n > 1) {
         const double room = spread_fraction(spec.spread) * Dmd::kColumns - n * w;
         gap = std::max(0, static_cast<int>(std::lround(room / (n - 1))));
     }
-    const int span = n * w + (n - 1) * gap;
-    const int start = first.value_or((Dmd::kColumns - span) / 2);
+    const std::int64_t span = std::int64_t{n} * w + std::int64_t{n - 1} * gap;
+    const std::int64_t start = spec.first_column.value_or(static_cast<int>((Dmd::kColumns - span) / 2));
     if (start < 0 || start + span > Dmd::kColumns) {
         throw SequenceError(fmt::format(
             "{} lines of {} columns with gaps of {} span columns {} to {}: the DMD has columns 0 to {} ({} too many)",
             n, w, gap, start, start + span - 1, Dmd::kColumns - 1, std::max(-start, start + span - Dmd::kColumns)));
     }
-    for (int m = 0; m < n; ++m) seq.lines.push_back({start + m * (w + gap), w});
-    seq.coverage_percentage = 100.0 * n * w / span;
+    for (int m = 0; m < n; ++m) seq.lines.push_back({static_cast<int>(start) + m * (w + gap), w});
+    seq.coverage_percentage = 100.0 * static_cast<double>(n * w) / static_cast<double>(span);
 }
 
 void layout_dots(const SequenceSpec& spec, Sequence& seq) {
     const int n = spec.count;
     const int s = spec.dot_size;
-    if (s < 2 || s % 2 != 0) throw SequenceError(fmt::format("dot_size {} must be even and at least 2", s));
     const Region r = spread_region(spec.spread);
     if (spec.depth_kind == PatternKind::Dots) {
         // The n patterns shift one grid through kx x ky offsets, so that together they tile a grid kx (ky) times
@@ -83,7 +90,10 @@ void layout_dots(const SequenceSpec& spec, Sequence& seq) {
         const int kx = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
         const int ky = (n + kx - 1) / kx;
         const int pitch = spec.dot_pitch.value_or(2 * s * std::max(kx, ky));
-        if (pitch < s) throw SequenceError(fmt::format("dot_pitch {} is below the dot size {}", pitch, s));
+        if (pitch < s || pitch > 4 * Dmd::kOrthoWidth) {
+            throw SequenceError(
+                fmt::format("dot_pitch {}: expected from the dot size ({}) to {}", pitch, s, 4 * Dmd::kOrthoWidth));
+        }
         for (int m = 0; m < n; ++m) {
             const double ox = (m % kx) * static_cast<double>(pitch) / kx;
             const double oy = (m / kx) * static_cast<double>(pitch) / ky;
@@ -110,21 +120,30 @@ void layout_dots(const SequenceSpec& spec, Sequence& seq) {
             seq.dots.push_back(std::move(set));
         }
     }
-    // Coverage: mirrors lit over the scan (each mirror covers 2 square units) over the region's area.
-    std::size_t lit = 0;
     for (std::size_t m = 0; m < seq.dots.size(); ++m) {
-        std::set<std::pair<int, int>> on;
-        for (const Dot& d : seq.dots[m]) {
+        if (seq.dots[m].empty()) {
+            throw SequenceError(
+                fmt::format("depth pattern {} has no dot: a dot of {} units does not fit the {} spread "
+                            "({:.0f} x {:.0f} units)",
+                            m + 1, s, spread_name(spec.spread), r.x1 - r.x0, r.y1 - r.y0));
+        }
+    }
+    // Coverage: the mirrors lit at some time in the scan (each covers 2 square units) over the region's area.
+    std::vector<unsigned char> lit(static_cast<std::size_t>(Dmd::kColumns) * Dmd::kRows, 0);
+    for (const auto& set : seq.dots) {
+        for (const Dot& d : set) {
             for (int row = static_cast<int>(d.center.y) - s; row <= static_cast<int>(d.center.y) + s; ++row) {
                 for (int col = static_cast<int>(d.center.x / 2) - s; col <= static_cast<int>(d.center.x / 2) + s;
                      ++col) {
-                    if (Dmd::contains(col, row) && in_dot(d, Dmd::mirror_center(col, row))) on.insert({col, row});
+                    if (Dmd::contains(col, row) && in_dot(d, Dmd::mirror_center(col, row))) {
+                        lit[static_cast<std::size_t>(row) * Dmd::kColumns + static_cast<std::size_t>(col)] = 1;
+                    }
                 }
             }
         }
-        lit += on.size();
     }
-    seq.coverage_percentage = 100.0 * 2.0 * static_cast<double>(lit) / ((r.x1 - r.x0) * (r.y1 - r.y0));
+    const auto on = static_cast<double>(std::count(lit.begin(), lit.end(), 1));
+    seq.coverage_percentage = 100.0 * 2.0 * on / ((r.x1 - r.x0) * (r.y1 - r.y0));
 }
 
 Pattern make_pattern(std::string label, Role role, PatternKind kind, int depth_index, Led led, int exposure, int gap) {
@@ -152,16 +171,19 @@ void build_patterns(const SequenceSpec& spec, Sequence& seq) {
         }
     }
     if (spec.mode == 1 || spec.mode == 3) {
-        if (spec.colour_kind != PatternKind::Solid && spec.colour_kind != PatternKind::DepthUnion) {
+        const PatternKind colour = spec.colour_kind.value_or(PatternKind::Solid);
+        if (colour != PatternKind::Solid && colour != PatternKind::DepthUnion) {
             throw SequenceError("the colour patterns are 'solid' or 'depth' (every depth line or dot at once)");
         }
-        if (spec.mode == 1 && spec.colour_kind == PatternKind::DepthUnion) {
+        if (spec.mode == 1 && colour == PatternKind::DepthUnion) {
             throw SequenceError("mode 1 has no depth patterns for its colour patterns to show: use 'solid'");
         }
         for (int c = 0; c < 3; ++c) {
-            seq.patterns.push_back(
-                make_pattern(kColourLetters[c], Role::Colour, spec.colour_kind, -1, kColourLeds[c], e, g));
+            seq.patterns.push_back(make_pattern(kColourLetters[c], Role::Colour, colour, -1, kColourLeds[c], e, g));
         }
+    } else if (spec.colour_kind) {
+        throw SequenceError(
+            fmt::format("mode {} has no colour patterns of its own: 'colour' applies to modes 1 and 3", spec.mode));
     }
     for (const auto& [label, o] : spec.overrides) {
         auto it =
@@ -178,13 +200,60 @@ void build_patterns(const SequenceSpec& spec, Sequence& seq) {
     }
 }
 
+// The number of patterns a mode and count make.
+int pattern_count(int mode, int count) {
+    switch (mode) {
+        case 1:
+            return 4;
+        case 2:
+            return 1 + count;
+        case 3:
+            return 4 + count;
+        default:
+            return 1 + 3 * count;
+    }
+}
+
+// Ranges first, so that no layout arithmetic can overflow and no huge request does work before it is refused.
+void check_inputs(const SequenceSpec& spec) {
+    using L = Dlpc350Limits;
+    auto in = [](std::string_view what, std::int64_t v, std::int64_t lo, std::int64_t hi) {
+        if (v < lo || v > hi) throw SequenceError(fmt::format("{} {}: expected {} to {}", what, v, lo, hi));
+    };
+    if (spec.mode < 1 || spec.mode > 4) throw SequenceError(fmt::format("mode {} is not 1, 2, 3 or 4", spec.mode));
+    if (spec.mode >= 2) {
+        in("count", spec.count, 1, L::kMaxVarExpLutEntries);
+        const int patterns = pattern_count(spec.mode, spec.count);
+        if (patterns > L::kMaxVarExpLutEntries) {
+            throw SequenceError(fmt::format(
+                "mode {} with {} depth patterns makes {} patterns: the DLPC350's pattern LUT "
+                "holds {} ({} too many)",
+                spec.mode, spec.count, patterns, L::kMaxVarExpLutEntries, patterns - L::kMaxVarExpLutEntries));
+        }
+        in("line_width", spec.line_width, 1, Dmd::kColumns);
+        if (spec.line_gap) in("line_gap", *spec.line_gap, 0, Dmd::kColumns);
+        if (spec.first_column) in("first_column", *spec.first_column, 0, Dmd::kColumns - 1);
+        if (spec.region && (spec.line_gap || spec.first_column)) {
+            throw SequenceError("'region' sets the first column and the gap: give it, or line_gap and first_column");
+        }
+        in("dot_size", spec.dot_size, 2, Dmd::kRows);
+        if (spec.dot_size % 2 != 0) throw SequenceError(fmt::format("dot_size {} must be even", spec.dot_size));
+        if (spec.depth_kind == PatternKind::RandomDots) {
+            in("random_dots", spec.random_dots, 1, 100'000);
+            in("random_dots x count", std::int64_t{spec.random_dots} * spec.count, 1, 2'000'000);
+        }
+    }
+    in("exposure_us", spec.exposure_us, 1, L::kMaxTimeUs);
+    if (spec.id_exposure_us) in("id_exposure_us", *spec.id_exposure_us, 1, L::kMaxTimeUs);
+    in("gap_us", spec.gap_us, 0, L::kMaxTimeUs);
+    for (const auto& [label, o] : spec.overrides) {
+        if (o.exposure_us) in(fmt::format("{} exposure_us", label), *o.exposure_us, 1, L::kMaxTimeUs);
+        if (o.period_us) in(fmt::format("{} period_us", label), *o.period_us, 1, 2 * L::kMaxTimeUs);
+    }
+}
+
 void check_limits(const Sequence& seq) {
     using L = Dlpc350Limits;
-    if (static_cast<int>(seq.patterns.size()) > L::kMaxLutEntries) {
-        throw SequenceError(fmt::format("{} has {} patterns: the DLPC350's pattern LUT holds {} ({} too many)",
-                                        seq.name, seq.patterns.size(), L::kMaxLutEntries,
-                                        seq.patterns.size() - L::kMaxLutEntries));
-    }
     for (const Pattern& p : seq.patterns) {
         if (p.exposure_us < L::kMinExposure1BitUs) {
             throw SequenceError(
@@ -193,31 +262,40 @@ void check_limits(const Sequence& seq) {
                             p.label, p.exposure_us, L::kMinExposure1BitUs - p.exposure_us, L::kMinExposure1BitUs));
         }
         const int dark = p.period_us - p.exposure_us;
-        if (dark < 0 || (dark > 0 && dark <= L::kMinDarkGapUs)) {
+        if (dark < 0 || (dark > 0 && dark < L::kMinDarkGapUs)) {
             throw SequenceError(fmt::format(
                 "pattern {}: period {} us and exposure {} us: the DLPC350 needs the period equal to the exposure or "
-                "more than {} us longer ({} us short)",
-                p.label, p.period_us, p.exposure_us, L::kMinDarkGapUs, dark < 0 ? -dark : L::kMinDarkGapUs + 1 - dark));
+                "at least {} us longer ({} us short)",
+                p.label, p.period_us, p.exposure_us, L::kMinDarkGapUs, dark < 0 ? -dark : L::kMinDarkGapUs - dark));
         }
     }
-    // The ID must be told apart by its pulse width: from every other pattern, and from the other modes' IDs.
+    // Only the ID may look like an ID: the sequencer tells the mode from the pulse width, so every other pattern
+    // keeps clear of every mode's ID, and the ID of this one keeps clear of the other modes' IDs.
     const int id = seq.id_exposure_us();
-    for (std::size_t i = 1; i < seq.patterns.size(); ++i) {
-        const int d = std::abs(seq.patterns[i].exposure_us - id);
-        if (d < kMinIdSeparationUs) {
-            throw SequenceError(
-                fmt::format("the ID exposure {} us is within {} us of pattern {}'s {} us: the "
-                            "sequencer tells them apart by pulse width and needs {} us",
-                            id, d, seq.patterns[i].label, seq.patterns[i].exposure_us, kMinIdSeparationUs));
+    std::vector<std::pair<int, std::string>> ids{{id, fmt::format("the ID ({} us)", id)}};
+    for (int mode = 1; mode <= 4; ++mode) {
+        if (mode != seq.spec.mode) {
+            ids.emplace_back(default_id_exposure_us(mode),
+                             fmt::format("mode {}'s ID ({} us)", mode, default_id_exposure_us(mode)));
+            const int d = std::abs(default_id_exposure_us(mode) - id);
+            if (d < kMinIdSeparationUs) {
+                throw SequenceError(
+                    fmt::format("the ID exposure {} us is within {} us of mode {}'s ID ({} us): the "
+                                "sequencer could not tell the modes apart (needs {} us)",
+                                id, d, mode, default_id_exposure_us(mode), kMinIdSeparationUs));
+            }
         }
     }
-    for (int mode = 1; mode <= 4; ++mode) {
-        const int d = std::abs(default_id_exposure_us(mode) - id);
-        if (mode != seq.spec.mode && d < kMinIdSeparationUs) {
-            throw SequenceError(
-                fmt::format("the ID exposure {} us is within {} us of mode {}'s ID ({} us): the "
-                            "sequencer could not tell the modes apart (needs {} us)",
-                            id, d, mode, default_id_exposure_us(mode), kMinIdSeparationUs));
+    for (std::size_t i = 1; i < seq.patterns.size(); ++i) {
+        const Pattern& p = seq.patterns[i];
+        for (const auto& [exposure, what] : ids) {
+            const int d = std::abs(p.exposure_us - exposure);
+            if (d < kMinIdSeparationUs) {
+                throw SequenceError(
+                    fmt::format("pattern {}'s exposure {} us is within {} us of {}: the sequencer "
+                                "tells IDs by pulse width and needs {} us",
+                                p.label, p.exposure_us, d, what, kMinIdSeparationUs));
+            }
         }
     }
 }
@@ -282,22 +360,6 @@ double spread_fraction(Spread spread) {
     return 0.6;
 }
 
-std::pair<double, double> Sequence::depth_span_x() const {
-    if (!lines.empty()) {
-        return {Dmd::mirror_center(lines.front().first_column, 0).x - 1.0,
-                Dmd::mirror_center(lines.back().first_column + lines.back().width - 1, 1).x + 1.0};
-    }
-    double lo = Dmd::kOrthoWidth;
-    double hi = 0;
-    for (const auto& set : dots) {
-        for (const Dot& d : set) {
-            lo = std::min(lo, d.center.x - d.size / 2.0);
-            hi = std::max(hi, d.center.x + d.size / 2.0);
-        }
-    }
-    return {lo, hi};
-}
-
 std::vector<TriggerEdge> Sequence::trigger_edges(timestamp_us t0, int scans) const {
     std::vector<TriggerEdge> edges;
     edges.reserve(patterns.size() * 2 * static_cast<std::size_t>(std::max(scans, 0)));
@@ -343,13 +405,12 @@ bool Sequence::mirror_on(int p, int column, int row) const {
 }
 
 Sequence make_sequence(const SequenceSpec& spec) {
-    if (spec.mode < 1 || spec.mode > 4) throw SequenceError(fmt::format("mode {} is not 1, 2, 3 or 4", spec.mode));
+    check_inputs(spec);
     Sequence seq;
     seq.spec = spec;
     if (spec.mode == 1) seq.spec.count = 0;
     seq.name = spec.name.empty() ? "custom" : spec.name;
     if (seq.spec.mode >= 2) {
-        if (spec.count < 1) throw SequenceError(fmt::format("mode {} needs at least one depth pattern", spec.mode));
         switch (spec.depth_kind) {
             case PatternKind::Lines:
                 layout_lines(seq.spec, seq);
@@ -392,7 +453,8 @@ SequenceSpec parse_sequence_name(std::string_view name) {
             fmt::format("'{}': mode {} needs its depth part, such as M{}L23", name, spec.mode, spec.mode));
     }
     if (m[4].matched) {
-        const std::string s = m[4].str();
+        std::string s = m[4].str();
+        std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
         spec.spread = s == "wide" ? Spread::Wide : s == "dense" ? Spread::Dense : Spread::Normal;
     }
     return spec;
@@ -424,7 +486,7 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
     try {
         root = YAML::LoadFile(file);
     } catch (const YAML::BadFile&) {
-        throw SequenceError(fmt::format("{}: cannot read the file", file));
+        throw SequenceError(fmt::format("{}: cannot read the file (does it exist?)", file));
     } catch (const YAML::Exception& e) {
         throw SequenceError(fmt::format("{}: line {}: {}", file, e.mark.line + 1, e.msg));
     }
@@ -436,14 +498,18 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
         "first_column", "dot_size",       "dot_pitch", "random_dots", "random_seed", "colour",     "depth_led",
         "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region"};
     for (const auto& kv : root) {
-        const std::string key = kv.first.as<std::string>();
+        if (!kv.first.IsScalar()) {
+            throw SequenceError(fmt::format("{}: line {}: expected a key such as 'mode', not a list or map", file,
+                                            kv.first.Mark().line + 1));
+        }
+        const std::string key = kv.first.Scalar();
         const std::string where = fmt::format("{}: line {}: '{}'", file, kv.first.Mark().line + 1, key);
         if (!kKeys.contains(key)) {
             throw SequenceError(
                 fmt::format("{}: unknown key (expected one of mode, depth, count, spread, "
-                            "line_width, line_gap, first_column, region, dot_size, dot_pitch, random_dots, "
-                            "random_seed, colour, depth_led, exposure_us, id_exposure_us, gap_us, "
-                            "overrides, name)",
+                            "line_width, line_gap, first_column, region, dot_size, dot_pitch, "
+                            "random_dots, random_seed, colour, depth_led, exposure_us, "
+                            "id_exposure_us, gap_us, overrides, name)",
                             where));
         }
         try {
@@ -478,7 +544,13 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
             if (key == "id_exposure_us") spec.id_exposure_us = v.as<int>();
             if (key == "gap_us") spec.gap_us = v.as<int>();
             if (key == "overrides") {
+                if (!v.IsMap())
+                    throw SequenceError(fmt::format("{}: expected a map such as 'D1: {{exposure_us: 500}}'", where));
                 for (const auto& o : v) {
+                    if (!o.second.IsMap()) {
+                        throw SequenceError(fmt::format("{}: '{}': expected a map of exposure_us, period_us and led",
+                                                        where, o.first.as<std::string>()));
+                    }
                     SequenceSpec::Override ov;
                     for (const auto& f : o.second) {
                         const std::string fk = f.first.as<std::string>();
@@ -508,9 +580,12 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
 SequenceSpec sequence_spec_from_argument(const std::string& name_or_path) {
     try {
         return parse_sequence_name(name_or_path);
-    } catch (const SequenceError& by_name) {
+    } catch (const SequenceError&) {
+        const std::filesystem::path path(name_or_path);
         std::error_code ec;
-        if (std::filesystem::is_regular_file(name_or_path, ec)) return load_sequence_file(name_or_path);
+        const bool looks_like_a_file =
+            path.has_parent_path() || path.extension() == ".yaml" || path.extension() == ".yml";
+        if (std::filesystem::exists(path, ec) || looks_like_a_file) return load_sequence_file(path);
         throw;
     }
 }

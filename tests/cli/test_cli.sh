@@ -92,7 +92,7 @@ run 2 "$ergbd" patterns M3L99X --out "$work/bad";  has "not a sequence name"
 printf 'mode: 3\ncount: 10\nexposure_us: 200\n' > "$work/short.yaml"
 run 2 "$ergbd" patterns "$work/short.yaml" --out "$work/bad";  has "35 us below"
 run 0 "$ergbd" projector upload M2L1 --dry-run
-has "# variable-exposure configuration"; has "40 03 08 00 40 1a 01 00 01 00 00 01"
+has "# variable-exposure configuration"; has "40 05 08 00 40 1a 01 00 01 00 00 01"
 run 1 "$ergbd" projector upload M2L1;  has "no LightCrafter 4500 found"
 
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi

@@ -1,5 +1,7 @@
 // The diamond DMD: where mirrors are, and that lines and dots come out straight and centred on the surface.
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "ergbd/pattern/render.hpp"
@@ -71,6 +73,7 @@ TEST(Dmd, PreviewShowsEachMirrorAsTwoCellsOfItsRow) {
 TEST(Dmd, DotCentroidsLandWhereTheyWereAsked) {
     for (const char* name : {"M2D9", "M2R5"}) {
         const Sequence seq = make_sequence(parse_sequence_name(name));
+        int checked = 0;
         for (int m = 0; m < seq.spec.count; ++m) {
             const cv::Mat1b native = render_native(seq, m + 1);
             for (const Dot& d : seq.dots[static_cast<std::size_t>(m)]) {
@@ -89,12 +92,20 @@ TEST(Dmd, DotCentroidsLandWhereTheyWereAsked) {
                         ++n;
                     }
                 }
-                if (seq.spec.depth_kind == PatternKind::RandomDots) continue;  // random dots may overlap
+                // Random dots may overlap their neighbours: check the ones that stand alone.
+                const auto& set = seq.dots[static_cast<std::size_t>(m)];
+                const bool alone = std::none_of(set.begin(), set.end(), [&](const Dot& o) {
+                    return &o != &d && std::abs(o.center.x - d.center.x) < 3 * d.size &&
+                           std::abs(o.center.y - d.center.y) < 3 * d.size;
+                });
+                if (!alone) continue;
+                ++checked;
                 ASSERT_EQ(n, 13) << name;  // a 6-unit dot: 3 + 2 + 3 + 2 + 3 mirrors
                 EXPECT_DOUBLE_EQ(sx / n, d.center.x) << name;
                 EXPECT_DOUBLE_EQ(sy / n, d.center.y) << name;
             }
         }
+        EXPECT_GT(checked, 100) << name;
     }
 }
 

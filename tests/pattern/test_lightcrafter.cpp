@@ -96,6 +96,14 @@ std::vector<std::uint16_t> commands(const std::vector<HidMessage>& stream) {
     return c;
 }
 
+// The data of the nth message (from 0) with this command.
+std::vector<std::uint8_t> data_of(const std::vector<HidMessage>& stream, std::uint16_t command, int nth = 0) {
+    for (const auto& m : stream) {
+        if (m.command == command && !m.read && nth-- == 0) return m.data;
+    }
+    return {};
+}
+
 TEST(CommandStream, VariableExposureForASequenceWithAnId) {
     // Mode 2 with one line: ID 260 us, then D1 235 us; both planes fit one image.
     const Program program = make_program(make_sequence(parse_sequence_name("M2L1")));
@@ -103,21 +111,27 @@ TEST(CommandStream, VariableExposureForASequenceWithAnId) {
     ASSERT_EQ(program.lut.size(), 2u);
     EXPECT_EQ(program.image_lut, std::vector<int>{0});
     const auto stream = command_stream(program);
-    EXPECT_EQ(commands(stream),
-              (std::vector<std::uint16_t>{0x1A24, 0x1A1B, 0x1A22, 0x1A40, 0x1A23, 0x1A33, 0x1A3F, 0x1A3E, 0x1A3F,
-                                          0x1A3E, 0x1A33, 0x1A33, 0x1A3F, 0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
+    EXPECT_EQ(commands(stream), (std::vector<std::uint16_t>{0x1A24, 0x1A1B, 0x1A22, 0x1A1D, 0x1A07, 0x1A40, 0x1A23,
+                                                            0x1A33, 0x1A3F, 0x1A3E, 0x1A3F, 0x1A3E, 0x1A33, 0x1A33,
+                                                            0x1A3F, 0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
+    EXPECT_EQ(data_of(stream, 0x1A24, 0), bytes({0x00}));           // stop first
+    EXPECT_EQ(data_of(stream, 0x1A1D), bytes({0x00, 0xBB, 0xBB}));  // TRIG_OUT_1 not inverted, no delays
+    EXPECT_EQ(data_of(stream, 0x1A07), bytes({0x08}));              // LEDs under the sequencer
     // 0x1A40: 2 entries - 1 (u16), TRIG_OUT_2 every 2 - 1 (u16), 1 image - 1, repeat.
-    EXPECT_EQ(stream[3].data, bytes({0x01, 0x00, 0x01, 0x00, 0x00, 0x01}));
-    EXPECT_EQ(stream[4].data, bytes({0x03}));  // trigger mode 3: variable exposure
-    EXPECT_EQ(stream[5].data, bytes({0x03}));  // mailbox 3: variable-exposure LUT
+    EXPECT_EQ(data_of(stream, 0x1A40), bytes({0x01, 0x00, 0x01, 0x00, 0x00, 0x01}));
+    EXPECT_EQ(data_of(stream, 0x1A23), bytes({0x03}));     // trigger mode 3: variable exposure
+    EXPECT_EQ(data_of(stream, 0x1A33, 0), bytes({0x03}));  // mailbox 3: variable-exposure LUT
     // Entry 0: G0 (the blank ID plane), white, buffer swap; 260 us of 260 us.
-    EXPECT_EQ(stream[7].data, bytes({0x00, 0x71, 0x04, 0x00, 0x04, 0x01, 0x00, 0x00, 0x04, 0x01, 0x00, 0x00}));
+    EXPECT_EQ(data_of(stream, 0x1A3F, 0), bytes({0x00, 0x00}));
+    EXPECT_EQ(data_of(stream, 0x1A3E, 0),
+              bytes({0x00, 0x71, 0x04, 0x00, 0x04, 0x01, 0x00, 0x00, 0x04, 0x01, 0x00, 0x00}));
     // Entry 1: G1, white; 235 us of 235 us.
-    EXPECT_EQ(stream[8].data, bytes({0x01, 0x00}));
-    EXPECT_EQ(stream[9].data, bytes({0x04, 0x71, 0x00, 0x00, 0xEB, 0x00, 0x00, 0x00, 0xEB, 0x00, 0x00, 0x00}));
-    EXPECT_EQ(stream[13].data, bytes({0x00}));  // image LUT: flash image 0
-    EXPECT_TRUE(stream[16].read);
-    EXPECT_EQ(stream[17].data, bytes({0x02}));  // start
+    EXPECT_EQ(data_of(stream, 0x1A3F, 1), bytes({0x01, 0x00}));
+    EXPECT_EQ(data_of(stream, 0x1A3E, 1),
+              bytes({0x04, 0x71, 0x00, 0x00, 0xEB, 0x00, 0x00, 0x00, 0xEB, 0x00, 0x00, 0x00}));
+    EXPECT_EQ(data_of(stream, 0x1A34), bytes({0x00}));     // image LUT: flash image 0
+    EXPECT_TRUE(stream[stream.size() - 2].read);           // the validation status
+    EXPECT_EQ(data_of(stream, 0x1A24, 1), bytes({0x02}));  // start last
 }
 
 TEST(CommandStream, StandardModeWhenEveryPatternSharesItsTiming) {
@@ -132,13 +146,15 @@ TEST(CommandStream, StandardModeWhenEveryPatternSharesItsTiming) {
     const Program program = make_program(seq);
     ASSERT_FALSE(program.variable_exposure);
     const auto stream = command_stream(program);
-    EXPECT_EQ(commands(stream),
-              (std::vector<std::uint16_t>{0x1A24, 0x1A1B, 0x1A22, 0x1A31, 0x1A29, 0x1A23, 0x1A33, 0x1A32, 0x1A34,
-                                          0x1A33, 0x1A33, 0x1A32, 0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
-    EXPECT_EQ(stream[3].data, bytes({0x02, 0x01, 0x02, 0x00}));  // 3 entries, repeat, TRIG_OUT_2 every 3, 1 image
-    EXPECT_EQ(stream[4].data, bytes({0xE8, 0x03, 0x00, 0x00, 0xE8, 0x03, 0x00, 0x00}));
+    EXPECT_EQ(commands(stream), (std::vector<std::uint16_t>{0x1A24, 0x1A1B, 0x1A22, 0x1A1D, 0x1A07, 0x1A31, 0x1A29,
+                                                            0x1A23, 0x1A33, 0x1A32, 0x1A34, 0x1A33, 0x1A33, 0x1A32,
+                                                            0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
+    EXPECT_EQ(data_of(stream, 0x1A31),
+              bytes({0x02, 0x01, 0x02, 0x00}));  // 3 entries, repeat, TRIG_OUT_2 every 3, 1 image
+    EXPECT_EQ(data_of(stream, 0x1A29), bytes({0xE8, 0x03, 0x00, 0x00, 0xE8, 0x03, 0x00, 0x00}));
+    EXPECT_EQ(data_of(stream, 0x1A23), bytes({0x01}));
     // Green, 1-bit patterns G0, G1, G2; buffer swap on the first.
-    EXPECT_EQ(stream[8].data, bytes({0x00, 0x21, 0x04, 0x04, 0x21, 0x00, 0x08, 0x21, 0x00}));
+    EXPECT_EQ(data_of(stream, 0x1A34, 0), bytes({0x00, 0x21, 0x04, 0x04, 0x21, 0x00, 0x08, 0x21, 0x00}));
 }
 
 TEST(Program, ModeFourSharesPlanesAcrossColours) {
@@ -164,9 +180,10 @@ TEST(Program, TooManyEntriesForTheModeAreRefused) {
 }
 
 TEST(Upload, WithoutADeviceTheErrorSaysWhatToDo) {
+    if (device_connected()) GTEST_SKIP() << "a LightCrafter 4500 is connected: not reprogramming it from a test";
     try {
         upload(command_stream(make_program(make_sequence(parse_sequence_name("M1")))));
-        FAIL() << "a LightCrafter 4500 is connected to this machine?";
+        FAIL() << "expected no device";
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("no LightCrafter 4500 found"), std::string::npos) << e.what();
     }

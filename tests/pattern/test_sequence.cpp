@@ -23,6 +23,7 @@ TEST(SequenceNames, ThePapersNamesParse) {
     EXPECT_EQ(parse_sequence_name("M1").mode, 1);
     EXPECT_EQ(parse_sequence_name("M2L1").count, 1);
     EXPECT_EQ(parse_sequence_name("M4L23-wide").spread, Spread::Wide);
+    EXPECT_EQ(parse_sequence_name("m3l45-DENSE").spread, Spread::Dense);
     EXPECT_EQ(parse_sequence_name("M3R30").depth_kind, PatternKind::RandomDots);
     for (const char* bad : {"M5L3", "M3", "M1L4", "M3X4", "m3l45-huge", "L45", ""}) {
         EXPECT_THROW(parse_sequence_name(bad), SequenceError) << bad;
@@ -145,7 +146,10 @@ TEST(SequenceLimits, WhatTheHardwareCannotShowIsRefusedWithTheMargin) {
 
     SequenceSpec small_gap = parse_sequence_name("M3L23");
     small_gap.gap_us = 100;
-    EXPECT_NE(message_of(small_gap).find("131 us short"), std::string::npos) << message_of(small_gap);
+    EXPECT_NE(message_of(small_gap).find("130 us short"), std::string::npos) << message_of(small_gap);
+    SequenceSpec exact_gap = parse_sequence_name("M3L23");
+    exact_gap.gap_us = 230;  // TI's SDK and firmware take exactly 230 us of dark time
+    EXPECT_EQ(message_of(exact_gap), "(accepted)");
 
     SequenceSpec outside = parse_sequence_name("M3L23");
     outside.first_column = 800;
@@ -153,13 +157,33 @@ TEST(SequenceLimits, WhatTheHardwareCannotShowIsRefusedWithTheMargin) {
 
     SequenceSpec id_close = parse_sequence_name("M3L23");
     id_close.id_exposure_us = 240;
-    EXPECT_NE(message_of(id_close).find("within 5 us of pattern D1"), std::string::npos) << message_of(id_close);
+    EXPECT_NE(message_of(id_close).find("within 5 us of the ID"), std::string::npos) << message_of(id_close);
+
+    SequenceSpec looks_like_mode1 = parse_sequence_name("M3L5");
+    looks_like_mode1.exposure_us = 252;  // every depth pulse would read as mode 1's ID
+    EXPECT_NE(message_of(looks_like_mode1).find("mode 1's ID"), std::string::npos) << message_of(looks_like_mode1);
+    SequenceSpec colour_like_mode2 = parse_sequence_name("M3L5");
+    colour_like_mode2.overrides["R"].exposure_us = 260;
+    EXPECT_NE(message_of(colour_like_mode2).find("pattern R's exposure 260 us is within 0 us of mode 2's ID"),
+              std::string::npos)
+        << message_of(colour_like_mode2);
+
+    SequenceSpec huge = parse_sequence_name("M3R5");
+    huge.count = 100000;  // refused before any work
+    EXPECT_NE(message_of(huge).find("count 100000: expected 1 to 1824"), std::string::npos) << message_of(huge);
+    SequenceSpec wide_lines = parse_sequence_name("M3L5");
+    wide_lines.line_width = 1000000000;
+    EXPECT_NE(message_of(wide_lines).find("line_width 1000000000"), std::string::npos) << message_of(wide_lines);
+    SequenceSpec no_dots = parse_sequence_name("M3D4");
+    no_dots.dot_size = 1000;
+    EXPECT_NE(message_of(no_dots).find("has no dot"), std::string::npos) << message_of(no_dots);
 
     SequenceSpec other_mode = parse_sequence_name("M3L23");
     other_mode.id_exposure_us = 262;
     EXPECT_NE(message_of(other_mode).find("mode 2's ID"), std::string::npos) << message_of(other_mode);
 
     EXPECT_EQ(message_of(parse_sequence_name("M4L42")), "(accepted)");
+    EXPECT_EQ(message_of(parse_sequence_name("M4L45")), "(accepted)");  // 136 entries: the variable-exposure LUT
 }
 
 class SequenceFiles : public test::ScratchDir {};
@@ -200,7 +224,15 @@ TEST_F(SequenceFiles, ARegionSetsTheFirstColumnAndTheGap) {
     const Sequence seq = make_sequence(load_sequence_file(path("region.yaml")));
     ASSERT_EQ(seq.lines.size(), 11u);
     EXPECT_EQ(seq.lines.front().first_column, 100);
-    EXPECT_EQ(seq.lines.back().first_column + seq.lines.back().width - 1, 803);  // (704 - 44) / 10 = 66 exactly
+    EXPECT_EQ(seq.lines.back().first_column + seq.lines.back().width - 1, 803);      // (704 - 44) / 10 = 66 exactly
+    std::ofstream(path("uneven.yaml")) << "mode: 2\ncount: 45\nregion: [0, 911]\n";  // 777 dark columns, 44 gaps
+    const Sequence uneven = make_sequence(load_sequence_file(path("uneven.yaml")));
+    EXPECT_EQ(uneven.lines.front().first_column, 0);
+    EXPECT_EQ(uneven.lines.back().first_column + uneven.lines.back().width - 1, 911);
+    for (std::size_t m = 1; m < uneven.lines.size(); ++m) {
+        const int gap = uneven.lines[m].first_column - uneven.lines[m - 1].first_column - 3;
+        EXPECT_TRUE(gap == 17 || gap == 18) << gap;
+    }
     std::ofstream(path("tight.yaml")) << "mode: 2\ncount: 11\nline_width: 4\nregion: [100, 120]\n";
     EXPECT_THROW(make_sequence(load_sequence_file(path("tight.yaml"))), SequenceError);
 }
@@ -226,6 +258,18 @@ TEST_F(SequenceFiles, MistakesNameTheFileTheLineAndTheKey) {
     std::ofstream(path("broken.yaml")) << "mode: [3\n";
     EXPECT_THROW(load_sequence_file(path("broken.yaml")), SequenceError);
     EXPECT_THROW(load_sequence_file(path("missing.yaml")), SequenceError);
+    std::ofstream(path("key.yaml")) << "[a]: 3\n";
+    EXPECT_THROW(load_sequence_file(path("key.yaml")), SequenceError);
+    std::ofstream(path("overrides.yaml")) << "mode: 2\ncount: 3\noverrides: {D1: 5}\n";
+    EXPECT_THROW(load_sequence_file(path("overrides.yaml")), SequenceError);
+    std::ofstream(path("colour.yaml")) << "mode: 2\ncount: 3\ncolour: depth\n";
+    EXPECT_THROW(make_sequence(load_sequence_file(path("colour.yaml"))), SequenceError);
+    try {
+        sequence_spec_from_argument((dir_ / "nowhere.yaml").string());
+        FAIL();
+    } catch (const SequenceError& e) {
+        EXPECT_NE(std::string(e.what()).find("cannot read the file"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 // pitch apart and odd rows are shifted right by half a column (TI's DLP SDK convention for the LCR4500). On the
 // surface the native image is 16:10. Orthogonal projector coordinates (x, y) measure the DMD in units of half a
 // column pitch (5.4 um): the mirror centres sit on a 1824 x 1140 lattice, mirror (i, j) at
-// (2i + (j mod 2) + 1, j + 0.5), covering the diamond |x - cx| + |y - cy| <= 1.
+// (2i + row_shift(j) + 1, j + 0.5) with row_shift(j) = j mod 2, covering the diamond |x - cx| + |y - cy| <= 1.
 
 #include <cmath>
 
@@ -26,15 +26,17 @@ struct Dmd {
     static constexpr double kMirrorPitchUm = 7.6;     // along the diamond's side
     static constexpr double kOrthoUnitUm = 5.4;       // half a column pitch = one row pitch (7.6 / sqrt 2)
 
+    /// How far right (in orthogonal units, 0 or 1) the mirrors of `row` sit.
+    static constexpr int row_shift(int row) { return kOddRowsShiftRight ? (row & 1) : 1 - (row & 1); }
     /// The centre of mirror (column, row) in orthogonal coordinates.
     static constexpr OrthoPoint mirror_center(int column, int row) {
-        return {2.0 * column + (row & 1) + 1.0, row + 0.5};
+        return {2.0 * column + row_shift(row) + 1.0, row + 0.5};
     }
     /// The column of the mirror in `row` whose diamond holds orthogonal x at the row's centre line; may be outside
     /// [0, kColumns) near the edges.
-    static int column_at(double x, int row) { return static_cast<int>(std::floor((x - (row & 1)) / 2.0)); }
-    /// The orthogonal x of the centre line of a vertical line of native columns [first, first + width): even rows
-    /// are centred at 2 first + width, odd rows half a column right, so the line's centre is between them.
+    static int column_at(double x, int row) { return static_cast<int>(std::floor((x - row_shift(row)) / 2.0)); }
+    /// The orthogonal x of the centre line of a vertical line of native columns [first, first + width): one row
+    /// parity is centred at 2 first + width, the other half a column right, so the line's centre is between them.
     static constexpr double line_center_x(int first_column, int width) { return 2.0 * first_column + width + 0.5; }
     static constexpr bool contains(int column, int row) {
         return column >= 0 && column < kColumns && row >= 0 && row < kRows;

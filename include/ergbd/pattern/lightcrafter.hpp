@@ -29,7 +29,7 @@ struct LutEntry {
     int bit_depth = 1;           ///< bits 8-11
     Led led = Led::White;        ///< bits 12-14
     bool invert = false;         ///< bit 16
-    bool insert_black = false;   ///< bit 17 (needs more than 230 us of dark time)
+    bool insert_black = false;   ///< bit 17 (needs at least 230 us of dark time)
     bool buffer_swap = false;    ///< bit 18: set whenever the flash image changes
     bool trig_out_prev = false;  ///< bit 19
     int exposure_us = 0;         ///< variable-exposure mode: this entry's exposure
@@ -74,8 +74,12 @@ struct HidMessage {
 HidMessage make_message(std::string what, std::uint16_t command, std::vector<std::uint8_t> data, bool read,
                         std::uint8_t sequence);
 
-/// The messages that stop the projector, configure the program, validate it and start it, in TI's GUI's order.
+/// The messages that stop the projector, configure the program (TRIG_OUT_1 high during each exposure, LEDs under
+/// the sequencer), validate it and start it, in TI's GUI's order.
 std::vector<HidMessage> command_stream(const Program& program);
+
+/// Whether a LightCrafter 4500 is on USB.
+bool device_connected();
 
 /// Sends the stream to a connected LightCrafter 4500 through hidapi, checking each ACK and the validation status.
 /// Throws std::runtime_error with a clear message if no device is found, or if it refuses a command.

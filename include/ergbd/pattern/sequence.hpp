@@ -60,15 +60,16 @@ struct SequenceSpec {
     std::optional<int> first_column;  ///< of the first line (else the lines are centred)
     /// The columns the lines cover, first to last: sets the first column and the gap (instead of both).
     std::optional<std::pair<int, int>> region;
-    int dot_size = 6;              ///< dot side in orthogonal units (6 = 3 mirrors wide, 6 rows tall)
+    int dot_size = 6;              ///< dot side in orthogonal units (6: 13 mirrors, 3 wide and 5 rows)
     std::optional<int> dot_pitch;  ///< between dots of one pattern, orthogonal units (else from count)
     int random_dots = 300;         ///< dots per random-dot pattern
     std::uint64_t random_seed = 1;
-    PatternKind colour_kind = PatternKind::Solid;  ///< mode 1 and 3: Solid or DepthUnion (mode 4 uses the depth)
-    Led depth_led = Led::White;                    ///< modes 2 and 3
-    int exposure_us = 235;                         ///< every pattern but the ID
-    std::optional<int> id_exposure_us;             ///< else 240 + 10 * mode
-    int gap_us = 0;                                ///< dark time after each pattern: period = exposure + gap
+    /// Modes 1 and 3: Solid (the default) or DepthUnion. Modes 2 and 4 have no colour patterns of their own.
+    std::optional<PatternKind> colour_kind;
+    Led depth_led = Led::White;         ///< modes 2 and 3
+    int exposure_us = 235;              ///< every pattern but the ID
+    std::optional<int> id_exposure_us;  ///< else 240 + 10 * mode
+    int gap_us = 0;                     ///< dark time after each pattern (0 or at least 230): period = exposure + gap
     /// Per-pattern changes, keyed by label ("ID", "D1".., "R", "G", "B"; in mode 4 "D1R", "D1G", "D1B"..).
     struct Override {
         std::optional<int> exposure_us;
@@ -121,9 +122,6 @@ struct Sequence {
     timestamp_us duration_us = 0;        ///< one scan
     [[nodiscard]] double scan_rate_hz() const { return 1e6 / static_cast<double>(duration_us); }
     [[nodiscard]] int id_exposure_us() const { return patterns.front().exposure_us; }
-    /// The first and last native columns the depth patterns light (lines), or the orthogonal x span (dots).
-    [[nodiscard]] std::pair<double, double> depth_span_x() const;
-
     /// TRIG_OUT_1 edges of `scans` scans starting at t0: a rising edge at each exposure's start, a falling edge at
     /// its end.
     [[nodiscard]] std::vector<TriggerEdge> trigger_edges(timestamp_us t0 = 0, int scans = 1) const;
@@ -151,10 +149,13 @@ Sequence make_sequence(const SequenceSpec& spec);
 /// The limits make_sequence() enforces, from TI's DLPC350 Programmer's Guide as quoted by TI's own API sources.
 struct Dlpc350Limits {
     static constexpr int kMinExposure1BitUs = 235;
-    static constexpr int kMinDarkGapUs = 230;  ///< period - exposure is 0 or more than this
-    static constexpr int kMaxLutEntries = 128;
-    static constexpr int kMaxImages = 64;
-    static constexpr int kPatternsPerImage = 24;  ///< 1-bit planes in a 24-bit image
+    static constexpr int kMinDarkGapUs = 230;          ///< period - exposure is 0 or at least this
+    static constexpr int kMaxLutEntries = 128;         ///< standard pattern mode (one exposure for all)
+    static constexpr int kMaxImages = 64;              ///< standard pattern mode
+    static constexpr int kMaxVarExpLutEntries = 1824;  ///< variable-exposure mode (every sequence with an ID)
+    static constexpr int kMaxVarExpImages = 256;
+    static constexpr int kPatternsPerImage = 24;   ///< 1-bit planes in a 24-bit image
+    static constexpr int kMaxTimeUs = 10'000'000;  ///< the longest exposure or period this library writes
 };
 /// How far apart ID exposures must be from each other and from the pattern exposure for the sequencer to tell them
 /// apart from trigger pulse widths (the paper's IDs are 10 us apart).
