@@ -1,0 +1,153 @@
+#include "ergbd/rig/rig.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "ergbd/io/errors.hpp"
+#include "ergbd/pattern/dmd.hpp"
+
+namespace ergbd::rig {
+
+Eigen::Vector2d Intrinsics::distort(const Eigen::Vector2d& xy) const {
+    const double x = xy.x();
+    const double y = xy.y();
+    const double r2 = x * x + y * y;
+    const double radial = 1 + dist[0] * r2 + dist[1] * r2 * r2 + dist[4] * r2 * r2 * r2;
+    return {x * radial + 2 * dist[2] * x * y + dist[3] * (r2 + 2 * x * x),
+            y * radial + dist[2] * (r2 + 2 * y * y) + 2 * dist[3] * x * y};
+}
+
+Eigen::Vector2d Intrinsics::project(const Eigen::Vector3d& p) const {
+    const Eigen::Vector2d d = distort({p.x() / p.z(), p.y() / p.z()});
+    return {fx * d.x() + cx, fy * d.y() + cy};
+}
+
+Eigen::Vector3d Intrinsics::ray(double u, double v) const {
+    const Eigen::Vector2d target((u - cx) / fx, (v - cy) / fy);
+    Eigen::Vector2d xy = target;
+    for (int i = 0; i < 20; ++i) xy += target - distort(xy);  // converges for the mild distortion of real lenses
+    return {xy.x(), xy.y(), 1.0};
+}
+
+Rig default_rig() {
+    Rig rig;
+    rig.camera = {640, 480, 800.0, 800.0, 319.5, 239.5, {-0.08, 0.02, 0.0, 0.0, 0.0}};
+    const double f_proj = 1.2 * pattern::Dmd::kOrthoWidth;  // throw ratio 1.2: image width = distance / 1.2
+    rig.projector = {pattern::Dmd::kOrthoWidth,
+                     pattern::Dmd::kOrthoHeight,
+                     f_proj,
+                     f_proj,
+                     (pattern::Dmd::kOrthoWidth - 1) / 2.0,
+                     (pattern::Dmd::kOrthoHeight - 1) / 2.0,
+                     {0.02, 0.0, 0.0, 0.0, 0.0}};
+    // The projector 120 mm to the camera's right, turned left (about y) so that the axes cross 600 mm ahead.
+    const Eigen::Vector3d center(120.0, 0.0, 0.0);
+    const double yaw = std::atan2(120.0, 600.0);
+    const Eigen::Matrix3d to_projector = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    rig.R = to_projector;
+    rig.T = -rig.R * center;
+    rig.led_power = {0.85, 1.0, 0.75};
+    rig.sensor_response = {0.9, 1.0, 0.65};  // a monochrome CMOS pixel: less blue than red or green
+    return rig;
+}
+
+namespace {
+
+cv::Mat to_cv(const Intrinsics& k) {
+    return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+}
+
+// The numbers of a node written either as an OpenCV matrix or as a plain sequence.
+std::vector<double> numbers(const cv::FileNode& node) {
+    std::vector<double> v;
+    if (node.empty()) return v;
+    if (node.isSeq()) {
+        node >> v;
+        return v;
+    }
+    cv::Mat m;
+    node >> m;
+    m.convertTo(m, CV_64F);
+    return {m.begin<double>(), m.end<double>()};
+}
+
+void read_intrinsics(const cv::FileStorage& fs, const char* K_key, const char* kc_key, const char* size_key,
+                     Intrinsics& k, const std::string& file) {
+    const std::vector<double> K = numbers(fs[K_key]);
+    const std::vector<double> size = numbers(fs[size_key]);
+    const std::vector<double> kc = numbers(fs[kc_key]);
+    if (K.size() != 9) throw std::runtime_error(fmt::format("{}: '{}' is missing or not 3x3", file, K_key));
+    if (size.size() != 2) {
+        throw std::runtime_error(fmt::format("{}: '{}' is missing (expected [width, height])", file, size_key));
+    }
+    k.fx = K[0];
+    k.fy = K[4];
+    k.cx = K[2];
+    k.cy = K[5];
+    k.width = static_cast<int>(size[0]);
+    k.height = static_cast<int>(size[1]);
+    k.dist = {};
+    for (std::size_t i = 0; i < std::min<std::size_t>(5, kc.size()); ++i) k.dist[i] = kc[i];
+}
+
+}  // namespace
+
+void save_rig(const Rig& rig, const std::filesystem::path& path) {
+    cv::FileStorage fs(path.string(), cv::FileStorage::WRITE);
+    if (!fs.isOpened()) throw FileError(fmt::format("{}: cannot open for writing", path.string()));
+    fs << "units"
+       << "mm";
+    fs << "cam_size" << std::vector<int>{rig.camera.width, rig.camera.height};
+    fs << "cam_K" << to_cv(rig.camera);
+    fs << "cam_kc" << cv::Mat(1, 5, CV_64F, const_cast<double*>(rig.camera.dist.data())).clone();
+    fs << "cam_pixel_pitch_um" << rig.camera_pixel_pitch_um;
+    fs << "proj_size" << std::vector<int>{rig.projector.width, rig.projector.height};
+    fs << "proj_units"
+       << "DMD orthogonal units (half a mirror column, 5.4 um); 1824 x 1140";
+    fs << "proj_K" << to_cv(rig.projector);
+    fs << "proj_kc" << cv::Mat(1, 5, CV_64F, const_cast<double*>(rig.projector.dist.data())).clone();
+    cv::Mat R(3, 3, CV_64F);
+    cv::Mat T(3, 1, CV_64F);
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) R.at<double>(r, c) = rig.R(r, c);
+        T.at<double>(r) = rig.T(r);
+    }
+    fs << "R" << R << "T" << T;
+    fs << "led_power_rgb" << std::vector<double>(rig.led_power.begin(), rig.led_power.end());
+    fs << "sensor_response_rgb" << std::vector<double>(rig.sensor_response.begin(), rig.sensor_response.end());
+}
+
+Rig load_rig(const std::filesystem::path& path) {
+    const std::string file = path.string();
+    cv::FileStorage fs;
+    try {
+        fs.open(file, cv::FileStorage::READ);
+    } catch (const cv::Exception& e) {
+        throw std::runtime_error(fmt::format("{}: not a rig file: {}", file, e.err));
+    }
+    if (!fs.isOpened()) throw FileError(fmt::format("{}: cannot open the rig file", file));
+    Rig rig;
+    read_intrinsics(fs, "cam_K", "cam_kc", "cam_size", rig.camera, file);
+    read_intrinsics(fs, "proj_K", "proj_kc", "proj_size", rig.projector, file);
+    const std::vector<double> R = numbers(fs["R"]);
+    const std::vector<double> T = numbers(fs["T"]);
+    if (R.size() != 9 || T.size() != 3)
+        throw std::runtime_error(fmt::format("{}: 'R' (3x3) and 'T' (3) are needed", file));
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) rig.R(r, c) = R[static_cast<std::size_t>(3 * r + c)];
+        rig.T(r) = T[static_cast<std::size_t>(r)];
+    }
+    std::string units;
+    fs["units"] >> units;
+    if (units == "cm") rig.T *= 10.0;  // ESL writes centimetres
+    if (!fs["cam_pixel_pitch_um"].empty()) fs["cam_pixel_pitch_um"] >> rig.camera_pixel_pitch_um;
+    if (const auto v = numbers(fs["led_power_rgb"]); v.size() == 3) rig.led_power = {v[0], v[1], v[2]};
+    if (const auto v = numbers(fs["sensor_response_rgb"]); v.size() == 3) rig.sensor_response = {v[0], v[1], v[2]};
+    return rig;
+}
+
+}  // namespace ergbd::rig

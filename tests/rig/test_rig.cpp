@@ -1,0 +1,109 @@
+// The rig model: lenses, pose, and the rig file.
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "ergbd/rig/rig.hpp"
+#include "test_support.hpp"
+
+namespace ergbd::rig {
+namespace {
+
+TEST(Intrinsics, RayThenProjectReturnsThePixel) {
+    const Rig rig = default_rig();
+    for (const Intrinsics* k : {&rig.camera, &rig.projector}) {
+        for (double u : {0.0, 100.5, k->cx, k->width - 1.0}) {
+            for (double v : {0.0, 77.25, k->cy, k->height - 1.0}) {
+                const Eigen::Vector3d ray = k->ray(u, v);
+                const Eigen::Vector2d back = k->project(ray * 750.0);
+                EXPECT_NEAR(back.x(), u, 1e-6);
+                EXPECT_NEAR(back.y(), v, 1e-6);
+            }
+        }
+    }
+}
+
+TEST(Intrinsics, DistortionIsOpenCvs) {
+    Intrinsics k{100, 100, 50, 50, 50, 50, {0.1, 0.01, 0.001, 0.002, 0.0005}};
+    // x' = x (1 + k1 r2 + k2 r4 + k3 r6) + 2 p1 x y + p2 (r2 + 2 x2), worked out by hand at (0.3, -0.2).
+    const double x = 0.3, y = -0.2, r2 = 0.13;
+    const double radial = 1 + 0.1 * r2 + 0.01 * r2 * r2 + 0.0005 * r2 * r2 * r2;
+    const Eigen::Vector2d d = k.distort({x, y});
+    EXPECT_NEAR(d.x(), x * radial + 2 * 0.001 * x * y + 0.002 * (r2 + 2 * x * x), 1e-15);
+    EXPECT_NEAR(d.y(), y * radial + 0.001 * (r2 + 2 * y * y) + 2 * 0.002 * x * y, 1e-15);
+}
+
+TEST(DefaultRig, BaselineAndConvergenceAsDescribed) {
+    const Rig rig = default_rig();
+    EXPECT_NEAR(rig.baseline_mm(), 120.0, 1e-9);
+    EXPECT_NEAR((rig.projector_center() - Eigen::Vector3d(120, 0, 0)).norm(), 0.0, 1e-9);
+    // The projector's optical axis passes through the camera's axis 600 mm ahead.
+    const Eigen::Vector3d in_projector = rig.R * Eigen::Vector3d(0, 0, 600) + rig.T;
+    EXPECT_NEAR(in_projector.x(), 0.0, 1e-9);
+    EXPECT_NEAR(in_projector.y(), 0.0, 1e-9);
+    EXPECT_EQ(rig.camera.width, 640);
+    EXPECT_EQ(rig.projector.width, 1824);
+}
+
+class RigFiles : public test::ScratchDir {};
+
+TEST_F(RigFiles, SaveThenLoadGivesTheSameRig) {
+    const Rig rig = default_rig();
+    save_rig(rig, path("rig.yaml"));
+    const Rig back = load_rig(path("rig.yaml"));
+    EXPECT_EQ(back.camera.width, rig.camera.width);
+    EXPECT_DOUBLE_EQ(back.camera.fx, rig.camera.fx);
+    EXPECT_DOUBLE_EQ(back.projector.cy, rig.projector.cy);
+    EXPECT_EQ(back.camera.dist, rig.camera.dist);
+    EXPECT_EQ(back.projector.dist, rig.projector.dist);
+    EXPECT_NEAR((back.R - rig.R).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((back.T - rig.T).norm(), 0.0, 1e-12);
+    EXPECT_EQ(back.led_power, rig.led_power);
+}
+
+TEST_F(RigFiles, CentimetreFilesAreScaledToMillimetres) {
+    std::ofstream(path("esl.yaml")) << R"(%YAML:1.0
+---
+units: cm
+cam_size: [640, 480]
+cam_K: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 800., 0., 320., 0., 800., 240., 0., 0., 1. ]
+proj_size: [1824, 1140]
+proj_K: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 2000., 0., 912., 0., 2000., 570., 0., 0., 1. ]
+R: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]
+T: !!opencv-matrix
+   rows: 3
+   cols: 1
+   dt: d
+   data: [ -12., 0., 0. ]
+)";
+    const Rig rig = load_rig(path("esl.yaml"));
+    EXPECT_DOUBLE_EQ(rig.T.x(), -120.0);
+    EXPECT_DOUBLE_EQ(rig.camera.cx, 320.0);
+    EXPECT_EQ(rig.camera.dist, (std::array<double, 5>{}));
+}
+
+TEST_F(RigFiles, MissingKeysAreNamed) {
+    std::ofstream(path("bad.yaml")) << "%YAML:1.0\n---\ncam_size: [640, 480]\n";
+    try {
+        load_rig(path("bad.yaml"));
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("'cam_K'"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace ergbd::rig
