@@ -23,11 +23,13 @@ add_library(ergbd_lib
   pattern/render.cpp
   pattern/sequence.cpp
   rig/rig.cpp
+  sim/scene.cpp
+  sim/view.cpp
 )
 add_library(ergbd::ergbd ALIAS ergbd_lib)
 set_target_properties(ergbd_lib PROPERTIES OUTPUT_NAME ergbd)
 target_include_directories(ergbd_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ergbd_lib PUBLIC fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs Eigen3::Eigen PRIVATE yaml-cpp PkgConfig::HIDAPI nlohmann_json::nlohmann_json)
+target_link_libraries(ergbd_lib PUBLIC fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs Eigen3::Eigen PRIVATE yaml-cpp PkgConfig::HIDAPI nlohmann_json::nlohmann_json embree)
 target_compile_options(ergbd_lib PRIVATE ${ERGBD_WARNINGS})

@@ -12,6 +12,7 @@ add_executable(ergbd_tests
   pattern/test_lightcrafter.cpp
   pattern/test_sequence.cpp
   rig/test_rig.cpp
+  sim/test_view.cpp
 )
 target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main)
 target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -23,6 +23,24 @@ TEST(Dmd, MirrorCentresSitOnTheHalfColumnLattice) {
     }
 }
 
+TEST(Dmd, EveryPointBelongsToTheDiamondAroundIt) {
+    // Points inside mirror (i, j)'s diamond map to it; the diamonds tile the plane.
+    for (int row : {0, 1, 2, 570, 1139}) {
+        for (int column : {0, 3, 455, 911}) {
+            const OrthoPoint c = Dmd::mirror_center(column, row);
+            for (double dx : {-0.9, -0.45, 0.0, 0.3, 0.9}) {
+                for (double dy : {-0.45, 0.0, 0.05, 0.45}) {
+                    if (std::abs(dx) + std::abs(dy) >= 0.99) continue;
+                    EXPECT_EQ(Dmd::mirror_at(c.x + dx, c.y + dy), std::make_pair(column, row)) << dx << "," << dy;
+                }
+            }
+        }
+    }
+    // A point near a diamond's top corner belongs to the row above, half a column over.
+    const OrthoPoint c = Dmd::mirror_center(10, 5);
+    EXPECT_EQ(Dmd::mirror_at(c.x + 0.9, c.y - 0.95).second, 4);
+}
+
 // The x of the centroid of the lit mirrors' centres in `row`, or NaN if none.
 double row_centroid(const cv::Mat1b& native, int row) {
     double sum = 0;

@@ -9,6 +9,7 @@
 // (2i + row_shift(j) + 1, j + 0.5) with row_shift(j) = j mod 2, covering the diamond |x - cx| + |y - cy| <= 1.
 
 #include <cmath>
+#include <utility>
 
 namespace ergbd::pattern {
 
@@ -38,6 +39,23 @@ struct Dmd {
     /// The orthogonal x of the centre line of a vertical line of native columns [first, first + width): one row
     /// parity is centred at 2 first + width, the other half a column right, so the line's centre is between them.
     static constexpr double line_center_x(int first_column, int width) { return 2.0 * first_column + width + 0.5; }
+    /// The mirror whose diamond holds orthogonal point (x, y) (the nearest centre in the L1 norm), as column and row;
+    /// either may be outside the DMD near its edges.
+    static std::pair<int, int> mirror_at(double x, double y) {
+        const int r0 = static_cast<int>(std::floor(y));
+        std::pair<int, int> best{0, r0};
+        double best_d = 1e300;
+        for (int row = r0 - 1; row <= r0 + 1; ++row) {
+            const int column = static_cast<int>(std::lround((x - row_shift(row) - 1.0) / 2.0));
+            const OrthoPoint c = mirror_center(column, row);
+            const double d = std::abs(x - c.x) + std::abs(y - c.y);
+            if (d < best_d) {
+                best_d = d;
+                best = {column, row};
+            }
+        }
+        return best;
+    }
     static constexpr bool contains(int column, int row) {
         return column >= 0 && column < kColumns && row >= 0 && row < kRows;
     }

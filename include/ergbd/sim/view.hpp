@@ -1,0 +1,48 @@
+#pragma once
+// What the camera sees of a static scene, rendered once with Embree: for each pixel, S x S sub-pixel rays, where
+// each lands, where the projector sees that point (or that it is in the projector's shadow), and how strongly the
+// projector lights it. Any pattern's irradiance on the sensor then follows by looking the sub-samples up in the
+// pattern's image: the diamond layout and sub-pixel coverage at pattern edges come for free.
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "ergbd/pattern/sequence.hpp"
+#include "ergbd/rig/rig.hpp"
+#include "ergbd/sim/scene.hpp"
+
+namespace ergbd::sim {
+
+/// One sub-pixel ray.
+struct Sample {
+    std::int32_t mirror = -1;  ///< row * 912 + column of the DMD mirror that lights the point; -1 if none does
+    float shade = 0;           ///< cos(incidence) * (600 mm / distance to the projector)^2
+    std::array<float, 3> albedo{};
+};
+
+struct CameraView {
+    int width = 0;
+    int height = 0;
+    int samples_per_side = 1;
+    std::vector<Sample> samples;  ///< pixel-major: (y * width + x) * S^2 + s
+    // Ground truth from each pixel's centre ray.
+    cv::Mat1f depth;        ///< camera Z of the surface, mm; 0 where the ray hits nothing
+    cv::Mat3f albedo;       ///< linear RGB of the surface
+    cv::Mat1f projector_x;  ///< orthogonal projector coordinates of the point; NaN if the projector cannot light it
+    cv::Mat1f projector_y;
+
+    [[nodiscard]] int samples_per_pixel() const { return samples_per_side * samples_per_side; }
+};
+
+/// Renders the view (Embree: camera rays, then a shadow ray from each hit to the projector).
+CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_side = 3);
+
+/// The irradiance on each camera pixel (row-major) while a pattern shows `native` with `led`, plus the ambient light:
+/// in units of the projector's full white on a white surface 600 mm away, as the monochrome sensor weighs the LEDs.
+std::vector<float> pattern_irradiance(const CameraView& view, const rig::Rig& rig, const Scene& scene,
+                                      const cv::Mat1b& native, pattern::Led led);
+
+}  // namespace ergbd::sim

@@ -1,0 +1,104 @@
+// The simulator's view of a scene, against analytic geometry.
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "ergbd/pattern/render.hpp"
+#include "ergbd/sim/view.hpp"
+
+namespace ergbd::sim {
+namespace {
+
+// One rendering shared by the tests below: a plane 600 mm away under the default rig.
+const CameraView& plane_view() {
+    static const CameraView view = render_view(builtin_scene("plane", 600), rig::default_rig(), 3);
+    return view;
+}
+
+TEST(CameraView, APlaneAtKnownDepthHasThatDepthEverywhere) {
+    const CameraView& view = plane_view();
+    for (int y = 0; y < view.height; y += 7) {
+        for (int x = 0; x < view.width; x += 7) ASSERT_NEAR(view.depth(y, x), 600.0f, 1e-3f) << x << "," << y;
+    }
+    // The camera's and the projector's axes cross on the plane: its centre is the projector's principal point.
+    const rig::Rig rig = rig::default_rig();
+    const Eigen::Vector3d centre = rig.camera.ray(rig.camera.cx, rig.camera.cy) * 600.0;
+    const Eigen::Vector2d p = rig.projector.project(rig.R * centre + rig.T);
+    EXPECT_NEAR(p.x(), rig.projector.cx, 1e-6);
+    EXPECT_NEAR(view.projector_x(240, 320),
+                rig.projector.project(rig.R * (rig.camera.ray(320, 240) * 600.0) + rig.T).x(), 1e-2);
+}
+
+TEST(CameraView, ALineLandsOnTheCameraColumnTheGeometryPredicts) {
+    const rig::Rig rig = rig::default_rig();
+    const Scene scene = builtin_scene("plane", 600);
+    pattern::SequenceSpec spec = pattern::parse_sequence_name("M2L1");
+    spec.first_column = 480;
+    spec.line_width = 3;
+    const pattern::Sequence seq = pattern::make_sequence(spec);
+    const std::vector<float> irradiance =
+        pattern_irradiance(plane_view(), rig, scene, pattern::render_native(seq, 1), pattern::Led::White);
+    // Predicted: the line's centre (orthogonal x) cast from the projector onto the plane, seen by the camera.
+    const double xp = seq.lines[0].center_x();
+    const Eigen::Matrix3d Rt = rig.R.transpose();
+    const Eigen::Vector3d centre = rig.projector_center();
+    std::vector<std::pair<double, double>> path;  // camera (v, u) along the line
+    for (double yp = 0; yp <= pattern::Dmd::kOrthoHeight; yp += 0.5) {
+        const Eigen::Vector3d dir = Rt * rig.projector.ray(xp, yp);
+        const Eigen::Vector3d point = centre + dir * ((600.0 - centre.z()) / dir.z());
+        const Eigen::Vector2d uv = rig.camera.project(point);
+        path.emplace_back(uv.y(), uv.x());
+    }
+    int rows_checked = 0;
+    for (int v = 20; v < 460; v += 10) {
+        // The camera column the line crosses row v at, interpolated along the path.
+        double predicted = std::nan("");
+        for (std::size_t i = 1; i < path.size(); ++i) {
+            const auto [v0, u0] = path[i - 1];
+            const auto [v1, u1] = path[i];
+            if ((v0 - v) * (v1 - v) <= 0 && v0 != v1) predicted = u0 + (u1 - u0) * (v - v0) / (v1 - v0);
+        }
+        if (std::isnan(predicted)) continue;
+        // Measured: the centroid of the light above the ambient along the row.
+        double sum = 0;
+        double weight = 0;
+        for (int u = 0; u < 640; ++u) {
+            const double lit = irradiance[static_cast<std::size_t>(v) * 640 + static_cast<std::size_t>(u)] - 0.015;
+            if (lit > 0.01) {
+                sum += u * lit;
+                weight += lit;
+            }
+        }
+        ASSERT_GT(weight, 0) << v;
+        EXPECT_NEAR(sum / weight, predicted, 0.5) << "row " << v;
+        ++rows_checked;
+    }
+    EXPECT_GT(rows_checked, 30);
+}
+
+TEST(CameraView, ShadowsAndAmbient) {
+    const rig::Rig rig = rig::default_rig();
+    Scene scene = builtin_scene("spheres", 600);
+    scene.ambient = 0.05;
+    const CameraView view = render_view(scene, rig, 1);
+    cv::Mat1b white(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(255));
+    const std::vector<float> lit = pattern_irradiance(view, rig, scene, white, pattern::Led::White);
+    cv::Mat1b black(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
+    const std::vector<float> dark = pattern_irradiance(view, rig, scene, black, pattern::Led::White);
+    int shadowed = 0;
+    for (int y = 0; y < view.height; ++y) {
+        for (int x = 0; x < view.width; ++x) {
+            const auto i = static_cast<std::size_t>(y) * 640 + static_cast<std::size_t>(x);
+            const cv::Vec3f a = view.albedo(y, x);
+            // Ambient alone: as white as the projector, times the surface's albedo as the sensor weighs colours.
+            EXPECT_LE(dark[i], 0.05f * std::max({a[0], a[1], a[2]}) + 1e-6f);
+            EXPECT_GE(lit[i], dark[i]);
+            if (view.depth(y, x) > 0 && std::isnan(view.projector_x(y, x))) ++shadowed;
+        }
+    }
+    EXPECT_GT(shadowed, 1000);  // the spheres shadow the wall (the projector is to the camera's right)
+}
+
+}  // namespace
+}  // namespace ergbd::sim
