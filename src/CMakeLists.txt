@@ -24,6 +24,7 @@ add_library(ergbd_lib
   pattern/sequence.cpp
   rig/rig.cpp
   sim/scene.cpp
+  sim/sensor.cpp
   sim/view.cpp
 )
 add_library(ergbd::ergbd ALIAS ergbd_lib)
