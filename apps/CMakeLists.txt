@@ -5,6 +5,7 @@ add_executable(ergbd
   ergbd/cmd_convert.cpp
   ergbd/cmd_patterns.cpp
   ergbd/cmd_projector.cpp
+  ergbd/cmd_simulate.cpp
 )
 target_link_libraries(ergbd PRIVATE ergbd::ergbd CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(ergbd PRIVATE ${ERGBD_WARNINGS})

@@ -23,8 +23,10 @@ add_library(ergbd_lib
   pattern/render.cpp
   pattern/sequence.cpp
   rig/rig.cpp
+  sim/output.cpp
   sim/scene.cpp
   sim/sensor.cpp
+  sim/simulate.cpp
   sim/view.cpp
 )
 add_library(ergbd::ergbd ALIAS ergbd_lib)

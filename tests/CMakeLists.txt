@@ -13,9 +13,10 @@ add_executable(ergbd_tests
   pattern/test_sequence.cpp
   rig/test_rig.cpp
   sim/test_sensor.cpp
+  sim/test_simulate.cpp
   sim/test_view.cpp
 )
-target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main)
+target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ergbd_tests PRIVATE ${ERGBD_WARNINGS})
 target_compile_definitions(ergbd_tests PRIVATE ERGBD_REAL_DATA_DIR="${ERGBD_SHARED_DIR}/data/real"

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
     ergbd::cli::add_convert_command(app);
     ergbd::cli::add_patterns_command(app);
     ergbd::cli::add_projector_command(app);
+    ergbd::cli::add_simulate_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -16,9 +16,10 @@ namespace {
 /// One DAT file: header, then 8-byte records with 32-bit timestamps.
 class DatFile {
 public:
-    DatFile(const std::filesystem::path& path, dat::RecordType type, Geometry geometry) : file_(path) {
+    DatFile(const std::filesystem::path& path, dat::RecordType type, Geometry geometry, const std::string& date)
+        : file_(path) {
         std::string h = fmt::format("% Data file containing {} events.\n% Version 2\n% Date {}\n",
-                                    type == dat::kEventExtTrigger ? "EventExtTrigger" : "EventCD", header_date_now());
+                                    type == dat::kEventExtTrigger ? "EventExtTrigger" : "EventCD", header_date(date));
         if (geometry.known()) h += fmt::format("% Width {}\n% Height {}\n", geometry.width, geometry.height);
         h += "% end\n";
         h.push_back(static_cast<char>(type));
@@ -52,10 +53,10 @@ private:
 
 class DatWriter final : public EventWriter {
 public:
-    DatWriter(const std::filesystem::path& path, Geometry geometry)
-        : cd_(path, dat::kEventCd, geometry),
-          triggers_(trigger_sibling_path(path), dat::kEventExtTrigger, {}),
-          geometry_(geometry) {}
+    DatWriter(const std::filesystem::path& path, const WriterOptions& options)
+        : cd_(path, dat::kEventCd, options.geometry, options.date),
+          triggers_(trigger_sibling_path(path), dat::kEventExtTrigger, {}, options.date),
+          geometry_(options.geometry) {}
 
     void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
         check_inside(cd, geometry_, "DAT");
@@ -92,7 +93,7 @@ private:
 }  // namespace
 
 std::unique_ptr<EventWriter> make_dat_writer(const std::filesystem::path& path, const WriterOptions& options) {
-    return std::make_unique<DatWriter>(path, options.geometry);
+    return std::make_unique<DatWriter>(path, options);
 }
 
 }  // namespace ergbd::detail

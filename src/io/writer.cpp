@@ -11,13 +11,14 @@ namespace ergbd {
 
 namespace detail {
 
-std::string header_date_now() {
+std::string header_date(const std::string& date) {
+    if (!date.empty()) return date;
     const std::time_t now = std::time(nullptr);
     std::tm utc{};
     gmtime_r(&now, &utc);
-    char date[32];
-    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S", &utc);
-    return date;
+    char now_text[32];
+    std::strftime(now_text, sizeof now_text, "%Y-%m-%d %H:%M:%S", &utc);
+    return now_text;
 }
 
 void check_inside(std::span<const EventCD> cd, Geometry geometry, std::string_view format) {

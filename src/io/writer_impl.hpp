@@ -17,7 +17,8 @@ std::unique_ptr<EventWriter> make_dat_writer(const std::filesystem::path& path, 
 std::unique_ptr<EventWriter> make_csv_writer(const std::filesystem::path& path, const WriterOptions& options);
 
 /// "YYYY-MM-DD HH:MM:SS", UTC, for file headers.
-std::string header_date_now();
+/// `date`, or the time now (UTC) if it is empty, as the headers write it.
+std::string header_date(const std::string& date);
 
 /// Throws std::invalid_argument naming the first event outside `geometry` (when it is known): the writer's own
 /// reader would refuse the file.

@@ -6,21 +6,15 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "common/files.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/pattern/render.hpp"
 
 namespace ergbd::pattern {
 namespace {
 
-void write_image(const std::filesystem::path& path, const cv::Mat& image) {
-    if (!cv::imwrite(path.string(), image)) throw FileError(fmt::format("{}: cannot write the image", path.string()));
-}
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    if (!out) throw FileError(fmt::format("{}: cannot write", path.string()));
-}
+using detail::write_image;
+using detail::write_text;
 
 std::string hex(std::uint32_t v, int digits) {
     return fmt::format("0x{:0{}x}", v, digits);

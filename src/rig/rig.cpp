@@ -29,7 +29,11 @@ Eigen::Vector2d Intrinsics::project(const Eigen::Vector3d& p) const {
 Eigen::Vector3d Intrinsics::ray(double u, double v) const {
     const Eigen::Vector2d target((u - cx) / fx, (v - cy) / fy);
     Eigen::Vector2d xy = target;
-    for (int i = 0; i < 20; ++i) xy += target - distort(xy);  // converges for the mild distortion of real lenses
+    for (int i = 0; i < 20; ++i) {  // converges for the mild distortion of real lenses
+        const Eigen::Vector2d step = target - distort(xy);
+        xy += step;
+        if (step.squaredNorm() < 1e-24) break;
+    }
     return {xy.x(), xy.y(), 1.0};
 }
 

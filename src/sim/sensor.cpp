@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -35,131 +36,302 @@ SensorModel SensorModel::preset(std::string_view name) {
     throw std::invalid_argument(fmt::format("sensor preset '{}': expected default, ideal or noisy", name));
 }
 
+void SensorModel::check() const {
+    auto need = [](bool ok, std::string_view name, double value, std::string_view expected) {
+        if (!ok) throw std::invalid_argument(fmt::format("sensor {} = {}: expected {}", name, value, expected));
+    };
+    need(threshold_on >= 0.01 && threshold_on <= 10, "threshold_on", threshold_on, "0.01 to 10");
+    need(threshold_off >= 0.01 && threshold_off <= 10, "threshold_off", threshold_off, "0.01 to 10");
+    need(threshold_sigma >= 0 && threshold_sigma <= 1, "threshold_sigma", threshold_sigma, "0 to 1");
+    need(refractory_us >= 0 && refractory_us <= 1e6, "refractory_us", refractory_us, "0 to 1e6");
+    need(latency_us >= 0 && latency_us <= 1e6, "latency_us", latency_us, "0 to 1e6");
+    need(jitter_us >= 0 && jitter_us <= 1e5, "jitter_us", jitter_us, "0 to 1e5");
+    need(tau_us >= 0 && tau_us <= 1e5, "tau_us", tau_us, "0 to 1e5");
+    need(dark_irradiance > 0 && dark_irradiance <= 1, "dark_irradiance", dark_irradiance, "more than 0, at most 1");
+    need(background_rate_hz >= 0 && background_rate_hz <= 1e4, "background_rate_hz", background_rate_hz, "0 to 1e4");
+    need(hot_pixel_fraction >= 0 && hot_pixel_fraction <= 1, "hot_pixel_fraction", hot_pixel_fraction, "0 to 1");
+    need(hot_pixel_rate_hz >= 0 && hot_pixel_rate_hz <= 1e5, "hot_pixel_rate_hz", hot_pixel_rate_hz, "0 to 1e5");
+    need(readout_rate_ev_per_s >= 1e3, "readout_rate_ev_per_s", readout_rate_ev_per_s, "at least 1e3 (inf: no limit)");
+    need(queue_capacity >= 1, "queue_capacity", static_cast<double>(queue_capacity), "at least 1");
+}
+
+LightSchedule LightSchedule::constant(std::size_t pixels, float irradiance) {
+    LightSchedule s;
+    s.start.assign(pixels, irradiance);
+    s.first.assign(pixels + 1, 0);
+    return s;
+}
+
 PixelArray::PixelArray(const SensorModel& model, int width, int height, std::uint64_t seed)
-    : model_(model), rng_(seed) {
-    pixels_.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
-    std::normal_distribution<double> mismatch(0.0, 1.0);
+    : model_(model), seed_(seed), noise_rng_(seed ^ 0x6e6f697365ULL) {
+    Random rng(seed);
+    const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    if (width < 1 || height < 1 || n > PendingEvent::kMaxPixels) {
+        throw std::invalid_argument(
+            fmt::format("sensor {}x{}: expected 1 to {} pixels", width, height, PendingEvent::kMaxPixels));
+    }
+    pixels_.resize(n);
     for (Pixel& px : pixels_) {
-        px.on = static_cast<float>(std::max(0.02, model.threshold_on + model.threshold_sigma * mismatch(rng_)));
-        px.off = static_cast<float>(std::max(0.02, model.threshold_off + model.threshold_sigma * mismatch(rng_)));
+        px.on = static_cast<float>(std::max(0.02, model.threshold_on + model.threshold_sigma * rng.gaussian()));
+        px.off = static_cast<float>(std::max(0.02, model.threshold_off + model.threshold_sigma * rng.gaussian()));
     }
-    const auto hot = static_cast<std::size_t>(std::lround(model.hot_pixel_fraction * static_cast<double>(pixels_.size())));
-    std::uniform_int_distribution<std::size_t> pick(0, pixels_.size() - 1);
+    // Slots: a random permutation of the pixels (Fisher-Yates), the order in which they are visited.
+    pixel_of_.resize(n);
+    std::iota(pixel_of_.begin(), pixel_of_.end(), 0u);
+    for (std::size_t i = n - 1; i > 0; --i) {
+        std::swap(pixel_of_[i], pixel_of_[rng.below(static_cast<std::uint32_t>(i + 1))]);
+    }
+    slot_of_.resize(n);
+    for (std::uint32_t j = 0; j < n; ++j) slot_of_[pixel_of_[j]] = j;
+    const auto hot = static_cast<std::size_t>(std::lround(model.hot_pixel_fraction * static_cast<double>(n)));
+    std::vector<bool> is_hot(n, false);
     for (std::size_t k = 0; k < hot; ++k) {
-        const std::size_t i = pick(rng_);
-        if (!pixels_[i].hot) {
-            pixels_[i].hot = true;
-            hot_.push_back(static_cast<std::uint32_t>(i));
+        const std::uint32_t i = rng.below(static_cast<std::uint32_t>(n));
+        if (!is_hot[i]) {
+            is_hot[i] = true;
+            hot_.push_back(i);
         }
     }
 }
 
-double PixelArray::latency() {
-    if (model_.jitter_us <= 0) return model_.latency_us;
-    return std::max(0.0, model_.latency_us + model_.jitter_us * gauss_(rng_));
+timestamp_us PixelArray::arrival(double t_fire, std::uint32_t pixel, std::uint32_t n) const {
+    double latency = model_.latency_us;
+    if (model_.jitter_us > 0) {
+        KeyedRandom draw(seed_ ^ ((std::uint64_t{pixel} << 32) | n) * 0xD1B54A32D192ED03ULL);
+        latency = std::max(0.0, latency + model_.jitter_us * draw.gaussian());
+    }
+    return static_cast<timestamp_us>((t_fire + latency) + 0.5);
 }
 
-bool PixelArray::crossings_due(const Pixel& px) const {
-    return px.target > px.level + px.on || px.target < px.level - px.off;
+timestamp_us PixelArray::noise_arrival(double t_fire) {
+    double latency = model_.latency_us;
+    if (model_.jitter_us > 0) latency = std::max(0.0, latency + model_.jitter_us * noise_rng_.gaussian());
+    return static_cast<timestamp_us>((t_fire + latency) + 0.5);
 }
 
-void PixelArray::set_irradiance(double t0, std::span<const float> irradiance, std::span<const std::uint32_t> changed) {
+PixelArray::Light PixelArray::prepare(double offset, float irradiance) const {
     const double dark = model_.dark_irradiance;
-    auto tau_of = [&](double i) { return model_.tau_us * (1.0 + dark) / (i + dark); };
-    if (!started_) {
-        // Start at rest under the first irradiance: no events from switching the simulation on.
-        for (std::size_t i = 0; i < pixels_.size(); ++i) {
-            Pixel& px = pixels_[i];
-            px.t = t0;
-            px.target = px.filtered = px.level = std::log(irradiance[i] + dark);
-            px.tau = tau_of(irradiance[i]);
+    Light light;
+    light.offset = offset;
+    light.target = std::log(static_cast<double>(irradiance) + dark);
+    const double tau = model_.tau_us * (1.0 + dark) / (static_cast<double>(irradiance) + dark);
+    light.tau = static_cast<float>(tau);
+    light.refractory_decay = tau > 0 ? static_cast<float>(std::exp(-model_.refractory_us / tau)) : 0.0f;
+    return light;
+}
+
+void PixelArray::take(Pixel& px, const Light& light, double t) {
+    // The filtered value is continuous; it now relaxes to the new target, at the new light's speed.
+    const double filtered = px.target + px.deviation;
+    px.t = t;
+    px.target = light.target;
+    px.tau = light.tau;
+    px.refractory_decay = light.refractory_decay;
+    px.deviation = light.tau > 0 ? filtered - light.target : 0.0;
+    px.just_fired = false;
+}
+
+const PixelArray::Light* PixelArray::next_step(std::uint32_t slot, const Pixel& px, double& when) const {
+    const std::uint32_t n = first_[slot + 1] - first_[slot];
+    if (period_ > 0) {
+        if (n == 1) {  // constant
+            when = kNever;
+            return nullptr;
         }
-        started_ = true;
-        noise_from_ = t0;
-        return;
+        const Light& light = lights_[first_[slot] + px.step % n];
+        when = origin_ + static_cast<double>(base_period_ + px.step / n) * period_ + light.offset;
+        return &light;
     }
-    for (const std::uint32_t i : changed) {
-        Pixel& px = pixels_[i];
-        if (px.tau > 0 && t0 > px.t) px.filtered = px.target + (px.filtered - px.target) * std::exp(-(t0 - px.t) / px.tau);
-        if (px.tau <= 0) px.filtered = px.target;
-        px.t = std::max(px.t, t0);
-        px.target = std::log(irradiance[i] + dark);
-        px.tau = tau_of(irradiance[i]);
-        if (!px.active && crossings_due(px)) {
-            px.active = true;
-            active_.push_back(i);
+    if (px.step >= n) {
+        when = kNever;
+        return nullptr;
+    }
+    const Light& light = lights_[first_[slot] + px.step];
+    when = origin_ + light.offset;
+    return &light;
+}
+
+void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
+    const std::size_t n = pixels_.size();
+    if (schedule.start.size() != n || schedule.first.size() != n + 1 || schedule.first.front() != 0 ||
+        schedule.first.back() != schedule.steps.size()) {
+        throw std::invalid_argument(fmt::format("light schedule for {} pixels: expected {} start values and {} step "
+                                                "offsets ending at the {} steps",
+                                                n, schedule.start.size(), n + 1, schedule.steps.size()));
+    }
+    if (!(schedule.period_us >= 0) || !std::isfinite(schedule.origin_us)) {
+        throw std::invalid_argument(fmt::format("light schedule origin {} us, period {} us: expected finite, period "
+                                                ">= 0", schedule.origin_us, schedule.period_us));
+    }
+    if (!started_) now_ = t0;
+    origin_ = schedule.origin_us;
+    period_ = schedule.period_us;
+    base_period_ = period_ > 0 ? static_cast<std::int64_t>(std::floor((now_ - origin_) / period_)) - 1 : 0;
+    first_.assign(n + 1, 0);
+    lights_.clear();
+    lights_.reserve(schedule.steps.size() + n);
+    for (std::uint32_t j = 0; j < n; ++j) {
+        const std::uint32_t i = pixel_of_[j];
+        const std::uint32_t b = schedule.first[i];
+        const std::uint32_t e = schedule.first[i + 1];
+        if (e < b) throw std::invalid_argument(fmt::format("light schedule: pixel {}'s steps end before they start", i));
+        // The start comes first: at offset 0 of every period, or before everything.
+        if (period_ == 0 || b == e || schedule.steps[b].offset_us > 0) {
+            lights_.push_back(prepare(period_ > 0 ? 0.0 : -kNever, schedule.start[i]));
         }
+        double last = -kNever;
+        for (std::uint32_t k = b; k < e; ++k) {
+            const double offset = schedule.steps[k].offset_us;
+            if (!(offset >= last) || !std::isfinite(offset) || (period_ > 0 && (offset < 0 || offset >= period_))) {
+                throw std::invalid_argument(fmt::format(
+                    "light schedule: pixel {}'s step {} at {} us: expected after its step before{}", i, k - b, offset,
+                    period_ > 0 ? fmt::format(" and within the period of {} us", period_) : std::string()));
+            }
+            last = offset;
+            lights_.push_back(prepare(offset, schedule.steps[k].irradiance));
+        }
+        first_[j + 1] = static_cast<std::uint32_t>(lights_.size());
+
+        // The pixel's next step is its first at or after now; the light before it is what it sees now.
+        Pixel& px = pixels_[j];
+        const std::uint32_t count = first_[j + 1] - first_[j];
+        px.step = period_ > 0 ? count : 1;
+        double when = 0;
+        while (next_step(j, px, when) != nullptr && when < now_) ++px.step;
+        const std::uint32_t current = period_ > 0 ? (px.step + count - 1) % count : px.step - 1;
+        const Light& light = lights_[first_[j] + current];
+        if (!started_) {  // at rest
+            px.t = now_;
+            px.target = px.level = light.target;
+            px.tau = light.tau;
+            px.refractory_decay = light.refractory_decay;
+            px.deviation = 0;
+        } else if (light.target != px.target || light.tau != px.tau) {
+            take(px, light, now_);
+        }
+    }
+    if (!started_) {
+        started_ = true;
+        const double background = model_.background_rate_hz * static_cast<double>(n) * (model_.off_events ? 1.1 : 1.0);
+        if (background > 0) next_background_ = now_ + noise_rng_.exponential() * 1e6 / background;
+        const double hot = model_.hot_pixel_rate_hz * static_cast<double>(hot_.size());
+        if (hot > 0) next_hot_ = now_ + noise_rng_.exponential() * 1e6 / hot;
     }
 }
 
-void PixelArray::fire(std::uint32_t index, Pixel& px, double t1, std::vector<PendingEvent>& out) {
-    while (true) {
-        const bool up = px.target > px.level + px.on;
-        if (!up && !(px.target < px.level - px.off)) break;
-        const double crossing_level = up ? px.level + px.on : px.level - px.off;
-        // When the filtered log irradiance reaches the crossing level on its way to the target (now, if it has
-        // already passed it while the pixel was blind).
-        double t_cross = px.t;
-        if (px.tau > 0 && (up ? px.filtered < crossing_level : px.filtered > crossing_level)) {
-            t_cross = px.t + px.tau * std::log((px.filtered - px.target) / (crossing_level - px.target));
-        }
-        const double t_fire = std::max(t_cross, px.last_event + model_.refractory_us);
-        if (t_fire >= t1) break;
-        if (px.tau > 0) {
-            px.filtered = px.target + (px.filtered - px.target) * std::exp(-(t_fire - px.t) / px.tau);
-        } else {
-            px.filtered = px.target;
-        }
-        px.t = t_fire;
-        px.level = crossing_level;
-        px.last_event = t_fire;
+void PixelArray::add_noise(double t1, std::vector<PendingEvent>& out) {
+    // Each noise source is one Poisson process over all its pixels: exponential gaps, a uniform pixel per event.
+    const auto n = static_cast<std::uint32_t>(pixels_.size());
+    const double background = model_.background_rate_hz * static_cast<double>(n) * (model_.off_events ? 1.1 : 1.0);
+    while (next_background_ < t1) {
+        // IEBCS: background OFF events a tenth as often as ON.
+        const bool on = !model_.off_events || noise_rng_.uniform() < 1.0 / 1.1;
+        out.push_back(PendingEvent::make(noise_arrival(next_background_), noise_rng_.below(n), on));
+        next_background_ += noise_rng_.exponential() * 1e6 / background;
+        ++generated_;
+        ++noise_;
+    }
+    while (next_hot_ < t1) {
+        const std::uint32_t pixel = hot_[noise_rng_.below(static_cast<std::uint32_t>(hot_.size()))];
+        out.push_back(PendingEvent::make(noise_arrival(next_hot_), pixel, true));
+        next_hot_ += noise_rng_.exponential() * 1e6 / (model_.hot_pixel_rate_hz * static_cast<double>(hot_.size()));
+        ++generated_;
+        ++noise_;
+    }
+}
+
+void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out) {
+    if (!(until > px.t)) return;
+    const double refractory = model_.refractory_us;
+    auto fire = [&](double t_fire, bool up, double crossing) {
         // Without OFF events the pixel still follows the light down (as a high OFF threshold whose events are
         // discarded would); only ON events are sent.
         if (up || model_.off_events) {
-            out.push_back({static_cast<timestamp_us>(std::llround(t_fire + latency())), index,
-                           static_cast<std::int16_t>(up ? 1 : 0)});
+            out.push_back(PendingEvent::make(arrival(t_fire, pixel, px.fired++), pixel, up));
             ++generated_;
         }
-    }
-}
-
-void PixelArray::add_noise(double t0, double t1, std::vector<PendingEvent>& out) {
-    const double dt_s = (t1 - t0) * 1e-6;
-    if (dt_s <= 0) return;
-    std::uniform_real_distribution<double> when(t0, t1);
-    auto emit = [&](std::uint32_t pixel, std::int16_t p) {
-        out.push_back({static_cast<timestamp_us>(std::llround(when(rng_) + latency())), pixel, p});
-        ++generated_;
-        ++noise_;
+        px.t = t_fire;
+        if (refractory > 0) {
+            px.blind = true;
+            px.just_fired = true;
+            px.wake = t_fire + refractory;
+        } else {
+            px.level = crossing;  // the reference is the crossing itself
+        }
     };
-    if (model_.background_rate_hz > 0) {
-        std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(pixels_.size() - 1));
-        std::poisson_distribution<long> on(model_.background_rate_hz * dt_s * static_cast<double>(pixels_.size()));
-        for (long k = on(rng_); k > 0; --k) emit(pick(rng_), 1);
-        if (model_.off_events) {  // IEBCS: background OFF events a tenth as often as ON
-            std::poisson_distribution<long> off(0.1 * model_.background_rate_hz * dt_s * static_cast<double>(pixels_.size()));
-            for (long k = off(rng_); k > 0; --k) emit(pick(rng_), 0);
+    auto wake = [&] {
+        // The reset switch opens: the new reference is the light the pixel sees now (IEBCS).
+        px.t = px.wake;
+        px.level = px.target + px.deviation;
+        px.blind = false;
+        px.just_fired = false;
+    };
+
+    if (px.tau <= 0 || px.deviation == 0) {
+        // The filtered value is the target: no photoreceptor (the ideal preset), or the pixel is at rest.
+        while (true) {
+            if (px.blind) {
+                if (px.wake >= until) break;
+                wake();
+            }
+            const bool up = px.target > px.level + px.on;
+            if (!up && !(px.target < px.level - px.off)) break;
+            fire(px.t, up, up ? px.level + px.on : px.level - px.off);
         }
+        px.t = until;
+        px.just_fired = false;
+        return;
     }
-    if (!hot_.empty() && model_.hot_pixel_rate_hz > 0) {
-        std::poisson_distribution<long> hot(model_.hot_pixel_rate_hz * dt_s);
-        for (const std::uint32_t i : hot_) {
-            for (long k = hot(rng_); k > 0; --k) emit(i, 1);
+
+    // `remaining` is exp(-(until - t) / tau), kept up to date as t moves so that a crossing after `until` costs no
+    // logarithm: the crossing comes at t + tau log(ratio), before `until` when ratio * remaining < 1.
+    double remaining = std::exp(-(until - px.t) / px.tau);
+    while (true) {
+        if (px.blind) {
+            if (px.wake >= until) break;
+            const double decay = px.just_fired ? px.refractory_decay : std::exp(-(px.wake - px.t) / px.tau);
+            px.deviation *= decay;
+            remaining /= decay;
+            wake();
         }
+        const bool up = px.target > px.level + px.on;
+        if (!up && !(px.target < px.level - px.off)) break;
+        const double crossing = up ? px.level + px.on : px.level - px.off;
+        const double ratio = px.deviation / (crossing - px.target);
+        double t_fire = px.t;  // at once if the filtered value is already there
+        if (ratio > 1) {
+            if (ratio * remaining >= 1) break;
+            t_fire += px.tau * std::log(ratio);
+            remaining *= ratio;
+        }
+        px.deviation = crossing - px.target;
+        fire(t_fire, up, crossing);
     }
+    px.deviation *= remaining;
+    if (std::abs(px.deviation) < 1e-12) px.deviation = 0;  // at rest: later calls are cheap
+    px.t = until;
+    px.just_fired = false;  // the decay to the wake is no longer the whole refractory period's
 }
 
 void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
-    add_noise(noise_from_, t1, out);
-    noise_from_ = t1;
-    std::size_t kept = 0;
-    for (const std::uint32_t i : active_) {
-        Pixel& px = pixels_[i];
-        fire(i, px, t1, out);
-        px.active = crossings_due(px);
-        if (px.active) active_[kept++] = i;
+    if (!started_) throw std::logic_error("PixelArray::advance before set_schedule");
+    if (!(t1 >= now_)) throw std::invalid_argument(fmt::format("advance to {} us: before now, {} us", t1, now_));
+    add_noise(t1, out);
+    const auto n = static_cast<std::uint32_t>(pixels_.size());
+    for (std::uint32_t j = 0; j < n; ++j) {
+        Pixel& px = pixels_[j];
+        const std::uint32_t pixel = pixel_of_[j];
+        while (true) {
+            double when = 0;
+            const Light* light = next_step(j, px, when);
+            if (!(when < t1)) break;
+            relax(px, pixel, when, out);
+            take(px, *light, when);
+            ++px.step;
+        }
+        relax(px, pixel, t1, out);
     }
-    active_.resize(kept);
+    now_ = t1;
 }
 
 void Readout::read(std::span<const PendingEvent> events, std::vector<EventCD>& out) {
@@ -169,7 +341,8 @@ void Readout::read(std::span<const PendingEvent> events, std::vector<EventCD>& o
                                         ? std::llround(1e12 / model_.readout_rate_ev_per_s)
                                         : 0;
     for (const PendingEvent& e : events) {
-        const std::int64_t arrival_ps = e.arrival * 1'000'000;
+        const timestamp_us arrival = e.arrival();
+        const std::int64_t arrival_ps = arrival * 1'000'000;
         // Events read out by the time this one arrives have left the queue.
         while (queue_head_ < in_queue_.size() && in_queue_[queue_head_] <= arrival_ps) ++queue_head_;
         if (queue_head_ > 4096 && queue_head_ * 2 > in_queue_.size()) {
@@ -184,10 +357,11 @@ void Readout::read(std::span<const PendingEvent> events, std::vector<EventCD>& o
         free_at_ps_ = read_ps + service_ps;
         in_queue_.push_back(free_at_ps_);
         const timestamp_us t = read_ps / 1'000'000;
-        if (t > e.arrival) ++counts_.delayed;
+        if (t > arrival) ++counts_.delayed;
         ++counts_.read_out;
-        out.push_back({static_cast<std::uint16_t>(e.pixel % static_cast<std::uint32_t>(width_)),
-                       static_cast<std::uint16_t>(e.pixel / static_cast<std::uint32_t>(width_)), e.p, t});
+        const std::uint32_t pixel = e.pixel();
+        out.push_back({static_cast<std::uint16_t>(pixel % static_cast<std::uint32_t>(width_)),
+                       static_cast<std::uint16_t>(pixel / static_cast<std::uint32_t>(width_)), e.p(), t});
     }
 }
 

@@ -1,6 +1,7 @@
 // The event pixels and the readout bus, against closed-form values.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -12,23 +13,22 @@
 namespace ergbd::sim {
 namespace {
 
-std::vector<std::uint32_t> all(std::size_t n) {
-    std::vector<std::uint32_t> v(n);
-    std::iota(v.begin(), v.end(), 0u);
-    return v;
-}
-
-// Runs a pixel array through a list of (start time, irradiance for every pixel) intervals, until t_end.
+// Runs a pixel array through a list of (start time, irradiance for every pixel) steps, until t_end.
 std::vector<PendingEvent> run(const SensorModel& model, int pixels,
                               const std::vector<std::pair<double, float>>& steps, double t_end,
                               std::uint64_t seed = 1) {
     PixelArray array(model, pixels, 1, seed);
-    std::vector<PendingEvent> events;
-    for (std::size_t k = 0; k < steps.size(); ++k) {
-        const std::vector<float> irradiance(static_cast<std::size_t>(pixels), steps[k].second);
-        array.set_irradiance(steps[k].first, irradiance, all(static_cast<std::size_t>(pixels)));
-        array.advance(k + 1 < steps.size() ? steps[k + 1].first : t_end, events);
+    LightSchedule schedule = LightSchedule::constant(static_cast<std::size_t>(pixels), steps.front().second);
+    schedule.origin_us = steps.front().first;
+    for (int i = 0; i < pixels; ++i) {
+        for (std::size_t k = 1; k < steps.size(); ++k) {
+            schedule.steps.push_back({steps[k].first - steps.front().first, steps[k].second});
+        }
+        schedule.first[static_cast<std::size_t>(i) + 1] = static_cast<std::uint32_t>(schedule.steps.size());
     }
+    array.set_schedule(schedule, steps.front().first);
+    std::vector<PendingEvent> events;
+    array.advance(t_end, events);
     return events;
 }
 
@@ -39,7 +39,7 @@ TEST(Pixels, EventCountForAStepIsTheLogRatioOverTheThreshold) {
         const double contrast = std::log((to + m.dark_irradiance) / (from + m.dark_irradiance));
         const auto expected = static_cast<std::size_t>(std::floor(std::abs(contrast) / 0.25));
         ASSERT_EQ(events.size(), expected) << from << " -> " << to;
-        for (const auto& e : events) EXPECT_EQ(e.p, contrast > 0 ? 1 : 0);
+        for (const auto& e : events) EXPECT_EQ(e.p(), contrast > 0 ? 1 : 0);
     }
 }
 
@@ -53,7 +53,7 @@ TEST(Pixels, CrossingTimesFollowThePhotoreceptorInClosedForm) {
     ASSERT_EQ(events.size(), static_cast<std::size_t>(std::floor(delta / 0.25)));
     for (std::size_t k = 0; k < events.size(); ++k) {
         const double t = 1000 + tau * std::log(delta / (delta - 0.25 * static_cast<double>(k + 1)));
-        EXPECT_NEAR(static_cast<double>(events[k].arrival), t, 0.5) << k;
+        EXPECT_NEAR(static_cast<double>(events[k].arrival()), t, 0.5) << k;
     }
 }
 
@@ -67,7 +67,7 @@ TEST(Pixels, LatencyAndJitterMatchTheirParameters) {
     double sum = 0;
     double sq = 0;
     for (const auto& e : events) {
-        const double l = static_cast<double>(e.arrival) - 1000;
+        const double l = static_cast<double>(e.arrival()) - 1000;
         sum += l;
         sq += l * l;
     }
@@ -86,24 +86,98 @@ TEST(Pixels, TheDefaultLatencyIsAbout200UsAtTheProjectorsLight) {
     quiet.readout_rate_ev_per_s = std::numeric_limits<double>::infinity();
     const auto events = run(quiet, 5000, {{0, 0.014f}, {1000, 0.5f}}, 1235, 3);
     std::map<std::uint32_t, timestamp_us> first;  // a pixel's events come in firing order: keep its first
-    for (const auto& e : events) first.emplace(e.pixel, e.arrival);
+    for (const auto& e : events) first.emplace(e.pixel(), e.arrival());
     ASSERT_EQ(first.size(), 5000u);
     double sum = 0;
     for (const auto& [pixel, t] : first) sum += static_cast<double>(t - 1000);
     EXPECT_NEAR(sum / static_cast<double>(first.size()), 200, 3);  // 3 us: 4 standard errors of 5000 draws
 }
 
-TEST(Pixels, RefractoryPeriodIsRespected) {
+// The pixel stepped in time by brute force (1 ns steps), as IEBCS describes it: an event when the filtered log
+// light leaves the band of one threshold around the reference, then blind for the refractory period, then the
+// reference reset to the filtered light.
+std::vector<double> brute_force_events(const SensorModel& m, const std::vector<std::pair<double, float>>& steps,
+                                       double t_end) {
+    const double d = m.dark_irradiance;
+    const double dt = 0.001;
+    double filtered = std::log(steps.front().second + d);
+    double reference = filtered;
+    double blind_until = -1;
+    std::vector<double> events;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+        const double target = std::log(steps[k].second + d);
+        const double decay = std::exp(-dt / (m.tau_us * (1 + d) / (steps[k].second + d)));
+        const double until = k + 1 < steps.size() ? steps[k + 1].first : t_end;
+        for (auto n = static_cast<long>(std::llround(steps[k].first / dt)); static_cast<double>(n) * dt < until; ++n) {
+            const double t = static_cast<double>(n + 1) * dt;
+            filtered = target + (filtered - target) * decay;
+            if (blind_until >= 0 && t >= blind_until) {
+                reference = filtered;
+                blind_until = -1;
+            }
+            if (blind_until < 0 && std::abs(filtered - reference) >= 0.25) {
+                events.push_back(t);
+                blind_until = t + m.refractory_us;
+            }
+        }
+    }
+    return events;
+}
+
+TEST(Pixels, AfterTheRefractoryPeriodTheReferenceIsTheLightOfThatMoment) {
     SensorModel m = SensorModel::preset("ideal");
     m.refractory_us = 50;
     m.tau_us = 20;
-    const auto events = run(m, 3, {{0, 0.02f}, {100, 0.9f}, {600, 0.02f}, {5000, 0.9f}}, 9000);
-    std::map<std::uint32_t, std::vector<timestamp_us>> by_pixel;
-    for (const auto& e : events) by_pixel[e.pixel].push_back(e.arrival);
-    for (auto& [pixel, times] : by_pixel) {
-        std::sort(times.begin(), times.end());
-        for (std::size_t i = 1; i < times.size(); ++i) EXPECT_GE(times[i] - times[i - 1], 49) << pixel;  // rounding
-        EXPECT_GE(times.size(), 8u);
+    const std::vector<std::pair<double, float>> steps{{0, 0.02f}, {100, 0.9f}, {600, 0.02f}, {5000, 0.9f}};
+    const auto events = run(m, 1, steps, 9000);
+    const auto expected = brute_force_events(m, steps, 9000);
+    ASSERT_GE(expected.size(), 6u);  // a few per step, far fewer than one per threshold (4 x 14)
+    ASSERT_EQ(events.size(), expected.size());
+    for (std::size_t i = 0; i < events.size(); ++i) {
+        EXPECT_NEAR(static_cast<double>(events[i].arrival()), expected[i], 0.6) << i << " of " << expected.size();
+        if (i > 0) {
+            EXPECT_GE(events[i].arrival() - events[i - 1].arrival(), 49);  // 50 us, rounded to the us
+        }
+    }
+}
+
+// A square wave at 1 kHz between three levels, for four pixels, as a periodic schedule and as its steps written
+// out; advanced in one call or in uneven pieces. All four give the same events.
+TEST(Pixels, PeriodicSchedulesAndPiecewiseAdvancesGiveTheSameEvents) {
+    const SensorModel m;  // the default: refractory, photoreceptor, jitter, noise
+    const std::vector<LightSchedule::Step> wave{{0, 0.6f}, {300, 0.05f}, {650, 0.3f}};
+    LightSchedule periodic = LightSchedule::constant(4, 0.3f);
+    periodic.origin_us = 500;
+    periodic.period_us = 1000;
+    // Before the origin the periodic schedule shows the end of the period before: 0.05 until -350, then 0.3.
+    LightSchedule unrolled = LightSchedule::constant(4, 0.05f);
+    unrolled.origin_us = 500;
+    for (std::uint32_t i = 0; i < 4; ++i) {
+        periodic.steps.insert(periodic.steps.end(), wave.begin(), wave.end());
+        periodic.first[i + 1] = static_cast<std::uint32_t>(periodic.steps.size());
+        unrolled.steps.push_back({-350, 0.3f});
+        for (int k = 0; k < 20; ++k) {
+            for (const auto& step : wave) unrolled.steps.push_back({step.offset_us + 1000.0 * k, step.irradiance});
+        }
+        unrolled.first[i + 1] = static_cast<std::uint32_t>(unrolled.steps.size());
+    }
+    auto simulate = [&](const LightSchedule& schedule, const std::vector<double>& cuts) {
+        PixelArray array(m, 2, 2, 5);
+        array.set_schedule(schedule, 0);
+        std::vector<PendingEvent> events;
+        for (const double t : cuts) array.advance(t, events);
+        std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.bits < b.bits; });
+        return events;
+    };
+    const auto reference = simulate(periodic, {20'500});
+    ASSERT_GT(reference.size(), 4 * 20 * 3u);  // every switch fires every pixel
+    const std::vector<double> pieces{333, 800, 850.5, 1150, 1150, 4000, 9999.9, 12'345, 20'500};
+    for (const auto* schedule : {&periodic, &unrolled}) {
+        for (const auto& cuts : {std::vector<double>{20'500}, pieces}) {
+            const auto events = simulate(*schedule, cuts);
+            ASSERT_EQ(events.size(), reference.size());
+            for (std::size_t i = 0; i < events.size(); ++i) ASSERT_EQ(events[i].bits, reference[i].bits) << i;
+        }
     }
 }
 
@@ -123,7 +197,37 @@ TEST(Pixels, WithoutOffEventsOnlyOnEventsComeAndTheyKeepComing) {
     const double bottom = std::floor((std::log(0.025) + c - base) / c);
     const double top = std::ceil((std::log(0.605) - c - base) / c);
     EXPECT_EQ(events.size(), 10 * static_cast<std::size_t>(top - bottom));  // every rise fires again in full
-    for (const auto& e : events) EXPECT_EQ(e.p, 1);
+    for (const auto& e : events) EXPECT_EQ(e.p(), 1);
+}
+
+TEST(Random, GaussianDrawsHaveTheNormalsMomentsAndTails) {
+    Random rng(3);
+    const int n = 2'000'000;
+    double sum = 0;
+    double sq = 0;
+    int beyond_1 = 0;
+    int beyond_tail = 0;  // past the ziggurat's base layer, where the exact tail method takes over
+    for (int i = 0; i < n; ++i) {
+        const double x = rng.gaussian();
+        sum += x;
+        sq += x * x;
+        beyond_1 += std::abs(x) > 1;
+        beyond_tail += std::abs(x) > 3.442619855899;
+    }
+    const double mean = sum / n;
+    EXPECT_NEAR(mean, 0, 0.003);                        // 4 standard errors
+    EXPECT_NEAR(std::sqrt(sq / n - mean * mean), 1, 0.002);
+    EXPECT_NEAR(beyond_1 / double(n), 0.317311, 0.0015);  // 2 P(Z > 1)
+    EXPECT_NEAR(beyond_tail / double(n), 5.76e-4, 8e-5);  // 2 P(Z > 3.4426)
+    // Exponential with mean 1, and below(n) uniform.
+    double e = 0;
+    std::array<int, 7> bins{};
+    for (int i = 0; i < 700'000; ++i) {
+        e += rng.exponential();
+        ++bins[rng.below(7)];
+    }
+    EXPECT_NEAR(e / 700'000, 1, 0.005);
+    for (const int b : bins) EXPECT_NEAR(b, 100'000, 1'300);
 }
 
 TEST(Readout, NeverFasterThanItsRateAndCountsWhatItDrops) {
@@ -132,7 +236,7 @@ TEST(Readout, NeverFasterThanItsRateAndCountsWhatItDrops) {
     m.queue_capacity = 1000;
     // 5000 events arriving within one microsecond: the bus needs 100 us for them, and the queue holds 1000.
     std::vector<PendingEvent> burst;
-    for (std::uint32_t i = 0; i < 5000; ++i) burst.push_back({1000, i, 1});
+    for (std::uint32_t i = 0; i < 5000; ++i) burst.push_back(PendingEvent::make(1000, i, true));
     Readout bus(m, 640);
     std::vector<EventCD> out;
     bus.read(burst, out);
@@ -150,7 +254,7 @@ TEST(Readout, NeverFasterThanItsRateAndCountsWhatItDrops) {
 TEST(Readout, AnIdealBusPassesEverythingOnTime) {
     Readout bus(SensorModel::preset("ideal"), 640);
     std::vector<PendingEvent> burst;
-    for (std::uint32_t i = 0; i < 5000; ++i) burst.push_back({1000, i, 1});
+    for (std::uint32_t i = 0; i < 5000; ++i) burst.push_back(PendingEvent::make(1000, i, true));
     std::vector<EventCD> out;
     bus.read(burst, out);
     EXPECT_EQ(out.size(), 5000u);

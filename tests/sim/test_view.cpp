@@ -6,6 +6,7 @@
 
 #include "ergbd/pattern/render.hpp"
 #include "ergbd/sim/view.hpp"
+#include "sim/line_geometry.hpp"
 
 namespace ergbd::sim {
 namespace {
@@ -41,24 +42,9 @@ TEST(CameraView, ALineLandsOnTheCameraColumnTheGeometryPredicts) {
         pattern_irradiance(plane_view(), rig, scene, pattern::render_native(seq, 1), pattern::Led::White);
     // Predicted: the line's centre (orthogonal x) cast from the projector onto the plane, seen by the camera.
     const double xp = seq.lines[0].center_x();
-    const Eigen::Matrix3d Rt = rig.R.transpose();
-    const Eigen::Vector3d centre = rig.projector_center();
-    std::vector<std::pair<double, double>> path;  // camera (v, u) along the line
-    for (double yp = 0; yp <= pattern::Dmd::kOrthoHeight; yp += 0.5) {
-        const Eigen::Vector3d dir = Rt * rig.projector.ray(xp, yp);
-        const Eigen::Vector3d point = centre + dir * ((600.0 - centre.z()) / dir.z());
-        const Eigen::Vector2d uv = rig.camera.project(point);
-        path.emplace_back(uv.y(), uv.x());
-    }
     int rows_checked = 0;
     for (int v = 20; v < 460; v += 10) {
-        // The camera column the line crosses row v at, interpolated along the path.
-        double predicted = std::nan("");
-        for (std::size_t i = 1; i < path.size(); ++i) {
-            const auto [v0, u0] = path[i - 1];
-            const auto [v1, u1] = path[i];
-            if ((v0 - v) * (v1 - v) <= 0 && v0 != v1) predicted = u0 + (u1 - u0) * (v - v0) / (v1 - v0);
-        }
+        const double predicted = testing::predicted_column(rig, xp, 600.0, v);
         if (std::isnan(predicted)) continue;
         // Measured: the centroid of the light above the ambient along the row.
         double sum = 0;

@@ -19,6 +19,8 @@ namespace ergbd {
 
 struct WriterOptions {
     Geometry geometry;  ///< written into the header when known
+    /// The header's date, "YYYY-MM-DD HH:MM:SS"; empty: now (UTC). A fixed date makes a file reproducible.
+    std::string date{};
 };
 
 class EventWriter {

@@ -3,21 +3,25 @@
 //
 // Each pixel low-pass filters log irradiance (a first-order photoreceptor whose time constant shrinks as the light
 // grows, as in IEBCS) and fires an ON (OFF) event when the filtered value rises (falls) by its threshold past the
-// level of its last event; thresholds differ from pixel to pixel (drawn once); after an event a pixel is blind for
-// its refractory period; an event reaches the readout after a fixed latency plus Gaussian jitter. Irradiance is
-// constant between pattern switches, so each crossing time is solved in closed form, and a pixel is only visited
-// when its irradiance changes or while crossings are still due. The readout is a bus of limited rate behind a
+// reference level; thresholds differ from pixel to pixel (drawn once). After an event a pixel is blind for its
+// refractory period, and when it ends the reference is reset to the filtered value of that moment (IEBCS's model:
+// the reset switch of the change detector is held closed), so a large step gives a few events, not one per
+// threshold; without a refractory period the reference moves by exactly one threshold per event. An event reaches
+// the readout after a fixed latency plus Gaussian jitter. Irradiance is constant between pattern switches, so each
+// crossing time is solved in closed form, and a pixel is only visited when its irradiance changes or while
+// crossings or wakes are still due. The readout is a bus of limited rate behind a
 // finite queue: events are timestamped when read out (so a busy bus delays them) and dropped when the queue is full.
 
 #include <cstdint>
 #include <limits>
-#include <random>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "ergbd/io/events.hpp"
+#include "ergbd/sim/random.hpp"
 
 namespace ergbd::sim {
 
@@ -38,17 +42,27 @@ struct SensorModel {
     bool off_events = true;              ///< false: OFF sensitivity at its minimum, as the paper's authors ran
     double readout_rate_ev_per_s = 50e6; ///< what the bus reads out (a Gen3's USB link carries ~50 Mev/s)
     std::size_t queue_capacity = 16384;  ///< events waiting: a full queue delays an event by ~330 us at 50 Mev/s
-    double trigger_jitter_us = 0;
 
+    /// Throws std::invalid_argument naming the first parameter out of range.
+    void check() const;
     /// "default" (the above), "ideal" (no mismatch, noise, latency, jitter, refractory or bus limit) or "noisy".
     static SensorModel preset(std::string_view name);
 };
 
-/// A CD event before the readout: when it reaches the bus.
+/// A CD event on its way to the readout, in 64 bits so that a scan's worth of them stays small: arrival time
+/// (us, 42 bits) above pixel (21 bits) above polarity, so that ordering the bits orders by arrival.
 struct PendingEvent {
-    timestamp_us arrival = 0;
-    std::uint32_t pixel = 0;  ///< y * width + x
-    std::int16_t p = 0;
+    std::uint64_t bits = 0;
+
+    static constexpr int kPixelBits = 21;
+    static constexpr std::uint32_t kMaxPixels = 1u << kPixelBits;
+    static PendingEvent make(timestamp_us arrival, std::uint32_t pixel, bool on) {
+        return {(static_cast<std::uint64_t>(arrival) << (kPixelBits + 1)) | (std::uint64_t{pixel} << 1) |
+                (on ? 1u : 0u)};
+    }
+    [[nodiscard]] timestamp_us arrival() const { return static_cast<timestamp_us>(bits >> (kPixelBits + 1)); }
+    [[nodiscard]] std::uint32_t pixel() const { return static_cast<std::uint32_t>(bits >> 1) & (kMaxPixels - 1); }
+    [[nodiscard]] std::int16_t p() const { return static_cast<std::int16_t>(bits & 1); }
 };
 
 struct SensorCounts {
@@ -59,46 +73,103 @@ struct SensorCounts {
     std::uint64_t read_out = 0;
 };
 
-/// The pixels of one sensor. Feed it irradiance intervals in time order.
+/// Each pixel's irradiance over time, as steps: pixel i takes steps[first[i]] ... steps[first[i + 1] - 1], each from
+/// `origin + offset` on. With a period, the steps repeat every period (a static scene under a looping sequence);
+/// before its first step (or, periodic, its first step of each period) a pixel has `start[i]`.
+struct LightSchedule {
+    struct Step {
+        double offset_us = 0;
+        float irradiance = 0;
+    };
+    double origin_us = 0;
+    double period_us = 0;  ///< 0: the steps happen once
+    std::vector<float> start;
+    std::vector<std::uint32_t> first;  ///< size pixels + 1
+    std::vector<Step> steps;
+
+    /// Every pixel constant at `irradiance` from t on (the same value everywhere).
+    static LightSchedule constant(std::size_t pixels, float irradiance);
+};
+
+/// The pixels of one sensor, following a light schedule.
 class PixelArray {
 public:
     PixelArray(const SensorModel& model, int width, int height, std::uint64_t seed);
 
-    /// From time t0 on, the irradiance is `irradiance` (row-major, one value per pixel), until the next call.
-    /// `changed` lists the pixels whose irradiance differs from the previous call's (all of them on the first).
-    void set_irradiance(double t0, std::span<const float> irradiance, std::span<const std::uint32_t> changed);
-    /// Fires every event due before t1 and appends them (unsorted) to `out`, with their arrival times.
+    /// Follows `schedule` from the array's current time on. The first call starts every pixel at rest (no events
+    /// from switching the simulation on) at time t0 under the schedule's light at t0; later calls switch schedules
+    /// (a dynamic scene re-rendered) with light changes wherever the new schedule's value differs.
+    void set_schedule(const LightSchedule& schedule, double t0 = 0);
+    /// Fires every event due before t1 and appends them to `out` with their arrival times at the readout: each
+    /// pixel's in firing order, pixels in a fixed random order (so that no part of the sensor is favoured among
+    /// events arriving in the same microsecond). Advancing in one call or in several gives the same events.
     void advance(double t1, std::vector<PendingEvent>& out);
 
+    [[nodiscard]] double now() const { return now_; }
     [[nodiscard]] std::uint64_t generated() const { return generated_; }
     [[nodiscard]] std::uint64_t noise() const { return noise_; }
+    /// This pixel's thresholds, as drawn.
+    [[nodiscard]] std::pair<float, float> thresholds(std::uint32_t pixel) const {
+        const Pixel& px = pixels_[slot_of_[pixel]];
+        return {px.on, px.off};
+    }
 
 private:
-    struct Pixel {
-        double t = 0;         // time of the state below
-        double filtered = 0;  // low-passed log irradiance at t
-        double target = 0;    // log irradiance it relaxes to
-        double tau = 0;       // its time constant
-        double level = 0;     // log level of the last event
-        double last_event = -1e18;
-        float on = 0.25f;     // this pixel's thresholds
-        float off = 0.25f;
-        bool active = false;  // crossings may be due
-        bool hot = false;
+    // A schedule step, prepared: its time, the log-domain target, the time constant, the decay over a refractory
+    // period.
+    struct Light {
+        double offset = 0;
+        double target = 0;
+        float tau = 0;  // 0: the pixel follows the light at once
+        float refractory_decay = 0;
     };
+    // The filtered log irradiance relaxes to the current light's target: filtered(s) = target + deviation *
+    // exp(-(s - t) / tau) for s >= t.
+    struct Pixel {
+        double t = 0;
+        double deviation = 0;
+        double level = 0;         // the reference: log level of the last reset
+        double wake = 0;          // when a blind pixel's refractory period ends
+        double target = 0;        // the current light
+        float tau = 0;
+        float refractory_decay = 0;
+        std::uint32_t step = 0;   // the next step to take, counted over periods
+        std::uint32_t fired = 0;  // events so far: with the pixel, the key of each event's latency draw
+        float on = 0.25f;         // this pixel's thresholds
+        float off = 0.25f;
+        bool blind = false;       // in its refractory period, until `wake`
+        bool just_fired = false;  // blind since an event under the current light: the decay to `wake` is known
+    };
+    static constexpr double kNever = std::numeric_limits<double>::infinity();
 
-    void fire(std::uint32_t index, Pixel& px, double t1, std::vector<PendingEvent>& out);
-    void add_noise(double t0, double t1, std::vector<PendingEvent>& out);
-    [[nodiscard]] double latency();
-    [[nodiscard]] bool crossings_due(const Pixel& px) const;
+    [[nodiscard]] Light prepare(double offset, float irradiance) const;
+    static void take(Pixel& px, const Light& light, double t);
+    /// The pixel's next step and its absolute time (kNever if none).
+    [[nodiscard]] const Light* next_step(std::uint32_t slot, const Pixel& px, double& when) const;
+    /// Fires the pixel's events under its current light until `until`, and brings its state there.
+    void relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out);
+    void add_noise(double t1, std::vector<PendingEvent>& out);
+    /// When an event fired at t_fire reaches the readout; the jitter is drawn from (seed, pixel, n), so that how
+    /// time is cut into advance() calls changes nothing.
+    [[nodiscard]] timestamp_us arrival(double t_fire, std::uint32_t pixel, std::uint32_t n) const;
+    [[nodiscard]] timestamp_us noise_arrival(double t_fire);
 
     SensorModel model_;
-    std::vector<Pixel> pixels_;
-    std::vector<std::uint32_t> active_;
+    std::vector<Pixel> pixels_;        // in slot order: a fixed random permutation of the pixels
+    std::vector<std::uint32_t> pixel_of_;  // slot -> pixel
+    std::vector<std::uint32_t> slot_of_;   // pixel -> slot
+    // The schedule, in slot order.
+    double origin_ = 0;
+    double period_ = 0;
+    std::int64_t base_period_ = 0;  // periodic: step k of a slot is in period base_period_ + k / (its step count)
+    std::vector<std::uint32_t> first_;  // per slot, into lights_
+    std::vector<Light> lights_;
     std::vector<std::uint32_t> hot_;
-    std::mt19937_64 rng_;
-    std::normal_distribution<double> gauss_{0.0, 1.0};
-    double noise_from_ = 0;
+    std::uint64_t seed_;
+    Random noise_rng_;
+    double now_ = 0;
+    double next_background_ = kNever;  // the next noise event of each merged Poisson process
+    double next_hot_ = kNever;
     bool started_ = false;
     std::uint64_t generated_ = 0;
     std::uint64_t noise_ = 0;
@@ -108,7 +179,7 @@ private:
 class Readout {
 public:
     explicit Readout(const SensorModel& model, int width) : model_(model), width_(width) {}
-    /// `events` sorted by arrival (then pixel); appends what is read out to `out`.
+    /// `events` sorted by arrival; appends what is read out to `out`.
     void read(std::span<const PendingEvent> events, std::vector<EventCD>& out);
     [[nodiscard]] const SensorCounts& counts() const { return counts_; }
 

@@ -172,10 +172,10 @@ RawHeader parse_raw_header(std::span<const std::uint8_t> bytes, const std::strin
     return h;
 }
 
-std::string make_raw_header(EventFormat format, Geometry geometry) {
+std::string make_raw_header(EventFormat format, Geometry geometry, const std::string& date) {
     const char* evt = format == EventFormat::Evt2 ? "2.0" : format == EventFormat::Evt21 ? "2.1" : "3.0";
     const char* name = format == EventFormat::Evt2 ? "EVT2" : format == EventFormat::Evt21 ? "EVT21" : "EVT3";
-    std::string h = fmt::format("% date {}\n% evt {}\n", detail::header_date_now(), evt);
+    std::string h = fmt::format("% date {}\n% evt {}\n", detail::header_date(date), evt);
     if (geometry.known()) {
         h += fmt::format("% format {};height={};width={}\n% geometry {}x{}\n", name, geometry.height, geometry.width,
                          geometry.width, geometry.height);

@@ -12,9 +12,9 @@ namespace {
 template <class Encoder>
 class RawWriter final : public EventWriter {
 public:
-    RawWriter(const std::filesystem::path& path, EventFormat format, Geometry geometry)
-        : file_(path), format_(format), geometry_(geometry) {
-        file_.write(raw::make_raw_header(format, geometry));
+    RawWriter(const std::filesystem::path& path, EventFormat format, const WriterOptions& options)
+        : file_(path), format_(format), geometry_(options.geometry) {
+        file_.write(raw::make_raw_header(format, options.geometry, options.date));
     }
 
     void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
@@ -37,9 +37,9 @@ private:
 std::unique_ptr<EventWriter> make_raw_writer(const std::filesystem::path& path, EventFormat format,
                                              const WriterOptions& options) {
     if (format == EventFormat::Evt2) {
-        return std::make_unique<RawWriter<raw::evt2::Encoder>>(path, format, options.geometry);
+        return std::make_unique<RawWriter<raw::evt2::Encoder>>(path, format, options);
     }
-    return std::make_unique<RawWriter<raw::evt3::Encoder>>(path, EventFormat::Evt3, options.geometry);
+    return std::make_unique<RawWriter<raw::evt3::Encoder>>(path, EventFormat::Evt3, options);
 }
 
 }  // namespace ergbd::detail

@@ -34,6 +34,6 @@ std::optional<Geometry> camera_geometry(std::string_view plugin_name, std::optio
 
 /// A header that OpenEB's tools accept: date, the legacy "% evt" key, "% format" with the geometry, "% geometry",
 /// then "% end".
-std::string make_raw_header(EventFormat format, Geometry geometry);
+std::string make_raw_header(EventFormat format, Geometry geometry, const std::string& date = {});
 
 }  // namespace ergbd::raw

@@ -1,0 +1,140 @@
+// ergbd simulate: the digital twin, from a scene, a rig and a sequence to a recording with its ground truth.
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "ergbd/io/formats.hpp"
+#include "ergbd/pattern/sequence.hpp"
+#include "ergbd/rig/rig.hpp"
+#include "ergbd/sim/output.hpp"
+#include "report.hpp"
+
+namespace ergbd::cli {
+namespace {
+
+struct SimulateOptions {
+    std::string scene = "colorchecker";
+    std::string sequence = "M3L45";
+    std::string rig;
+    std::string preset = "default";
+    std::string format = "evt2";
+    std::string out;
+    double duration_s = 0.1;
+    double depth_mm = 600;
+    std::uint64_t seed = 1;
+    double trigger_jitter_us = 0;
+    bool off_events = false;
+    bool no_off_events = false;
+};
+
+/// A bar on one line of stderr, redrawn at most five times a second once the job has run for half a second.
+class ProgressBar {
+public:
+    void update(double fraction) {
+        const auto now = Clock::now();
+        if (now - start_ < std::chrono::milliseconds(500) || now - last_ < std::chrono::milliseconds(200)) return;
+        last_ = now;
+        shown_ = true;
+        const int width = 30;
+        const int filled = static_cast<int>(fraction * width + 0.5);
+        fmt::print(stderr, "\rsimulating [{}{}] {:5.1f}%  {:.1f} s", std::string(static_cast<std::size_t>(filled), '#'),
+                   std::string(static_cast<std::size_t>(width - filled), '.'), 100 * fraction, seconds());
+        std::fflush(stderr);
+    }
+    void finish() {
+        if (shown_) fmt::print(stderr, "\n");
+    }
+    [[nodiscard]] double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+private:
+    using Clock = std::chrono::steady_clock;
+    Clock::time_point start_ = Clock::now();
+    Clock::time_point last_{};
+    bool shown_ = false;
+};
+
+void run_simulate(const SimulateOptions& o) {
+    const sim::Scene scene = sim::scene_from_argument(o.scene, o.depth_mm);
+    const rig::Rig rig = o.rig.empty() ? rig::default_rig() : rig::load_rig(o.rig);
+    const pattern::Sequence seq = pattern::make_sequence(pattern::sequence_spec_from_argument(o.sequence));
+    sim::SimulationOptions options;
+    options.duration_s = o.duration_s;
+    options.seed = o.seed;
+    options.sensor = sim::SensorModel::preset(o.preset);
+    if (o.off_events) options.sensor.off_events = true;
+    if (o.no_off_events) options.sensor.off_events = false;
+    options.trigger_jitter_us = o.trigger_jitter_us;
+    sim::OutputOptions output;
+    const auto format = parse_format_name(o.format);
+    if (!format || (*format != EventFormat::Evt2 && *format != EventFormat::Evt3)) {
+        throw std::invalid_argument(fmt::format("--format {}: expected evt2 or evt3", o.format));
+    }
+    output.format = *format;
+    ProgressBar bar;
+    output.progress = [&bar](double f) { bar.update(f); };
+    const sim::SimulationRun run = sim::simulate_to_directory(scene, rig, seq, options, o.out, output);
+    bar.finish();
+
+    const auto& c = run.counts;
+    const double duration = o.duration_s;
+    auto row = [](std::string_view label, const std::string& value) { fmt::print("  {:<11} {}\n", label, value); };
+    fmt::print("simulated {} s of {} on '{}' (seed {}, sensor '{}')\n", duration, seq.name, scene.name, o.seed,
+               o.preset);
+    row("scans", fmt::format("{} of {:.3f} ms", c.scans, static_cast<double>(seq.duration_us) / 1000.0));
+    row("events", fmt::format("{} recorded ({}), {} triggers", with_commas(c.sensor.read_out),
+                              human_rate(static_cast<double>(c.sensor.read_out) / duration), with_commas(c.triggers)));
+    row("generated", fmt::format("{} by the pixels ({}), {} of them noise", with_commas(c.sensor.generated),
+                                 human_rate(static_cast<double>(c.sensor.generated) / duration),
+                                 with_commas(c.sensor.noise)));
+    const double generated = std::max<double>(1.0, static_cast<double>(c.sensor.generated));
+    row("readout", fmt::format("{} delayed by the bus ({:.1f}%), {} dropped ({:.1f}%), {} in flight at the end",
+                               with_commas(c.sensor.delayed), 100.0 * static_cast<double>(c.sensor.delayed) / generated,
+                               with_commas(c.sensor.dropped), 100.0 * static_cast<double>(c.sensor.dropped) / generated,
+                               with_commas(c.in_flight)));
+    row("time", fmt::format("{:.2f} s ({:.2f} s per second of rig time)", run.seconds, run.seconds / duration));
+    row("wrote", run.recording.string());
+    std::string rest;
+    for (std::size_t i = 1; i < run.files.size(); ++i) {
+        rest += (i > 1 ? ", " : "") + run.files[i].filename().string();
+    }
+    row("", rest);
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app) {
+    auto o = std::make_shared<SimulateOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "simulate", "Simulate the rig (projector, scene, event camera) into a recording with ground truth");
+    cmd->footer(fmt::format(
+        "SCENE is a built-in name ({}) or a YAML file; SEQUENCE a sequence name or YAML file as for "
+        "'ergbd patterns'. Writes to DIR: recording.raw (EVT 2.0 or 3.0, triggers on channel 0), rig.yaml, "
+        "ground truth (depth.png in mm and depth.tiff in float mm, albedo.png, projector_x/y.tiff, "
+        "projector_column.png, depth_pattern.png, visible.png), preview_scene.png, preview_events.png and "
+        "manifest.json. docs/simulator.md describes the models, every parameter and the files.\n\n"
+        "Examples:\n  ergbd simulate --out out/sim\n"
+        "  ergbd simulate --scene plane --depth 800 --sequence M3D45 --duration 0.5 --out out/plane\n"
+        "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal",
+        fmt::join(sim::builtin_scene_names(), ", ")));
+    cmd->add_option("--scene", o->scene, "Built-in scene name or scene YAML file")->capture_default_str();
+    cmd->add_option("--sequence", o->sequence, "Sequence name or YAML file")->capture_default_str();
+    cmd->add_option("--rig", o->rig, "Rig YAML file (default: the built-in rig)");
+    cmd->add_option("--duration", o->duration_s, "Seconds of rig time")->capture_default_str();
+    cmd->add_option("--depth", o->depth_mm, "Distance of the built-in scenes, mm")->capture_default_str();
+    cmd->add_option("--seed", o->seed, "Seed of everything random")->capture_default_str();
+    cmd->add_option("--preset", o->preset, "Sensor model: default, ideal or noisy")->capture_default_str();
+    cmd->add_option("--format", o->format, "Recording format: evt2 or evt3")->capture_default_str();
+    cmd->add_option("--trigger-jitter", o->trigger_jitter_us, "Gaussian jitter of the trigger edges, us")
+        ->capture_default_str();
+    auto* off = cmd->add_flag("--off-events", o->off_events, "Record OFF events (the presets do)");
+    cmd->add_flag("--no-off-events", o->no_off_events, "No OFF events, as with OFF sensitivity at its minimum")
+        ->excludes(off);
+    cmd->add_option("--out", o->out, "The folder to write (created if needed)")->required();
+    cmd->callback([o] { run_simulate(*o); });
+}
+
+}  // namespace ergbd::cli

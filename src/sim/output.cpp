@@ -1,0 +1,252 @@
+#include "ergbd/sim/output.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "common/files.hpp"
+#include "ergbd/io/writer.hpp"
+#include "ergbd/pattern/dmd.hpp"
+#include "ergbd/pattern/export.hpp"
+#include "ergbd/version.hpp"
+
+namespace ergbd::sim {
+namespace {
+
+using detail::write_image;
+using detail::write_text;
+
+// Linear RGB (0-1 after `scale`) to an 8-bit sRGB image in OpenCV's BGR order.
+cv::Mat3b to_srgb(const cv::Mat3f& linear, float scale) {
+    cv::Mat3b out(linear.size());
+    for (int y = 0; y < linear.rows; ++y) {
+        for (int x = 0; x < linear.cols; ++x) {
+            const cv::Vec3f& c = linear(y, x);
+            const auto s = linear_to_srgb(Eigen::Vector3f(c[0], c[1], c[2]) * scale);
+            out(y, x) = cv::Vec3b(static_cast<uchar>(s[2]), static_cast<uchar>(s[1]), static_cast<uchar>(s[0]));
+        }
+    }
+    return out;
+}
+
+// The scale that maps the 99th percentile of the brightest channel to white: a preview exposed like a camera would.
+float auto_exposure(const cv::Mat3f& linear) {
+    std::vector<float> peak;
+    peak.reserve(linear.total());
+    for (auto it = linear.begin(); it != linear.end(); ++it) {
+        const float m = std::max({(*it)[0], (*it)[1], (*it)[2]});
+        if (m > 0) peak.push_back(m);
+    }
+    if (peak.empty()) return 1.0f;
+    auto nth = peak.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(peak.size() - 1));
+    std::nth_element(peak.begin(), nth, peak.end());
+    return *nth > 0 ? 1.0f / *nth : 1.0f;
+}
+
+// One scan of events as a picture: each pixel coloured by when in the scan its first ON event came (TURBO, early
+// blue to late red), grey where only OFF events came, black where none did; a time scale below.
+class EventPreview {
+public:
+    EventPreview(int width, int height, timestamp_us t0, timestamp_us t1)
+        : first_on_(height, width, -1.0f), off_(height, width, static_cast<uchar>(0)), t0_(t0), t1_(t1) {}
+
+    void add(const EventBatch& batch) {
+        for (const EventCD& e : batch.cd) {
+            if (e.t < t0_ || e.t >= t1_) continue;
+            if (e.p == 1) {
+                float& first = first_on_(e.y, e.x);
+                if (first < 0) first = static_cast<float>(e.t - t0_);
+            } else {
+                off_(e.y, e.x) = 1;
+            }
+        }
+    }
+
+    [[nodiscard]] cv::Mat3b render() const {
+        const double span = static_cast<double>(t1_ - t0_);
+        cv::Mat1b level(first_on_.size());
+        for (int y = 0; y < level.rows; ++y) {
+            for (int x = 0; x < level.cols; ++x) {
+                level(y, x) = static_cast<uchar>(std::clamp(first_on_(y, x) / span * 255.0, 0.0, 255.0));
+            }
+        }
+        cv::Mat3b colour;
+        cv::applyColorMap(level, colour, cv::COLORMAP_TURBO);
+        for (int y = 0; y < level.rows; ++y) {
+            for (int x = 0; x < level.cols; ++x) {
+                if (first_on_(y, x) < 0) colour(y, x) = off_(y, x) ? cv::Vec3b(110, 110, 110) : cv::Vec3b(0, 0, 0);
+            }
+        }
+        // The scale: a TURBO bar with the scan's start and end times.
+        const int bar = 28;
+        cv::Mat3b out(colour.rows + bar, colour.cols, cv::Vec3b(255, 255, 255));
+        colour.copyTo(out(cv::Rect(0, 0, colour.cols, colour.rows)));
+        cv::Mat1b ramp(1, colour.cols);
+        for (int x = 0; x < colour.cols; ++x) ramp(0, x) = static_cast<uchar>(x * 255 / std::max(1, colour.cols - 1));
+        cv::Mat3b ramp_colour;
+        cv::applyColorMap(ramp, ramp_colour, cv::COLORMAP_TURBO);
+        cv::resize(ramp_colour, ramp_colour, cv::Size(colour.cols, 8), 0, 0, cv::INTER_NEAREST);
+        ramp_colour.copyTo(out(cv::Rect(0, colour.rows, colour.cols, 8)));
+        const auto text = [&](const std::string& s, int x) {
+            cv::putText(out, s, cv::Point(x, colour.rows + bar - 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                        cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        };
+        text("first ON event: 0 ms", 4);
+        text(fmt::format("{:.2f} ms (scan from t = {} us)", span / 1000.0, t0_), colour.cols / 2);
+        return out;
+    }
+
+private:
+    cv::Mat1f first_on_;
+    cv::Mat1b off_;
+    timestamp_us t0_;
+    timestamp_us t1_;
+};
+
+nlohmann::json sensor_json(const SensorModel& m) {
+    return {{"threshold_on", m.threshold_on},
+            {"threshold_off", m.threshold_off},
+            {"threshold_sigma", m.threshold_sigma},
+            {"refractory_us", m.refractory_us},
+            {"latency_us", m.latency_us},
+            {"jitter_us", m.jitter_us},
+            {"tau_us", m.tau_us},
+            {"dark_irradiance", m.dark_irradiance},
+            {"background_rate_hz", m.background_rate_hz},
+            {"hot_pixel_fraction", m.hot_pixel_fraction},
+            {"hot_pixel_rate_hz", m.hot_pixel_rate_hz},
+            {"off_events", m.off_events},
+            // JSON has no infinity: an unlimited bus is null.
+            {"readout_rate_ev_per_s",
+             std::isfinite(m.readout_rate_ev_per_s) ? nlohmann::json(m.readout_rate_ev_per_s) : nlohmann::json()},
+            {"queue_capacity", m.queue_capacity == std::numeric_limits<std::size_t>::max()
+                                   ? nlohmann::json()
+                                   : nlohmann::json(m.queue_capacity)}};
+}
+
+nlohmann::json scene_json(const Scene& scene) {
+    nlohmann::json objects = nlohmann::json::array();
+    for (const Object& o : scene.objects) {
+        objects.push_back({{"name", o.name},
+                           {"triangles", o.triangles.size()},
+                           {"albedo_linear_rgb", {o.albedo[0], o.albedo[1], o.albedo[2]}}});
+    }
+    return {{"name", scene.name},
+            {"ambient", scene.ambient},
+            {"flicker_hz", scene.flicker_hz},
+            {"flicker_depth", scene.flicker_depth},
+            {"objects", objects}};
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> write_ground_truth(const GroundTruth& truth, const std::filesystem::path& dir) {
+    std::vector<std::filesystem::path> files;
+    auto save = [&](const std::string& name, const cv::Mat& image) {
+        files.push_back(dir / name);
+        write_image(files.back(), image);
+    };
+    const cv::Size size = truth.depth.size();
+    cv::Mat1w depth_mm(size);
+    cv::Mat1f projector_x(size);
+    cv::Mat1f projector_y(size);
+    cv::Mat1w column(size);
+    for (int y = 0; y < size.height; ++y) {
+        for (int x = 0; x < size.width; ++x) {
+            depth_mm(y, x) = static_cast<std::uint16_t>(std::clamp(std::lround(truth.depth(y, x)), 0L, 65535L));
+            const float px = truth.projector_x(y, x);
+            const float py = truth.projector_y(y, x);
+            const bool lit = !std::isnan(px);
+            projector_x(y, x) = lit ? px : -1.0f;
+            projector_y(y, x) = lit ? py : -1.0f;
+            column(y, x) = 0;
+            if (lit) {
+                const auto [c, r] = pattern::Dmd::mirror_at(px, py);
+                if (c >= 0 && c < pattern::Dmd::kColumns) column(y, x) = static_cast<std::uint16_t>(c + 1);
+            }
+        }
+    }
+    save("depth.png", depth_mm);
+    save("depth.tiff", truth.depth);
+    save("albedo.png", to_srgb(truth.albedo, 1.0f));
+    save("projector_x.tiff", projector_x);
+    save("projector_y.tiff", projector_y);
+    save("projector_column.png", column);
+    save("depth_pattern.png", truth.depth_pattern);
+    save("visible.png", truth.visible);
+    return files;
+}
+
+SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, const pattern::Sequence& sequence,
+                                    const SimulationOptions& options, const std::filesystem::path& dir,
+                                    const OutputOptions& output) {
+    const auto start = std::chrono::steady_clock::now();
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw FileError(fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message()));
+
+    Simulator sim(scene, rig, sequence, options);
+    SimulationRun run;
+    run.recording = dir / "recording.raw";
+    // A fixed date in the header: the same seed gives the same bytes.
+    auto writer = open_writer(run.recording, output.format,
+                              {.geometry = {rig.camera.width, rig.camera.height}, .date = "1970-01-01 00:00:00"});
+    // The preview shows the second scan (the first one's pixels start at rest), or the first if there is one only.
+    const timestamp_us scan_us = sequence.duration_us;
+    const int preview_scan = sim.scan_start_us(2) <= sim.end_us() ? 1 : 0;
+    EventPreview preview(rig.camera.width, rig.camera.height, sim.scan_start_us(preview_scan),
+                         sim.scan_start_us(preview_scan) + scan_us);
+    EventBatch batch;
+    while (sim.next(batch)) {
+        writer->write(batch);
+        preview.add(batch);
+        if (output.progress) output.progress(sim.progress());
+    }
+    writer->close();
+    run.counts = sim.counts();
+    run.files.push_back(run.recording);
+
+    auto add = [&](const std::string& name) -> const std::filesystem::path& {
+        run.files.push_back(dir / name);
+        return run.files.back();
+    };
+    rig::save_rig(rig, add("rig.yaml"));
+    for (const auto& f : write_ground_truth(sim.ground_truth(), dir)) run.files.push_back(f);
+    const GroundTruth& truth = sim.ground_truth();
+    write_image(add("preview_scene.png"), to_srgb(truth.white_light, auto_exposure(truth.white_light)));
+    write_image(add("preview_events.png"), preview.render());
+
+    const SimulationCounts& c = run.counts;
+    nlohmann::json manifest = {
+        {"ergbd_version", kVersion},
+        {"recording", {{"file", "recording.raw"}, {"format", std::string(format_name(output.format))},
+                       {"width", rig.camera.width}, {"height", rig.camera.height},
+                       {"duration_us", sim.end_us()}, {"trigger_channel", 0}}},
+        {"seed", options.seed},
+        {"duration_s", options.duration_s},
+        {"samples_per_side", options.samples_per_side},
+        {"trigger_jitter_us", options.trigger_jitter_us},
+        {"first_scan_us", options.first_scan_us},
+        {"scan_us", scan_us},
+        {"scene", scene_json(scene)},
+        {"sensor", sensor_json(options.sensor)},
+        {"sequence", nlohmann::json::parse(pattern::sequence_json(sequence))},
+        {"counts", {{"generated", c.sensor.generated}, {"noise", c.sensor.noise}, {"delayed", c.sensor.delayed},
+                    {"dropped", c.sensor.dropped}, {"read_out", c.sensor.read_out}, {"in_flight", c.in_flight},
+                    {"triggers", c.triggers}, {"scans", c.scans}}},
+        {"preview_events_scan", preview_scan},
+    };
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& f : run.files) files.push_back(f.filename().string());
+    files.push_back("manifest.json");
+    manifest["files"] = files;
+    write_text(add("manifest.json"), manifest.dump(2) + "\n");
+    run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return run;
+}
+
+}  // namespace ergbd::sim

@@ -1,0 +1,315 @@
+#include "ergbd/sim/simulate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <random>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "ergbd/pattern/render.hpp"
+#include "ergbd/sim/view.hpp"
+
+namespace ergbd::sim {
+namespace {
+
+bool by_arrival(const PendingEvent& a, const PendingEvent& b) {
+    return a.arrival() < b.arrival();
+}
+
+// Sorts events by arrival time into `sorted` (which keeps its size between calls: no clearing of a scan's worth of
+// memory each time), stably, so that events of equal arrival keep the order they were fired in (which the seed
+// fixes): a counting sort over the microseconds they span, about a scan's worth.
+void sort_by_arrival(const std::vector<PendingEvent>& events, std::unique_ptr<PendingEvent[]>& sorted,
+                     std::size_t& capacity, std::vector<std::uint32_t>& histogram) {
+    if (capacity < events.size()) {
+        capacity = events.size() + events.size() / 4;
+        sorted = std::make_unique_for_overwrite<PendingEvent[]>(capacity);
+    }
+    if (events.empty()) return;
+    const auto [lo, hi] = std::minmax_element(events.begin(), events.end(), by_arrival);
+    const timestamp_us first = lo->arrival();
+    const auto span = static_cast<std::size_t>(hi->arrival() - first) + 1;
+    if (span > 4 * events.size() + 65536) {  // sparse: a comparison sort is cheaper than the histogram
+        std::copy(events.begin(), events.end(), sorted.get());
+        std::stable_sort(sorted.get(), sorted.get() + events.size(), by_arrival);
+        return;
+    }
+    histogram.assign(span + 1, 0);
+    for (const PendingEvent& e : events) ++histogram[static_cast<std::size_t>(e.arrival() - first) + 1];
+    for (std::size_t i = 1; i <= span; ++i) histogram[i] += histogram[i - 1];
+    for (const PendingEvent& e : events) sorted[histogram[static_cast<std::size_t>(e.arrival() - first)]++] = e;
+}
+
+void check_options(const SimulationOptions& o, const rig::Rig& rig) {
+    if (!(o.duration_s > 0) || o.duration_s > 24 * 3600.0) {
+        throw std::invalid_argument(fmt::format("duration {} s: expected more than 0 and at most a day", o.duration_s));
+    }
+    if (o.samples_per_side < 1 || o.samples_per_side > 8) {
+        throw std::invalid_argument(fmt::format("samples per side {}: expected 1 to 8", o.samples_per_side));
+    }
+    if (!(o.trigger_jitter_us >= 0) || o.trigger_jitter_us > 1000) {
+        throw std::invalid_argument(fmt::format("trigger jitter {} us: expected 0 to 1000", o.trigger_jitter_us));
+    }
+    if (o.first_scan_us < 0) {
+        throw std::invalid_argument(fmt::format("first scan at {} us: expected 0 or later", o.first_scan_us));
+    }
+    if (rig.camera.width < 1 || rig.camera.height < 1 || rig.camera.width > 65535 || rig.camera.height > 65535) {
+        throw std::invalid_argument(
+            fmt::format("camera {}x{}: expected 1 to 65535 pixels a side", rig.camera.width, rig.camera.height));
+    }
+    o.sensor.check();
+}
+
+}  // namespace
+
+struct Simulator::Impl {
+    // What the projector shows: state p < P is pattern p lit, state P (dark) is every mirror off.
+    struct Interval {
+        timestamp_us offset = 0;  // from the scan's start
+        int state = 0;
+    };
+
+    pattern::Sequence seq;
+    SimulationOptions options;
+    int width = 0;
+    timestamp_us end = 0;
+    GroundTruth truth;
+    std::vector<std::vector<float>> irradiance;  // per state, row-major
+    int dark = 0;
+    std::vector<Interval> timeline;  // one scan
+
+    PixelArray pixels;
+    Readout bus;
+    std::mt19937_64 trigger_rng;
+    std::normal_distribution<double> gauss{0.0, 1.0};
+
+    // Where the simulation is: scan -1 is the stretch before the first ID.
+    int scan = -1;
+    timestamp_us t = 0;
+    int scans_started = 0;
+    timestamp_us last_trigger = std::numeric_limits<timestamp_us>::min();
+
+    std::vector<PendingEvent> fired;  // still on its way to the bus from earlier windows, then this window's
+    std::unique_ptr<PendingEvent[]> sorted;
+    std::size_t sorted_capacity = 0;
+    std::vector<std::uint32_t> histogram;
+    std::vector<EventCD> read;  // read out, not yet returned (timestamps at or after t)
+    std::size_t read_head = 0;
+    std::deque<EventExtTrigger> triggers;
+    std::uint64_t triggers_emitted = 0;
+    std::uint64_t in_flight = 0;
+    std::uint64_t held_at_end = 0;
+
+    Impl(const Scene& scene, const rig::Rig& rig, const pattern::Sequence& sequence, const SimulationOptions& o)
+        : seq(sequence),
+          options(o),
+          width(rig.camera.width),
+          end(static_cast<timestamp_us>(std::llround(o.duration_s * 1e6))),
+          pixels(o.sensor, rig.camera.width, rig.camera.height, o.seed),
+          bus(o.sensor, rig.camera.width),
+          trigger_rng(o.seed ^ 0x7269676765727321ULL) {
+        const CameraView view = render_view(scene, rig, o.samples_per_side);
+        const int P = static_cast<int>(seq.patterns.size());
+        dark = P;
+        irradiance.reserve(static_cast<std::size_t>(P) + 1);
+        for (int p = 0; p < P; ++p) {
+            irradiance.push_back(pattern_irradiance(view, rig, scene, pattern::render_native(seq, p),
+                                                    seq.patterns[static_cast<std::size_t>(p)].led));
+        }
+        const cv::Mat1b off(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
+        irradiance.push_back(pattern_irradiance(view, rig, scene, off, pattern::Led::Off));
+
+        timestamp_us offset = 0;
+        for (int p = 0; p < P; ++p) {
+            const pattern::Pattern& pat = seq.patterns[static_cast<std::size_t>(p)];
+            timeline.push_back({offset, p});
+            if (pat.period_us > pat.exposure_us) timeline.push_back({offset + pat.exposure_us, dark});
+            offset += pat.period_us;
+        }
+        make_ground_truth(view, scene);
+        pixels.set_schedule(light_schedule(), 0.0);
+    }
+
+    // The light of every pixel over one scan, repeating: a step wherever a pattern switch changes it.
+    [[nodiscard]] LightSchedule light_schedule() const {
+        LightSchedule schedule;
+        schedule.origin_us = static_cast<double>(options.first_scan_us);
+        schedule.period_us = static_cast<double>(seq.duration_us);
+        const std::size_t n = irradiance.front().size();
+        schedule.start.resize(n);
+        schedule.first.resize(n + 1);
+        for (std::size_t i = 0; i < n; ++i) {
+            schedule.first[i] = static_cast<std::uint32_t>(schedule.steps.size());
+            float value = irradiance[static_cast<std::size_t>(timeline.back().state)][i];  // the scan before's end
+            schedule.start[i] = value;
+            for (const Interval& interval : timeline) {
+                const float next = irradiance[static_cast<std::size_t>(interval.state)][i];
+                if (next != value) schedule.steps.push_back({static_cast<double>(interval.offset), next});
+                value = next;
+            }
+        }
+        schedule.first[n] = static_cast<std::uint32_t>(schedule.steps.size());
+        return schedule;
+    }
+
+    void make_ground_truth(const CameraView& view, const Scene& scene) {
+        truth.depth = view.depth.clone();
+        truth.albedo = view.albedo.clone();
+        truth.projector_x = view.projector_x.clone();
+        truth.projector_y = view.projector_y.clone();
+        truth.visible = cv::Mat1b(view.height, view.width, static_cast<unsigned char>(0));
+        truth.depth_pattern = cv::Mat1w(view.height, view.width, static_cast<unsigned short>(0));
+        truth.white_light = cv::Mat3f(view.height, view.width, cv::Vec3f(0, 0, 0));
+        const double d = options.sensor.dark_irradiance;
+        const double fires = options.sensor.threshold_on;
+        const int spp = view.samples_per_pixel();
+        const auto ambient = static_cast<float>(scene.ambient);
+        for (int y = 0; y < view.height; ++y) {
+            for (int x = 0; x < view.width; ++x) {
+                const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) +
+                                      static_cast<std::size_t>(x);
+                if (truth.depth(y, x) > 0 && !std::isnan(truth.projector_x(y, x))) truth.visible(y, x) = 255;
+                double best = 0;
+                for (std::size_t p = 0; p < seq.patterns.size(); ++p) {
+                    if (seq.patterns[p].role != pattern::Role::Depth) continue;
+                    const double lit = irradiance[p][i];
+                    const double unlit = irradiance[static_cast<std::size_t>(dark)][i];
+                    if (std::log((lit + d) / (unlit + d)) >= fires && lit > best) {
+                        best = lit;
+                        truth.depth_pattern(y, x) = static_cast<unsigned short>(seq.patterns[p].depth_index + 1);
+                    }
+                }
+                cv::Vec3f sum(0, 0, 0);
+                for (int k = 0; k < spp; ++k) {
+                    const Sample& s = view.samples[i * static_cast<std::size_t>(spp) + static_cast<std::size_t>(k)];
+                    const float light = (s.mirror >= 0 ? s.shade : 0.0f) + ambient;
+                    sum += cv::Vec3f(s.albedo[0], s.albedo[1], s.albedo[2]) * light;
+                }
+                truth.white_light(y, x) = sum / static_cast<float>(spp);
+            }
+        }
+    }
+
+    [[nodiscard]] timestamp_us scan_start(int k) const {
+        return options.first_scan_us + static_cast<timestamp_us>(k) * seq.duration_us;
+    }
+
+    void start_scan(int k) {
+        ++scans_started;
+        for (const pattern::TriggerEdge& edge : seq.trigger_edges(scan_start(k))) {
+            timestamp_us te = edge.t;
+            if (options.trigger_jitter_us > 0) {
+                te += static_cast<timestamp_us>(std::llround(options.trigger_jitter_us * gauss(trigger_rng)));
+            }
+            te = std::max(te, last_trigger);  // jitter never reorders edges (a fall and the next rise may share a us)
+            last_trigger = te;
+            if (te < end) triggers.push_back({static_cast<std::int16_t>(edge.rising ? 1 : 0), te, 0});
+        }
+    }
+
+    // The next stretch to simulate, [t0, t1): the time before the first scan, then one scan at a time.
+    bool next_window(timestamp_us& t0, timestamp_us& t1) {
+        if (t >= end) return false;
+        t0 = t;
+        if (scan < 0) {
+            t1 = options.first_scan_us;
+        } else {
+            start_scan(scan);
+            t1 = scan_start(scan + 1);
+        }
+        ++scan;
+        t1 = std::min(t1, end);
+        t = t1;
+        return true;
+    }
+
+    bool next(EventBatch& batch) {
+        batch.clear();
+        timestamp_us t0 = 0;
+        timestamp_us t1 = 0;
+        do {
+            if (!next_window(t0, t1)) return false;
+        } while (t1 <= t0);  // no time before the first scan
+        pixels.advance(static_cast<double>(t1), fired);
+        sort_by_arrival(fired, sorted, sorted_capacity, histogram);
+        // Everything arriving before t1 is known now (latency is never negative), so it goes to the bus; the rest
+        // waits for the next window.
+        const PendingEvent* begin = sorted.get();
+        const PendingEvent* stop = begin + fired.size();
+        const PendingEvent* due =
+            std::partition_point(begin, stop, [t1](const PendingEvent& e) { return e.arrival() < t1; });
+        if (read_head > 0 && read_head * 2 >= read.size()) {  // a saturated bus always has a tail left
+            read.erase(read.begin(), read.begin() + static_cast<std::ptrdiff_t>(read_head));
+            read_head = 0;
+        }
+        bus.read({begin, static_cast<std::size_t>(due - begin)}, read);
+        fired.assign(due, stop);
+
+        while (read_head < read.size() && read[read_head].t < t1) batch.cd.push_back(read[read_head++]);
+        while (!triggers.empty() && triggers.front().t < t1) {
+            batch.triggers.push_back(triggers.front());
+            triggers.pop_front();
+            ++triggers_emitted;
+        }
+        if (t1 == end) {  // the recording stops: what has not reached the file is lost
+            in_flight = fired.size() + (read.size() - read_head);
+            held_at_end = read.size() - read_head;
+            fired.clear();
+            read.clear();
+            read_head = 0;
+        }
+        return true;
+    }
+};
+
+Simulator::Simulator(const Scene& scene, const rig::Rig& rig, const pattern::Sequence& sequence,
+                     const SimulationOptions& options) {
+    check_options(options, rig);
+    impl_ = std::make_unique<Impl>(scene, rig, sequence, options);
+}
+
+Simulator::~Simulator() = default;
+
+bool Simulator::next(EventBatch& batch) {
+    return impl_->next(batch);
+}
+
+double Simulator::progress() const {
+    return static_cast<double>(impl_->t) / static_cast<double>(impl_->end);
+}
+
+timestamp_us Simulator::now_us() const {
+    return impl_->t;
+}
+
+timestamp_us Simulator::end_us() const {
+    return impl_->end;
+}
+
+SimulationCounts Simulator::counts() const {
+    SimulationCounts c;
+    c.sensor = impl_->bus.counts();
+    c.sensor.generated = impl_->pixels.generated();
+    c.sensor.noise = impl_->pixels.noise();
+    c.sensor.read_out -= impl_->held_at_end;  // read out after the end: not in the recording
+    c.in_flight = impl_->in_flight;
+    c.triggers = impl_->triggers_emitted;
+    c.scans = impl_->scans_started;
+    return c;
+}
+
+const GroundTruth& Simulator::ground_truth() const {
+    return impl_->truth;
+}
+
+const pattern::Sequence& Simulator::sequence() const {
+    return impl_->seq;
+}
+
+timestamp_us Simulator::scan_start_us(int k) const {
+    return impl_->scan_start(k);
+}
+
+}  // namespace ergbd::sim
