@@ -23,10 +23,24 @@ find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
+find_package(assimp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 
 set(ERGBD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# The Stanford bunny of the built-in "duck" scene: Debian's libcgal-demo ships it inside a tarball.
+set(ERGBD_CGAL_DATA "/usr/share/doc/libcgal-dev/data.tar.gz" CACHE FILEPATH "CGAL's data tarball (libcgal-demo)")
+set(ERGBD_BUNNY_PATH "${CMAKE_BINARY_DIR}/data/bunny.off")
+if(NOT EXISTS "${ERGBD_BUNNY_PATH}")
+  if(EXISTS "${ERGBD_CGAL_DATA}")
+    file(ARCHIVE_EXTRACT INPUT "${ERGBD_CGAL_DATA}" DESTINATION "${CMAKE_BINARY_DIR}/data" PATTERNS data/meshes/bunny00.off)
+    file(RENAME "${CMAKE_BINARY_DIR}/data/data/meshes/bunny00.off" "${ERGBD_BUNNY_PATH}")
+    file(REMOVE_RECURSE "${CMAKE_BINARY_DIR}/data/data")
+  else()
+    message(WARNING "${ERGBD_CGAL_DATA} not found (install libcgal-demo): the 'duck' scene will need $ERGBD_BUNNY")
+  endif()
+endif()
 
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ergbd/version.hpp @ONLY)
 

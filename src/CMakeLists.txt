@@ -34,5 +34,6 @@ set_target_properties(ergbd_lib PROPERTIES OUTPUT_NAME ergbd)
 target_include_directories(ergbd_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ergbd_lib PUBLIC fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs Eigen3::Eigen PRIVATE yaml-cpp PkgConfig::HIDAPI nlohmann_json::nlohmann_json embree)
+target_link_libraries(ergbd_lib PUBLIC fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs Eigen3::Eigen PRIVATE yaml-cpp PkgConfig::HIDAPI nlohmann_json::nlohmann_json embree assimp::assimp)
 target_compile_options(ergbd_lib PRIVATE ${ERGBD_WARNINGS})
+set_source_files_properties(sim/scene.cpp PROPERTIES COMPILE_DEFINITIONS "ERGBD_BUNNY_PATH=\"${ERGBD_BUNNY_PATH}\"")

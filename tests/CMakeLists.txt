@@ -12,6 +12,7 @@ add_executable(ergbd_tests
   pattern/test_lightcrafter.cpp
   pattern/test_sequence.cpp
   rig/test_rig.cpp
+  sim/test_scene.cpp
   sim/test_sensor.cpp
   sim/test_simulate.cpp
   sim/test_view.cpp

@@ -17,7 +17,7 @@ namespace ergbd::cli {
 namespace {
 
 struct SimulateOptions {
-    std::string scene = "colorchecker";
+    std::string scene = "duck";
     std::string sequence = "M3L45";
     std::string rig;
     std::string preset = "default";
@@ -27,6 +27,7 @@ struct SimulateOptions {
     double depth_mm = 600;
     std::uint64_t seed = 1;
     double trigger_jitter_us = 0;
+    double render_step_us = 1000;
     bool off_events = false;
     bool no_off_events = false;
 };
@@ -68,6 +69,7 @@ void run_simulate(const SimulateOptions& o) {
     if (o.off_events) options.sensor.off_events = true;
     if (o.no_off_events) options.sensor.off_events = false;
     options.trigger_jitter_us = o.trigger_jitter_us;
+    options.render_step_us = o.render_step_us;
     sim::OutputOptions output;
     const auto format = parse_format_name(o.format);
     if (!format || (*format != EventFormat::Evt2 && *format != EventFormat::Evt3)) {
@@ -98,10 +100,16 @@ void run_simulate(const SimulateOptions& o) {
     row("time", fmt::format("{:.2f} s ({:.2f} s per second of rig time)", run.seconds, run.seconds / duration));
     row("wrote", run.recording.string());
     std::string rest;
+    int per_scan = 0;
     for (std::size_t i = 1; i < run.files.size(); ++i) {
-        rest += (i > 1 ? ", " : "") + run.files[i].filename().string();
+        if (run.files[i].parent_path().filename() == "scans") {
+            ++per_scan;
+            continue;
+        }
+        rest += (rest.empty() ? "" : ", ") + run.files[i].filename().string();
     }
     row("", rest);
+    if (per_scan > 0) row("", fmt::format("and {} per-scan ground-truth images in scans/", per_scan));
 }
 
 }  // namespace
@@ -114,8 +122,8 @@ void add_simulate_command(CLI::App& app) {
         "SCENE is a built-in name ({}) or a YAML file; SEQUENCE a sequence name or YAML file as for "
         "'ergbd patterns'. Writes to DIR: recording.raw (EVT 2.0 or 3.0, triggers on channel 0), rig.yaml, "
         "ground truth (depth.png in mm and depth.tiff in float mm, albedo.png, projector_x/y.tiff, "
-        "projector_column.png, depth_pattern.png, visible.png), preview_scene.png, preview_events.png and "
-        "manifest.json. docs/simulator.md describes the models, every parameter and the files.\n\n"
+        "projector_column.png, depth_pattern.png, visible.png; for moving scenes also per scan in scans/), "
+        "preview_scene.png, preview_events.png and manifest.json. docs/simulator.md describes the models, every parameter and the files.\n\n"
         "Examples:\n  ergbd simulate --out out/sim\n"
         "  ergbd simulate --scene plane --depth 800 --sequence M3D45 --duration 0.5 --out out/plane\n"
         "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal",
@@ -129,6 +137,8 @@ void add_simulate_command(CLI::App& app) {
     cmd->add_option("--preset", o->preset, "Sensor model: default, ideal or noisy")->capture_default_str();
     cmd->add_option("--format", o->format, "Recording format: evt2 or evt3")->capture_default_str();
     cmd->add_option("--trigger-jitter", o->trigger_jitter_us, "Gaussian jitter of the trigger edges, us")
+        ->capture_default_str();
+    cmd->add_option("--render-step", o->render_step_us, "Moving scenes: re-render every this many us")
         ->capture_default_str();
     auto* off = cmd->add_flag("--off-events", o->off_events, "Record OFF events (the presets do)");
     cmd->add_flag("--no-off-events", o->no_off_events, "No OFF events, as with OFF sensitivity at its minimum")

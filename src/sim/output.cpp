@@ -201,9 +201,27 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
     EventPreview preview(rig.camera.width, rig.camera.height, sim.scan_start_us(preview_scan),
                          sim.scan_start_us(preview_scan) + scan_us);
     EventBatch batch;
+    int scans_written = 0;
+    std::vector<std::filesystem::path> scan_files;
     while (sim.next(batch)) {
         writer->write(batch);
         preview.add(batch);
+        int k = -1;
+        if (const GroundTruth* gt = sim.scan_ground_truth(k); gt != nullptr && k >= scans_written) {
+            // A moving scene: each scan's own ground truth, at its middle.
+            const auto scans = dir / "scans";
+            std::filesystem::create_directories(scans);
+            const std::string stem = fmt::format("scan_{:05d}_", k);
+            cv::Mat1w depth_mm;
+            gt->depth.convertTo(depth_mm, CV_16U);  // rounds, saturates
+            for (const auto& [name, image] : {std::pair<std::string, cv::Mat>{"depth.png", depth_mm},
+                                              {"depth_pattern.png", gt->depth_pattern},
+                                              {"visible.png", gt->visible}}) {
+                scan_files.push_back(scans / (stem + name));
+                write_image(scan_files.back(), image);
+            }
+            scans_written = k + 1;
+        }
         if (output.progress) output.progress(sim.progress());
     }
     writer->close();
@@ -219,6 +237,7 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
     const GroundTruth& truth = sim.ground_truth();
     write_image(add("preview_scene.png"), to_srgb(truth.white_light, auto_exposure(truth.white_light)));
     write_image(add("preview_events.png"), preview.render());
+    run.files.insert(run.files.end(), scan_files.begin(), scan_files.end());
 
     const SimulationCounts& c = run.counts;
     nlohmann::json manifest = {
@@ -239,9 +258,10 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
                     {"dropped", c.sensor.dropped}, {"read_out", c.sensor.read_out}, {"in_flight", c.in_flight},
                     {"triggers", c.triggers}, {"scans", c.scans}}},
         {"preview_events_scan", preview_scan},
+        {"scan_ground_truth", scans_written},  // moving scenes: scans/scan_NNNNN_{depth,depth_pattern,visible}.png
     };
     nlohmann::json files = nlohmann::json::array();
-    for (const auto& f : run.files) files.push_back(f.filename().string());
+    for (const auto& f : run.files) files.push_back(std::filesystem::relative(f, dir).string());
     files.push_back("manifest.json");
     manifest["files"] = files;
     write_text(add("manifest.json"), manifest.dump(2) + "\n");

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <random>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -52,6 +52,13 @@ void check_options(const SimulationOptions& o, const rig::Rig& rig) {
     if (!(o.trigger_jitter_us >= 0) || o.trigger_jitter_us > 1000) {
         throw std::invalid_argument(fmt::format("trigger jitter {} us: expected 0 to 1000", o.trigger_jitter_us));
     }
+    if (!(o.render_step_us >= 10) || o.render_step_us > 1e6) {
+        throw std::invalid_argument(fmt::format("render step {} us: expected 10 us to 1 s", o.render_step_us));
+    }
+    if (o.samples_per_side_dynamic < 1 || o.samples_per_side_dynamic > 8) {
+        throw std::invalid_argument(
+            fmt::format("samples per side (dynamic) {}: expected 1 to 8", o.samples_per_side_dynamic));
+    }
     if (o.first_scan_us < 0) {
         throw std::invalid_argument(fmt::format("first scan at {} us: expected 0 or later", o.first_scan_us));
     }
@@ -73,17 +80,28 @@ struct Simulator::Impl {
 
     pattern::Sequence seq;
     SimulationOptions options;
+    Scene scene;
+    rig::Rig rig;
     int width = 0;
     timestamp_us end = 0;
     GroundTruth truth;
-    std::vector<std::vector<float>> irradiance;  // per state, row-major
+    std::vector<cv::Mat1b> natives;              // per state, the DMD image
+    std::vector<pattern::Led> leds;              // per state
+    std::vector<std::vector<float>> irradiance;  // per state, row-major, the scene at time 0
     int dark = 0;
     std::vector<Interval> timeline;  // one scan
 
+    // Dynamic scenes: the view of the current render step and its irradiance per state, computed when needed.
+    bool moving = false;
+    std::optional<CameraView> step_view;
+    double step_view_us = -1;
+    std::vector<std::vector<float>> step_irradiance;
+    GroundTruth scan_truth;  // of the scan simulated last
+    int scan_truth_index = -1;
+
     PixelArray pixels;
     Readout bus;
-    std::mt19937_64 trigger_rng;
-    std::normal_distribution<double> gauss{0.0, 1.0};
+    Random trigger_rng;
 
     // Where the simulation is: scan -1 is the stretch before the first ID.
     int scan = -1;
@@ -102,24 +120,28 @@ struct Simulator::Impl {
     std::uint64_t in_flight = 0;
     std::uint64_t held_at_end = 0;
 
-    Impl(const Scene& scene, const rig::Rig& rig, const pattern::Sequence& sequence, const SimulationOptions& o)
+    Impl(const Scene& scene_in, const rig::Rig& rig_in, const pattern::Sequence& sequence, const SimulationOptions& o)
         : seq(sequence),
           options(o),
-          width(rig.camera.width),
+          scene(scene_in),
+          rig(rig_in),
+          width(rig_in.camera.width),
           end(static_cast<timestamp_us>(std::llround(o.duration_s * 1e6))),
-          pixels(o.sensor, rig.camera.width, rig.camera.height, o.seed),
-          bus(o.sensor, rig.camera.width),
+          moving(scene_in.moves()),
+          pixels(o.sensor, rig_in.camera.width, rig_in.camera.height, o.seed),
+          bus(o.sensor, rig_in.camera.width),
           trigger_rng(o.seed ^ 0x7269676765727321ULL) {
-        const CameraView view = render_view(scene, rig, o.samples_per_side);
         const int P = static_cast<int>(seq.patterns.size());
         dark = P;
-        irradiance.reserve(static_cast<std::size_t>(P) + 1);
         for (int p = 0; p < P; ++p) {
-            irradiance.push_back(pattern_irradiance(view, rig, scene, pattern::render_native(seq, p),
-                                                    seq.patterns[static_cast<std::size_t>(p)].led));
+            natives.push_back(pattern::render_native(seq, p));
+            leds.push_back(seq.patterns[static_cast<std::size_t>(p)].led);
         }
-        const cv::Mat1b off(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
-        irradiance.push_back(pattern_irradiance(view, rig, scene, off, pattern::Led::Off));
+        natives.emplace_back(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
+        leds.push_back(pattern::Led::Off);
+        const CameraView view = render_view(moving ? scene.at(0) : scene, rig,
+                                            moving ? o.samples_per_side_dynamic : o.samples_per_side);
+        irradiance = all_irradiance(view);
 
         timestamp_us offset = 0;
         for (int p = 0; p < P; ++p) {
@@ -128,8 +150,111 @@ struct Simulator::Impl {
             if (pat.period_us > pat.exposure_us) timeline.push_back({offset + pat.exposure_us, dark});
             offset += pat.period_us;
         }
-        make_ground_truth(view, scene);
-        pixels.set_schedule(light_schedule(), 0.0);
+        truth = make_ground_truth(view, irradiance);
+        if (!scene.dynamic()) pixels.set_schedule(light_schedule(), 0.0);  // dynamic: one schedule per window
+    }
+
+    [[nodiscard]] std::vector<std::vector<float>> all_irradiance(const CameraView& view) const {
+        std::vector<std::vector<float>> out;
+        out.reserve(natives.size());
+        for (std::size_t s = 0; s < natives.size(); ++s) {
+            out.push_back(pattern_irradiance(view, rig, scene, natives[s], leds[s]));
+        }
+        return out;
+    }
+
+    // What the projector shows at time t.
+    [[nodiscard]] int state_at(timestamp_us time) const {
+        if (time < options.first_scan_us) return timeline.back().state;  // the end of the scan before
+        const timestamp_us offset = (time - options.first_scan_us) % seq.duration_us;
+        int state = timeline.front().state;
+        for (const Interval& interval : timeline) {
+            if (interval.offset <= offset) state = interval.state;
+        }
+        return state;
+    }
+
+    // A dynamic scene's light over [t0, t1): constant between pattern switches, render steps (moving objects,
+    // rendered at each step's middle) and flicker steps (a twentieth of its period).
+    [[nodiscard]] LightSchedule window_schedule(timestamp_us t0, timestamp_us t1) {
+        std::vector<timestamp_us> cuts{t0, t1};
+        for (int k = scan - 1; k <= scan + 1; ++k) {
+            if (k < 0) continue;
+            for (const Interval& interval : timeline) cuts.push_back(scan_start(k) + interval.offset);
+        }
+        auto add_steps = [&](double step) {
+            for (auto c = static_cast<timestamp_us>(std::ceil(static_cast<double>(t0) / step) * step);
+                 c < t1; c = static_cast<timestamp_us>(std::llround(static_cast<double>(c) + step))) {
+                cuts.push_back(c);
+            }
+        };
+        if (moving) add_steps(options.render_step_us);
+        if (flicker_on()) add_steps(std::max(1.0, 1e6 / (20 * scene.flicker_hz)));
+        std::erase_if(cuts, [&](timestamp_us c) { return c < t0 || c > t1; });
+        std::sort(cuts.begin(), cuts.end());
+        cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+
+        const std::size_t n = irradiance.front().size();
+        LightSchedule schedule;
+        schedule.origin_us = static_cast<double>(t0);
+        std::vector<std::pair<std::uint32_t, LightSchedule::Step>> changes;  // (pixel, step), in time order
+        std::vector<float> value;
+        for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+            const timestamp_us a = cuts[c];
+            const int state = state_at(a);
+            const std::vector<float>* light = &irradiance[static_cast<std::size_t>(state)];
+            const std::vector<float>* ambient = &irradiance[static_cast<std::size_t>(dark)];
+            if (moving) {
+                const double step = options.render_step_us;
+                const double middle = (std::floor(static_cast<double>(a) / step) + 0.5) * step;
+                view_at(middle);
+                if (step_irradiance[static_cast<std::size_t>(state)].empty()) {
+                    step_irradiance[static_cast<std::size_t>(state)] = pattern_irradiance(
+                        *step_view, rig, scene, natives[static_cast<std::size_t>(state)],
+                        leds[static_cast<std::size_t>(state)]);
+                }
+                light = &step_irradiance[static_cast<std::size_t>(state)];
+                if (flicker_on() && step_irradiance[static_cast<std::size_t>(dark)].empty()) {
+                    step_irradiance[static_cast<std::size_t>(dark)] = pattern_irradiance(
+                        *step_view, rig, scene, natives[static_cast<std::size_t>(dark)], pattern::Led::Off);
+                }
+                ambient = &step_irradiance[static_cast<std::size_t>(dark)];
+            }
+            // Flicker scales the ambient part of the light.
+            const double m = flicker_on() ? scene.ambient_factor(1e-6 * 0.5 * static_cast<double>(a + cuts[c + 1])) : 1.0;
+            std::vector<float> next(*light);
+            if (m != 1.0) {
+                for (std::size_t i = 0; i < n; ++i) next[i] += static_cast<float>((m - 1.0) * (*ambient)[i]);
+            }
+            if (c == 0) {
+                schedule.start = next;
+            } else {
+                for (std::size_t i = 0; i < n; ++i) {
+                    if (next[i] != value[i]) {
+                        changes.push_back({static_cast<std::uint32_t>(i),
+                                           {static_cast<double>(a - t0), next[i]}});
+                    }
+                }
+            }
+            value.swap(next);
+        }
+        // Group the changes by pixel, keeping their time order.
+        schedule.first.assign(n + 1, 0);
+        for (const auto& [pixel, step] : changes) ++schedule.first[pixel + 1];
+        for (std::size_t i = 0; i < n; ++i) schedule.first[i + 1] += schedule.first[i];
+        schedule.steps.resize(changes.size());
+        std::vector<std::uint32_t> at(schedule.first.begin(), schedule.first.end() - 1);
+        for (const auto& [pixel, step] : changes) schedule.steps[at[pixel]++] = step;
+        return schedule;
+    }
+
+    [[nodiscard]] bool flicker_on() const { return scene.flicker_hz > 0 && scene.flicker_depth > 0; }
+
+    void view_at(double time_us) {
+        if (step_view && step_view_us == time_us) return;
+        step_view = render_view(scene.at(1e-6 * time_us), rig, options.samples_per_side_dynamic);
+        step_view_us = time_us;
+        step_irradiance.assign(natives.size(), {});
     }
 
     // The light of every pixel over one scan, repeating: a step wherever a pattern switch changes it.
@@ -154,14 +279,16 @@ struct Simulator::Impl {
         return schedule;
     }
 
-    void make_ground_truth(const CameraView& view, const Scene& scene) {
-        truth.depth = view.depth.clone();
-        truth.albedo = view.albedo.clone();
-        truth.projector_x = view.projector_x.clone();
-        truth.projector_y = view.projector_y.clone();
-        truth.visible = cv::Mat1b(view.height, view.width, static_cast<unsigned char>(0));
-        truth.depth_pattern = cv::Mat1w(view.height, view.width, static_cast<unsigned short>(0));
-        truth.white_light = cv::Mat3f(view.height, view.width, cv::Vec3f(0, 0, 0));
+    [[nodiscard]] GroundTruth make_ground_truth(const CameraView& view,
+                                                const std::vector<std::vector<float>>& light) const {
+        GroundTruth gt;
+        gt.depth = view.depth.clone();
+        gt.albedo = view.albedo.clone();
+        gt.projector_x = view.projector_x.clone();
+        gt.projector_y = view.projector_y.clone();
+        gt.visible = cv::Mat1b(view.height, view.width, static_cast<unsigned char>(0));
+        gt.depth_pattern = cv::Mat1w(view.height, view.width, static_cast<unsigned short>(0));
+        gt.white_light = cv::Mat3f(view.height, view.width, cv::Vec3f(0, 0, 0));
         const double d = options.sensor.dark_irradiance;
         const double fires = options.sensor.threshold_on;
         const int spp = view.samples_per_pixel();
@@ -170,26 +297,27 @@ struct Simulator::Impl {
             for (int x = 0; x < view.width; ++x) {
                 const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) +
                                       static_cast<std::size_t>(x);
-                if (truth.depth(y, x) > 0 && !std::isnan(truth.projector_x(y, x))) truth.visible(y, x) = 255;
+                if (gt.depth(y, x) > 0 && !std::isnan(gt.projector_x(y, x))) gt.visible(y, x) = 255;
                 double best = 0;
                 for (std::size_t p = 0; p < seq.patterns.size(); ++p) {
                     if (seq.patterns[p].role != pattern::Role::Depth) continue;
-                    const double lit = irradiance[p][i];
-                    const double unlit = irradiance[static_cast<std::size_t>(dark)][i];
+                    const double lit = light[p][i];
+                    const double unlit = light[static_cast<std::size_t>(dark)][i];
                     if (std::log((lit + d) / (unlit + d)) >= fires && lit > best) {
                         best = lit;
-                        truth.depth_pattern(y, x) = static_cast<unsigned short>(seq.patterns[p].depth_index + 1);
+                        gt.depth_pattern(y, x) = static_cast<unsigned short>(seq.patterns[p].depth_index + 1);
                     }
                 }
                 cv::Vec3f sum(0, 0, 0);
                 for (int k = 0; k < spp; ++k) {
                     const Sample& s = view.samples[i * static_cast<std::size_t>(spp) + static_cast<std::size_t>(k)];
-                    const float light = (s.mirror >= 0 ? s.shade : 0.0f) + ambient;
-                    sum += cv::Vec3f(s.albedo[0], s.albedo[1], s.albedo[2]) * light;
+                    const float white = (s.mirror >= 0 ? s.shade : 0.0f) + ambient;
+                    sum += cv::Vec3f(s.albedo[0], s.albedo[1], s.albedo[2]) * white;
                 }
-                truth.white_light(y, x) = sum / static_cast<float>(spp);
+                gt.white_light(y, x) = sum / static_cast<float>(spp);
             }
         }
+        return gt;
     }
 
     [[nodiscard]] timestamp_us scan_start(int k) const {
@@ -201,7 +329,7 @@ struct Simulator::Impl {
         for (const pattern::TriggerEdge& edge : seq.trigger_edges(scan_start(k))) {
             timestamp_us te = edge.t;
             if (options.trigger_jitter_us > 0) {
-                te += static_cast<timestamp_us>(std::llround(options.trigger_jitter_us * gauss(trigger_rng)));
+                te += static_cast<timestamp_us>(std::llround(options.trigger_jitter_us * trigger_rng.gaussian()));
             }
             te = std::max(te, last_trigger);  // jitter never reorders edges (a fall and the next rise may share a us)
             last_trigger = te;
@@ -232,6 +360,14 @@ struct Simulator::Impl {
         do {
             if (!next_window(t0, t1)) return false;
         } while (t1 <= t0);  // no time before the first scan
+        if (scene.dynamic()) pixels.set_schedule(window_schedule(t0, t1), static_cast<double>(t0));
+        if (moving && scan > 0) {
+            // The ground truth of the scan this window simulates, at its middle.
+            view_at((std::floor(0.5 * static_cast<double>(t0 + t1) / options.render_step_us) + 0.5) *
+                    options.render_step_us);
+            scan_truth = make_ground_truth(*step_view, all_irradiance(*step_view));
+            scan_truth_index = scan - 1;
+        }
         pixels.advance(static_cast<double>(t1), fired);
         sort_by_arrival(fired, sorted, sorted_capacity, histogram);
         // Everything arriving before t1 is known now (latency is never negative), so it goes to the bus; the rest
@@ -302,6 +438,11 @@ SimulationCounts Simulator::counts() const {
 
 const GroundTruth& Simulator::ground_truth() const {
     return impl_->truth;
+}
+
+const GroundTruth* Simulator::scan_ground_truth(int& scan) const {
+    scan = impl_->scan_truth_index;
+    return scan >= 0 ? &impl_->scan_truth : nullptr;
 }
 
 const pattern::Sequence& Simulator::sequence() const {

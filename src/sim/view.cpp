@@ -50,6 +50,9 @@ public:
         bool hit = false;
         float t = 0;
         unsigned object = 0;
+        unsigned triangle = 0;
+        float b1 = 0;  // barycentric coordinates of the hit on the triangle
+        float b2 = 0;
         Eigen::Vector3f normal;  // unnormalised geometric normal
     };
     Hit intersect(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir) const {
@@ -68,7 +71,8 @@ public:
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(scene_, &context, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
-        return {true, rh.ray.tfar, rh.hit.geomID, {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z}};
+        return {true, rh.ray.tfar, rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v,
+                {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z}};
     }
     bool occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float distance) const {
         RTCIntersectContext context;
@@ -119,7 +123,7 @@ CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_
         const RayScene::Hit hit = rays.intersect(Eigen::Vector3f::Zero(), dir);
         if (!hit.hit) return;
         const Eigen::Vector3f point = dir * hit.t;
-        const Eigen::Vector3f& a = scene.objects[hit.object].albedo;
+        const Eigen::Vector3f a = scene.objects[hit.object].albedo_at(hit.triangle, hit.b1, hit.b2);
         sample.albedo = {a.x(), a.y(), a.z()};
         if (depth != nullptr) {
             *depth = point.z();

@@ -9,14 +9,43 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
 
 namespace ergbd::sim {
 
+/// How an object moves, about its pivot: either keyframes (translation and rotation interpolated linearly between
+/// them, held before the first and after the last), or a constant velocity, acceleration (a thrown ball) and spin.
+struct Motion {
+    struct Keyframe {
+        double t_s = 0;
+        Eigen::Vector3d translation = Eigen::Vector3d::Zero();  ///< mm
+        Eigen::Vector3d rotation = Eigen::Vector3d::Zero();     ///< axis times angle, radians
+    };
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      ///< mm/s
+    Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  ///< mm/s^2 (gravity is +y in the camera frame)
+    Eigen::Vector3d spin = Eigen::Vector3d::Zero();          ///< axis times rate, radians/s
+    Eigen::Vector3d pivot = Eigen::Vector3d::Zero();         ///< camera frame, mm: what the rotation turns about
+    std::vector<Keyframe> keyframes;                         ///< by time; if any, they replace the above
+
+    [[nodiscard]] bool moves() const;
+    /// Where a point of the object at time 0 is at time t (seconds).
+    [[nodiscard]] Eigen::Affine3d at(double t_s) const;
+};
+
 struct Object {
     std::string name;
-    std::vector<Eigen::Vector3f> vertices;  ///< camera frame, mm
+    std::vector<Eigen::Vector3f> vertices;  ///< camera frame at time 0, mm
     std::vector<Eigen::Vector3i> triangles;
     Eigen::Vector3f albedo{0.8f, 0.8f, 0.8f};  ///< linear RGB reflectance, 0-1
+    /// Optional texture: linear RGB reflectance, looked up at per-vertex texture coordinates (0-1, v down); it
+    /// replaces `albedo`.
+    cv::Mat3f texture{};
+    std::vector<Eigen::Vector2f> uv{};
+    Motion motion{};
+
+    /// The reflectance where the ray hit triangle `triangle` at barycentric (b1, b2).
+    [[nodiscard]] Eigen::Vector3f albedo_at(unsigned triangle, float b1, float b2) const;
 };
 
 struct Scene {
@@ -25,8 +54,24 @@ struct Scene {
     /// Ambient irradiance in units of the projector's full white on a surface 600 mm away.
     double ambient = 0.02;
     double flicker_hz = 0;     ///< mains flicker of the ambient light (100 or 120 Hz), 0 for none
-    double flicker_depth = 0;  ///< its relative amplitude, 0-1
+    double flicker_depth = 0;  ///< its relative amplitude, 0-1: ambient x (1 + depth cos(2 pi f t))
+
+    /// Whether anything changes with time (moving objects or flicker).
+    [[nodiscard]] bool dynamic() const;
+    [[nodiscard]] bool moves() const;
+    /// The scene with every object where it is at time t (seconds).
+    [[nodiscard]] Scene at(double t_s) const;
+    /// The ambient light's factor at time t (1 without flicker).
+    [[nodiscard]] double ambient_factor(double t_s) const;
 };
+
+/// A triangle mesh from a PLY, OBJ or OFF file (or anything else assimp reads), in the file's units times `scale`,
+/// rotated by `rotation` (axis times angle, radians) about its bounding box's centre, which lands at `center`; its
+/// texture coordinates are kept. Throws std::runtime_error naming the file.
+Object load_mesh(const std::string& name, const std::filesystem::path& path, double scale,
+                 const Eigen::Vector3d& center, const Eigen::Vector3d& rotation, const Eigen::Vector3f& albedo);
+/// The Stanford bunny that Debian's libcgal-demo ships (extracted at build time), or $ERGBD_BUNNY.
+std::filesystem::path bunny_mesh_path();
 
 Object make_plane(const std::string& name, const Eigen::Vector3d& center, const Eigen::Vector3d& normal, double width,
                   double height, const Eigen::Vector3f& albedo);
@@ -43,8 +88,10 @@ const std::array<std::array<int, 3>, 24>& colorchecker_srgb();
 Eigen::Vector3f srgb_to_linear(const std::array<int, 3>& srgb);
 std::array<int, 3> linear_to_srgb(const Eigen::Vector3f& linear);
 
-/// Built-in scenes: "plane" (fronto-parallel at depth_mm), "tilted-plane" (30 degrees about the vertical),
-/// "spheres" (three spheres before a back wall), "colorchecker" (the 24 patches on a board at depth_mm).
+/// Built-in scenes: "duck" (the default: the Stanford bunny on a table beside a colour checker, before a wall),
+/// "plane" (fronto-parallel at depth_mm), "tilted-plane" (30 degrees about the vertical), "spheres" (three spheres
+/// before a back wall), "colorchecker" (the 24 patches on a board at depth_mm), "ball" (a ball thrown across the
+/// view on a parabola, before a wall: dynamic).
 Scene builtin_scene(const std::string& name, double depth_mm = 600);
 std::vector<std::string> builtin_scene_names();
 /// A YAML scene file (see docs/simulator.md). Throws std::runtime_error naming the file, line and key.

@@ -10,8 +10,9 @@
 //
 // The projector runs continuously: the recording starts at t = 0 while the end of a scan is still showing, the first
 // ID pattern starts at first_scan_us, and scans follow back to back until duration_s. Between pattern switches the
-// light is constant, so the pixels are solved in closed form from one switch to the next (sim/sensor.hpp); memory is
-// bounded by the events of a few patterns, not by the duration.
+// light of a static scene is constant, so the pixels are solved in closed form from one switch to the next
+// (sim/sensor.hpp), one scan at a time; a moving scene is re-rendered every render_step_us, and mains flicker is
+// followed in steps of a twentieth of its period. Memory is bounded by the events of a scan, not by the duration.
 
 #include <cstdint>
 #include <memory>
@@ -33,6 +34,9 @@ struct SimulationOptions {
     SensorModel sensor;
     int samples_per_side = 3;           ///< sub-pixel rays per pixel side (pattern edges, partial coverage)
     double trigger_jitter_us = 0;       ///< Gaussian sigma on each TRIG_OUT edge
+    /// Moving scenes are re-rendered this often (each render at its step's middle), with this many rays a side.
+    double render_step_us = 1000;
+    int samples_per_side_dynamic = 1;
     timestamp_us first_scan_us = 1000;  ///< when the first ID pattern starts
 };
 
@@ -77,6 +81,9 @@ public:
     [[nodiscard]] SimulationCounts counts() const;
     [[nodiscard]] const GroundTruth& ground_truth() const;
     [[nodiscard]] const pattern::Sequence& sequence() const;
+    /// For a moving scene, the ground truth of the scan the last next() call simulated (at the scan's middle) and
+    /// its index; nullptr (and -1) before the first scan and for static scenes, whose truth is ground_truth().
+    [[nodiscard]] const GroundTruth* scan_ground_truth(int& scan) const;
     /// When scan k's ID pattern starts.
     [[nodiscard]] timestamp_us scan_start_us(int k) const;
 
