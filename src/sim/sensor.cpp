@@ -63,7 +63,7 @@ LightSchedule LightSchedule::constant(std::size_t pixels, float irradiance) {
 }
 
 PixelArray::PixelArray(const SensorModel& model, int width, int height, std::uint64_t seed)
-    : model_(model), seed_(seed), noise_rng_(seed ^ 0x6e6f697365ULL) {
+    : model_(model), seed_(seed), noise_rng_(seed ^ 0x6e6f697365ULL), zigzag_(Ziggurat::get()) {
     Random rng(seed);
     const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
     if (width < 1 || height < 1 || n > PendingEvent::kMaxPixels) {
@@ -97,8 +97,11 @@ PixelArray::PixelArray(const SensorModel& model, int width, int height, std::uin
 timestamp_us PixelArray::arrival(double t_fire, std::uint32_t pixel, std::uint32_t n) const {
     double latency = model_.latency_us;
     if (model_.jitter_us > 0) {
-        KeyedRandom draw(seed_ ^ ((std::uint64_t{pixel} << 32) | n) * 0xD1B54A32D192ED03ULL);
-        latency = std::max(0.0, latency + model_.jitter_us * draw.gaussian());
+        // KeyedRandom(key).gaussian(), with its one-step case inline.
+        const std::uint64_t key = seed_ ^ ((std::uint64_t{pixel} << 32) | n) * 0xD1B54A32D192ED03ULL;
+        double g = 0;
+        if (!zigzag_.fast(SplitMix64(key)(), g)) g = KeyedRandom(key).gaussian();
+        latency = std::max(0.0, latency + model_.jitter_us * g);
     }
     return static_cast<timestamp_us>((t_fire + latency) + 0.5);
 }
@@ -301,7 +304,7 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
         double t_fire = px.t;  // at once if the filtered value is already there
         if (ratio > 1) {
             if (ratio * remaining >= 1) break;
-            t_fire += px.tau * std::log(ratio);
+            t_fire += px.tau * static_cast<double>(std::log(static_cast<float>(ratio)));  // float: ample for times
             remaining *= ratio;
         }
         px.deviation = crossing - px.target;
@@ -360,8 +363,11 @@ void Readout::read(std::span<const PendingEvent> events, std::vector<EventCD>& o
         if (t > arrival) ++counts_.delayed;
         ++counts_.read_out;
         const std::uint32_t pixel = e.pixel();
-        out.push_back({static_cast<std::uint16_t>(pixel % static_cast<std::uint32_t>(width_)),
-                       static_cast<std::uint16_t>(pixel / static_cast<std::uint32_t>(width_)), e.p(), t});
+        // y = pixel / width by a multiplication: exact for pixel < 2^21 and width <= 2^11 (n e < 2^32).
+        const auto y = static_cast<std::uint32_t>(
+            reciprocal_ != 0 ? (std::uint64_t{pixel} * reciprocal_) >> 32 : pixel / static_cast<std::uint32_t>(width_));
+        out.push_back({static_cast<std::uint16_t>(pixel - y * static_cast<std::uint32_t>(width_)),
+                       static_cast<std::uint16_t>(y), e.p(), t});
     }
 }
 

@@ -26,6 +26,39 @@ private:
     std::uint64_t state_;
 };
 
+/// The 128-layer ziggurat of the standard normal (Marsaglia and Tsang, in Doornik's form).
+struct Ziggurat {
+    static constexpr double kTailStart = 3.442619855899;       // where the base layer's tail begins
+    static constexpr double kLayerArea = 9.91256303526217e-3;  // the area of each of the 128 layers
+    std::array<double, 129> x{};      // layer edges, x[1] = kTailStart down to x[128] = 0
+    std::array<double, 128> ratio{};  // x[i + 1] / x[i]: below it, a draw is inside the layer's core
+
+    static const Ziggurat& get() {
+        static const Ziggurat z = [] {
+            Ziggurat t;
+            double f = std::exp(-0.5 * kTailStart * kTailStart);
+            t.x[0] = kLayerArea / f;
+            t.x[1] = kTailStart;
+            for (std::size_t i = 2; i < 128; ++i) {
+                t.x[i] = std::sqrt(-2 * std::log(kLayerArea / t.x[i - 1] + f));
+                f = std::exp(-0.5 * t.x[i] * t.x[i]);
+            }
+            t.x[128] = 0;
+            for (std::size_t i = 0; i < 128; ++i) t.ratio[i] = t.x[i + 1] / t.x[i];
+            return t;
+        }();
+        return z;
+    }
+    /// The draw of 99% of cases from 64 random bits, in one step: false if those bits need the slow path.
+    bool fast(std::uint64_t bits, double& out) const {
+        const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
+        const auto i = static_cast<std::size_t>(bits & 0x7F);  // the layer, from bits u does not use
+        if (std::abs(u) >= ratio[i]) return false;
+        out = u * x[i];
+        return true;
+    }
+};
+
 template <class Engine>
 class BasicRandom {
 public:
@@ -42,12 +75,13 @@ public:
     /// Standard normal, by the ziggurat method (Marsaglia and Tsang, in Doornik's 128-layer form): exact, and one
     /// draw from the engine in 99% of calls.
     double gaussian() {
-        const Ziggurat& z = ziggurat();
+        const Ziggurat& z = Ziggurat::get();
         while (true) {
             const std::uint64_t bits = engine_();
+            double fast = 0;
+            if (z.fast(bits, fast)) return fast;
             const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
-            const auto i = static_cast<std::size_t>(bits & 0x7F);  // the layer, from bits u does not use
-            if (std::abs(u) < z.ratio[i]) return u * z.x[i];
+            const auto i = static_cast<std::size_t>(bits & 0x7F);
             if (i == 0) return tail(u < 0);
             const double x = u * z.x[i];
             const double f0 = std::exp(-0.5 * (z.x[i] * z.x[i] - x * x));
@@ -57,38 +91,15 @@ public:
     }
 
 private:
-    static constexpr double kTailStart = 3.442619855899;     // where the base layer's tail begins
-    static constexpr double kLayerArea = 9.91256303526217e-3;  // the area of each of the 128 layers
-
-    struct Ziggurat {
-        std::array<double, 129> x{};      // layer edges, x[1] = kTailStart down to x[128] = 0
-        std::array<double, 128> ratio{};  // x[i + 1] / x[i]: below it, a draw is inside the layer's core
-    };
-    static const Ziggurat& ziggurat() {
-        static const Ziggurat z = [] {
-            Ziggurat t;
-            double f = std::exp(-0.5 * kTailStart * kTailStart);
-            t.x[0] = kLayerArea / f;
-            t.x[1] = kTailStart;
-            for (std::size_t i = 2; i < 128; ++i) {
-                t.x[i] = std::sqrt(-2 * std::log(kLayerArea / t.x[i - 1] + f));
-                f = std::exp(-0.5 * t.x[i] * t.x[i]);
-            }
-            t.x[128] = 0;
-            for (std::size_t i = 0; i < 128; ++i) t.ratio[i] = t.x[i + 1] / t.x[i];
-            return t;
-        }();
-        return z;
-    }
     // Beyond kTailStart: Marsaglia's exact method for the normal tail.
     double tail(bool negative) {
         double x = 0;
         double y = 0;
         do {
-            x = std::log1p(-uniform()) / kTailStart;
+            x = std::log1p(-uniform()) / Ziggurat::kTailStart;
             y = std::log1p(-uniform());
         } while (-2 * y < x * x);
-        return negative ? x - kTailStart : kTailStart - x;
+        return negative ? x - Ziggurat::kTailStart : Ziggurat::kTailStart - x;
     }
 
     Engine engine_;

@@ -167,6 +167,7 @@ private:
     std::vector<std::uint32_t> hot_;
     std::uint64_t seed_;
     Random noise_rng_;
+    const Ziggurat& zigzag_;
     double now_ = 0;
     double next_background_ = kNever;  // the next noise event of each merged Poisson process
     double next_hot_ = kNever;
@@ -178,7 +179,8 @@ private:
 /// The readout bus: takes events in arrival order, returns them with readout timestamps.
 class Readout {
 public:
-    explicit Readout(const SensorModel& model, int width) : model_(model), width_(width) {}
+    explicit Readout(const SensorModel& model, int width)
+        : model_(model), width_(width), reciprocal_(width <= 2048 ? ((std::uint64_t{1} << 32) + width - 1) / width : 0) {}
     /// `events` sorted by arrival; appends what is read out to `out`.
     void read(std::span<const PendingEvent> events, std::vector<EventCD>& out);
     [[nodiscard]] const SensorCounts& counts() const { return counts_; }
@@ -186,6 +188,7 @@ public:
 private:
     SensorModel model_;
     int width_;
+    std::uint64_t reciprocal_;  // ceil(2^32 / width), or 0 for sensors wider than 2048
     std::int64_t free_at_ps_ = std::numeric_limits<std::int64_t>::min();  // when the bus can read the next event
     std::vector<std::int64_t> in_queue_;  // readout times (ps) of the events queued, oldest first
     std::size_t queue_head_ = 0;
