@@ -134,24 +134,28 @@ void PixelArray::take(Pixel& px, const Light& light, double t) {
     px.just_fired = false;
 }
 
-const PixelArray::Light* PixelArray::next_step(std::uint32_t slot, const Pixel& px, double& when) const {
+void PixelArray::find_step(std::uint32_t slot, Pixel& px) const {
     const std::uint32_t n = first_[slot + 1] - first_[slot];
-    if (period_ > 0) {
-        if (n == 1) {  // constant
-            when = kNever;
-            return nullptr;
-        }
-        const Light& light = lights_[first_[slot] + px.step % n];
-        when = origin_ + static_cast<double>(base_period_ + px.step / n) * period_ + light.offset;
-        return &light;
+    if (period_ > 0 && n == 1) {  // constant
+        px.step_at = kNever;
+        return;
     }
-    if (px.step >= n) {
-        when = kNever;
-        return nullptr;
+    if (period_ == 0 && px.step >= n) {
+        px.step_at = kNever;
+        return;
     }
-    const Light& light = lights_[first_[slot] + px.step];
-    when = origin_ + light.offset;
-    return &light;
+    const double offset = lights_[first_[slot] + px.step].offset;
+    px.step_at = period_ > 0 ? origin_ + static_cast<double>(base_period_ + px.period) * period_ + offset
+                             : origin_ + offset;
+}
+
+void PixelArray::next_step(std::uint32_t slot, Pixel& px) const {
+    ++px.step;
+    if (period_ > 0 && px.step == first_[slot + 1] - first_[slot]) {
+        px.step = 0;
+        ++px.period;
+    }
+    find_step(slot, px);
 }
 
 void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
@@ -198,10 +202,16 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
         // The pixel's next step is its first at or after now; the light before it is what it sees now.
         Pixel& px = pixels_[j];
         const std::uint32_t count = first_[j + 1] - first_[j];
-        px.step = period_ > 0 ? count : 1;
-        double when = 0;
-        while (next_step(j, px, when) != nullptr && when < now_) ++px.step;
-        const std::uint32_t current = period_ > 0 ? (px.step + count - 1) % count : px.step - 1;
+        // Periodic: start from the period before the one holding now (base_period_), whose last step is before
+        // now; otherwise from the first step after the start.
+        px.step = period_ > 0 ? 0 : 1;
+        px.period = 0;
+        find_step(j, px);
+        std::uint32_t current = period_ > 0 ? count - 1 : 0;
+        while (px.step_at < now_) {
+            current = px.step;
+            next_step(j, px);
+        }
         const Light& light = lights_[first_[j] + current];
         if (!started_) {  // at rest
             px.t = now_;
@@ -288,7 +298,7 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
 
     // `remaining` is exp(-(until - t) / tau), kept up to date as t moves so that a crossing after `until` costs no
     // logarithm: the crossing comes at t + tau log(ratio), before `until` when ratio * remaining < 1.
-    double remaining = std::exp(-(until - px.t) / px.tau);
+    double remaining = std::exp(static_cast<float>(-(until - px.t) / px.tau));  // float: ample
     while (true) {
         if (px.blind) {
             if (px.wake >= until) break;
@@ -324,13 +334,11 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
     for (std::uint32_t j = 0; j < n; ++j) {
         Pixel& px = pixels_[j];
         const std::uint32_t pixel = pixel_of_[j];
-        while (true) {
-            double when = 0;
-            const Light* light = next_step(j, px, when);
-            if (!(when < t1)) break;
+        while (px.step_at < t1) {
+            const double when = px.step_at;
             relax(px, pixel, when, out);
-            take(px, *light, when);
-            ++px.step;
+            take(px, lights_[first_[j] + px.step], when);
+            next_step(j, px);
         }
         relax(px, pixel, t1, out);
     }

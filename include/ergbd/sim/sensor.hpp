@@ -131,9 +131,11 @@ private:
         double level = 0;         // the reference: log level of the last reset
         double wake = 0;          // when a blind pixel's refractory period ends
         double target = 0;        // the current light
+        double step_at = 0;       // when the next step comes (infinity if none)
         float tau = 0;
         float refractory_decay = 0;
-        std::uint32_t step = 0;   // the next step to take, counted over periods
+        std::uint32_t step = 0;   // the next step to take, in this slot's list
+        std::uint32_t period = 0;  // periodic: its period, counted from base_period_
         std::uint32_t fired = 0;  // events so far: with the pixel, the key of each event's latency draw
         float on = 0.25f;         // this pixel's thresholds
         float off = 0.25f;
@@ -144,8 +146,10 @@ private:
 
     [[nodiscard]] Light prepare(double offset, float irradiance) const;
     static void take(Pixel& px, const Light& light, double t);
-    /// The pixel's next step and its absolute time (kNever if none).
-    [[nodiscard]] const Light* next_step(std::uint32_t slot, const Pixel& px, double& when) const;
+    /// Sets px.step_at from px.step and px.period.
+    void find_step(std::uint32_t slot, Pixel& px) const;
+    /// Moves px to its following step.
+    void next_step(std::uint32_t slot, Pixel& px) const;
     /// Fires the pixel's events under its current light until `until`, and brings its state there.
     void relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out);
     void add_noise(double t1, std::vector<PendingEvent>& out);
@@ -161,7 +165,7 @@ private:
     // The schedule, in slot order.
     double origin_ = 0;
     double period_ = 0;
-    std::int64_t base_period_ = 0;  // periodic: step k of a slot is in period base_period_ + k / (its step count)
+    std::int64_t base_period_ = 0;  // periodic: the period pixels count theirs from
     std::vector<std::uint32_t> first_;  // per slot, into lights_
     std::vector<Light> lights_;
     std::vector<std::uint32_t> hot_;
