@@ -7,3 +7,12 @@ if(ERGBD_BUILD_TESTS)
   set_tests_properties(example_summarize PROPERTIES
     PASS_REGULAR_EXPRESSION "1280x720, 82469 CD events \\(41439 ON\\), 2 trigger edges over 1251317 us")
 endif()
+
+add_executable(simulate simulate.cpp)
+target_link_libraries(simulate PRIVATE ergbd::ergbd)
+target_compile_options(simulate PRIVATE ${ERGBD_WARNINGS})
+if(ERGBD_BUILD_TESTS)
+  # 19 scans of 495 us from t = 1 ms; the last one's ID starts at 9910 us and ends after 10 ms: 18 x 4 + 1 edges.
+  add_test(NAME example_simulate COMMAND simulate ${CMAKE_CURRENT_BINARY_DIR}/simulated.raw)
+  set_tests_properties(example_simulate PROPERTIES PASS_REGULAR_EXPRESSION "73 trigger edges, 19 scans")
+endif()

@@ -27,12 +27,26 @@ Eigen::Vector2d Intrinsics::project(const Eigen::Vector3d& p) const {
 }
 
 Eigen::Vector3d Intrinsics::ray(double u, double v) const {
+    // Undistortion by Newton's method on distort(xy) = target: three or four steps to machine precision for real
+    // lenses' distortion, where the plain fixed-point iteration needs a dozen.
     const Eigen::Vector2d target((u - cx) / fx, (v - cy) / fy);
+    const double k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3], k3 = dist[4];
     Eigen::Vector2d xy = target;
-    for (int i = 0; i < 20; ++i) {  // converges for the mild distortion of real lenses
-        const Eigen::Vector2d step = target - distort(xy);
-        xy += step;
-        if (step.squaredNorm() < 1e-24) break;
+    for (int i = 0; i < 20; ++i) {
+        const double x = xy.x();
+        const double y = xy.y();
+        const double r2 = x * x + y * y;
+        const double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+        const double dradial = k1 + 2 * k2 * r2 + 3 * k3 * r2 * r2;  // d radial / d r2
+        const Eigen::Vector2d error = distort(xy) - target;
+        const double jxx = radial + 2 * x * x * dradial + 2 * p1 * y + 6 * p2 * x;
+        const double jxy = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y;
+        const double jyy = radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x;
+        const double det = jxx * jyy - jxy * jxy;
+        if (det == 0) break;
+        const Eigen::Vector2d step((jyy * error.x() - jxy * error.y()) / det, (jxx * error.y() - jxy * error.x()) / det);
+        xy -= step;
+        if (step.squaredNorm() < 1e-26) break;
     }
     return {xy.x(), xy.y(), 1.0};
 }

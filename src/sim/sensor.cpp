@@ -94,13 +94,22 @@ PixelArray::PixelArray(const SensorModel& model, int width, int height, std::uin
     }
 }
 
-timestamp_us PixelArray::arrival(double t_fire, std::uint32_t pixel, std::uint32_t n) const {
+namespace {
+
+// The normal draw of KeyedRandom(key) beyond its one-step case: out of line, so that the common case stays small.
+[[gnu::noinline]] double keyed_gaussian(std::uint64_t key) {
+    return KeyedRandom(key).gaussian();
+}
+
+}  // namespace
+
+inline timestamp_us PixelArray::arrival(double t_fire, std::uint32_t pixel, std::uint32_t n) const {
     double latency = model_.latency_us;
     if (model_.jitter_us > 0) {
         // KeyedRandom(key).gaussian(), with its one-step case inline.
         const std::uint64_t key = seed_ ^ ((std::uint64_t{pixel} << 32) | n) * 0xD1B54A32D192ED03ULL;
         double g = 0;
-        if (!zigzag_.fast(SplitMix64(key)(), g)) g = KeyedRandom(key).gaussian();
+        if (!zigzag_.fast(SplitMix64(key)(), g)) [[unlikely]] g = keyed_gaussian(key);
         latency = std::max(0.0, latency + model_.jitter_us * g);
     }
     return static_cast<timestamp_us>((t_fire + latency) + 0.5);

@@ -31,7 +31,7 @@ namespace ergbd::sim {
 struct SimulationOptions {
     double duration_s = 0.1;  ///< rig time simulated
     std::uint64_t seed = 1;   ///< everything random (mismatch, noise, latency, trigger jitter) follows from it
-    SensorModel sensor;
+    SensorModel sensor{};
     int samples_per_side = 3;           ///< sub-pixel rays per pixel side (pattern edges, partial coverage)
     double trigger_jitter_us = 0;       ///< Gaussian sigma on each TRIG_OUT edge
     /// Moving scenes are re-rendered this often (each render at its step's middle), with this many rays a side.
