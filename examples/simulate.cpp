@@ -13,12 +13,14 @@ int main(int argc, char** argv) {
     const auto rig = ergbd::rig::default_rig();
     const auto sequence = ergbd::pattern::make_sequence(ergbd::pattern::parse_sequence_name("M2L1"));
     ergbd::sim::Simulator sim(ergbd::sim::builtin_scene("plane", 600), rig, sequence, {.duration_s = 0.01});
-    auto writer = ergbd::open_writer(path, ergbd::EventFormat::Evt2, {.geometry = {rig.camera.width, rig.camera.height}});
+    auto writer =
+        ergbd::open_writer(path, ergbd::EventFormat::Evt2, {.geometry = {rig.camera.width, rig.camera.height}});
     ergbd::EventBatch batch;
     while (sim.next(batch)) writer->write(batch);  // one scan per batch, CD events and trigger edges in time order
     writer->close();
     const auto c = sim.counts();
     std::printf("%s: %llu CD events (%llu generated, %llu dropped by the bus), %llu trigger edges, %d scans\n", path,
                 static_cast<unsigned long long>(c.sensor.read_out), static_cast<unsigned long long>(c.sensor.generated),
-                static_cast<unsigned long long>(c.sensor.dropped), static_cast<unsigned long long>(c.triggers), c.scans);
+                static_cast<unsigned long long>(c.sensor.dropped), static_cast<unsigned long long>(c.triggers),
+                c.scans);
 }

@@ -89,9 +89,9 @@ void run_simulate(const SimulateOptions& o) {
     row("scans", fmt::format("{} of {:.3f} ms", c.scans, static_cast<double>(seq.duration_us) / 1000.0));
     row("events", fmt::format("{} recorded ({}), {} triggers", with_commas(c.sensor.read_out),
                               human_rate(static_cast<double>(c.sensor.read_out) / duration), with_commas(c.triggers)));
-    row("generated", fmt::format("{} by the pixels ({}), {} of them noise", with_commas(c.sensor.generated),
-                                 human_rate(static_cast<double>(c.sensor.generated) / duration),
-                                 with_commas(c.sensor.noise)));
+    row("generated",
+        fmt::format("{} by the pixels ({}), {} of them noise", with_commas(c.sensor.generated),
+                    human_rate(static_cast<double>(c.sensor.generated) / duration), with_commas(c.sensor.noise)));
     const double generated = std::max<double>(1.0, static_cast<double>(c.sensor.generated));
     row("readout", fmt::format("{} delayed by the bus ({:.1f}%), {} dropped ({:.1f}%), {} in flight at the end",
                                with_commas(c.sensor.delayed), 100.0 * static_cast<double>(c.sensor.delayed) / generated,
@@ -118,16 +118,17 @@ void add_simulate_command(CLI::App& app) {
     auto o = std::make_shared<SimulateOptions>();
     CLI::App* cmd = app.add_subcommand(
         "simulate", "Simulate the rig (projector, scene, event camera) into a recording with ground truth");
-    cmd->footer(fmt::format(
-        "SCENE is a built-in name ({}) or a YAML file; SEQUENCE a sequence name or YAML file as for "
-        "'ergbd patterns'. Writes to DIR: recording.raw (EVT 2.0 or 3.0, triggers on channel 0), rig.yaml, "
-        "ground truth (depth.png in mm and depth.tiff in float mm, albedo.png, projector_x/y.tiff, "
-        "projector_column.png, depth_pattern.png, visible.png; for moving scenes also per scan in scans/), "
-        "preview_scene.png, preview_events.png and manifest.json. docs/simulator.md describes the models, every parameter and the files.\n\n"
-        "Examples:\n  ergbd simulate --out out/sim\n"
-        "  ergbd simulate --scene plane --depth 800 --sequence M3D45 --duration 0.5 --out out/plane\n"
-        "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal",
-        fmt::join(sim::builtin_scene_names(), ", ")));
+    cmd->footer(
+        fmt::format("SCENE is a built-in name ({}) or a YAML file; SEQUENCE a sequence name or YAML file as for "
+                    "'ergbd patterns'. Writes to DIR: recording.raw (EVT 2.0 or 3.0, triggers on channel 0), rig.yaml, "
+                    "ground truth (depth.png in mm and depth.tiff in float mm, albedo.png, projector_x/y.tiff, "
+                    "projector_column.png, depth_pattern.png, visible.png; for moving scenes also per scan in scans/), "
+                    "preview_scene.png, preview_events.png and manifest.json. docs/simulator.md describes the models, "
+                    "every parameter and the files.\n\n"
+                    "Examples:\n  ergbd simulate --out out/sim\n"
+                    "  ergbd simulate --scene plane --depth 800 --sequence M3D45 --duration 0.5 --out out/plane\n"
+                    "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal",
+                    fmt::join(sim::builtin_scene_names(), ", ")));
     cmd->add_option("--scene", o->scene, "Built-in scene name or scene YAML file")->capture_default_str();
     cmd->add_option("--sequence", o->sequence, "Sequence name or YAML file")->capture_default_str();
     cmd->add_option("--rig", o->rig, "Rig YAML file (default: the built-in rig)");

@@ -44,7 +44,8 @@ Eigen::Vector3d Intrinsics::ray(double u, double v) const {
         const double jyy = radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x;
         const double det = jxx * jyy - jxy * jxy;
         if (det == 0) break;
-        const Eigen::Vector2d step((jyy * error.x() - jxy * error.y()) / det, (jxx * error.y() - jxy * error.x()) / det);
+        const Eigen::Vector2d step((jyy * error.x() - jxy * error.y()) / det,
+                                   (jxx * error.y() - jxy * error.x()) / det);
         xy -= step;
         if (step.squaredNorm() < 1e-26) break;
     }

@@ -92,8 +92,8 @@ public:
         cv::resize(ramp_colour, ramp_colour, cv::Size(colour.cols, 8), 0, 0, cv::INTER_NEAREST);
         ramp_colour.copyTo(out(cv::Rect(0, colour.rows, colour.cols, 8)));
         const auto text = [&](const std::string& s, int x) {
-            cv::putText(out, s, cv::Point(x, colour.rows + bar - 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                        cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+            cv::putText(out, s, cv::Point(x, colour.rows + bar - 5), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0),
+                        1, cv::LINE_AA);
         };
         text("first ON event: 0 ms", 4);
         text(fmt::format("{:.2f} ms (scan from t = {} us)", span / 1000.0, t0_), colour.cols / 2);
@@ -242,9 +242,13 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
     const SimulationCounts& c = run.counts;
     nlohmann::json manifest = {
         {"ergbd_version", kVersion},
-        {"recording", {{"file", "recording.raw"}, {"format", std::string(format_name(output.format))},
-                       {"width", rig.camera.width}, {"height", rig.camera.height},
-                       {"duration_us", sim.end_us()}, {"trigger_channel", 0}}},
+        {"recording",
+         {{"file", "recording.raw"},
+          {"format", std::string(format_name(output.format))},
+          {"width", rig.camera.width},
+          {"height", rig.camera.height},
+          {"duration_us", sim.end_us()},
+          {"trigger_channel", 0}}},
         {"seed", options.seed},
         {"duration_s", options.duration_s},
         {"samples_per_side", options.samples_per_side},
@@ -254,9 +258,15 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
         {"scene", scene_json(scene)},
         {"sensor", sensor_json(options.sensor)},
         {"sequence", nlohmann::json::parse(pattern::sequence_json(sequence))},
-        {"counts", {{"generated", c.sensor.generated}, {"noise", c.sensor.noise}, {"delayed", c.sensor.delayed},
-                    {"dropped", c.sensor.dropped}, {"read_out", c.sensor.read_out}, {"in_flight", c.in_flight},
-                    {"triggers", c.triggers}, {"scans", c.scans}}},
+        {"counts",
+         {{"generated", c.sensor.generated},
+          {"noise", c.sensor.noise},
+          {"delayed", c.sensor.delayed},
+          {"dropped", c.sensor.dropped},
+          {"read_out", c.sensor.read_out},
+          {"in_flight", c.in_flight},
+          {"triggers", c.triggers},
+          {"scans", c.scans}}},
         {"preview_events_scan", preview_scan},
         {"scan_ground_truth", scans_written},  // moving scenes: scans/scan_NNNNN_{depth,depth_pattern,visible}.png
     };

@@ -5,13 +5,13 @@
 #include <set>
 #include <stdexcept>
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 #include <Eigen/Geometry>
+#include <assimp/Importer.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 namespace ergbd::sim {
 namespace {
@@ -64,8 +64,10 @@ Eigen::Vector3f Object::albedo_at(unsigned triangle, float b1, float b2) const {
     const Eigen::Vector2f p = (1 - b1 - b2) * uv[static_cast<std::size_t>(t[0])] +
                               b1 * uv[static_cast<std::size_t>(t[1])] + b2 * uv[static_cast<std::size_t>(t[2])];
     // Bilinear, clamped at the edges.
-    const float x = std::clamp(p.x() * static_cast<float>(texture.cols) - 0.5f, 0.0f, static_cast<float>(texture.cols - 1));
-    const float y = std::clamp(p.y() * static_cast<float>(texture.rows) - 0.5f, 0.0f, static_cast<float>(texture.rows - 1));
+    const float x =
+        std::clamp(p.x() * static_cast<float>(texture.cols) - 0.5f, 0.0f, static_cast<float>(texture.cols - 1));
+    const float y =
+        std::clamp(p.y() * static_cast<float>(texture.rows) - 0.5f, 0.0f, static_cast<float>(texture.rows - 1));
     const int x0 = static_cast<int>(x);
     const int y0 = static_cast<int>(y);
     const int x1 = std::min(x0 + 1, texture.cols - 1);
@@ -115,7 +117,8 @@ Object make_plane(const std::string& name, const Eigen::Vector3d& center, const 
     const Eigen::Vector3d down = right.cross(n);
     for (const Eigen::Vector3f& p : o.vertices) {
         const Eigen::Vector3d d = p.cast<double>() - center;
-        o.uv.emplace_back(static_cast<float>(d.dot(right) / width + 0.5), static_cast<float>(d.dot(down) / height + 0.5));
+        o.uv.emplace_back(static_cast<float>(d.dot(right) / width + 0.5),
+                          static_cast<float>(d.dot(down) / height + 0.5));
     }
     return o;
 }
@@ -241,7 +244,8 @@ Object load_mesh(const std::string& name, const std::filesystem::path& path, dou
         for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
             const aiFace& face = mesh->mFaces[f];
             if (face.mNumIndices != 3) continue;  // points and lines
-            o.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+            o.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
+                                     base + static_cast<int>(face.mIndices[1]),
                                      base + static_cast<int>(face.mIndices[2]));
         }
     }
@@ -296,16 +300,17 @@ Scene builtin_scene(const std::string& name, double depth_mm) {
         // A table top 90 mm below the optical axis, a wall behind, the bunny (150 mm tall) on the table left of
         // centre and a small colour checker (20 mm patches) standing on it to the right.
         const double table_y = 90;
+        scene.objects.push_back(make_plane("wall", {0, 0, depth_mm + 300}, toward_camera, 5 * depth_mm, 4 * depth_mm,
+                                           {0.55f, 0.55f, 0.5f}));
         scene.objects.push_back(
-            make_plane("wall", {0, 0, depth_mm + 300}, toward_camera, 5 * depth_mm, 4 * depth_mm, {0.55f, 0.55f, 0.5f}));
-        scene.objects.push_back(make_plane("table", {0, table_y, depth_mm}, {0, -1, 0}, 4 * depth_mm, 600,
-                                           {0.42f, 0.3f, 0.2f}));
+            make_plane("table", {0, table_y, depth_mm}, {0, -1, 0}, 4 * depth_mm, 600, {0.42f, 0.3f, 0.2f}));
         // The bunny's file has y up: turn it half a turn about x, so that it stands in the camera frame (y down),
         // and a little about the vertical to show its side.
         const Eigen::AngleAxisd turn(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()) *
                                      Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()));
         const Eigen::Vector3d upright = turn.angle() * turn.axis();
-        Object bunny = load_mesh("bunny", bunny_mesh_path(), 1.0, Eigen::Vector3d::Zero(), upright, {0.8f, 0.78f, 0.72f});
+        Object bunny =
+            load_mesh("bunny", bunny_mesh_path(), 1.0, Eigen::Vector3d::Zero(), upright, {0.8f, 0.78f, 0.72f});
         Eigen::AlignedBox3f box;
         for (const auto& v : bunny.vertices) box.extend(v);
         const float s = 150.0f / box.sizes().y();
@@ -321,8 +326,8 @@ Scene builtin_scene(const std::string& name, double depth_mm) {
         for (int i = 0; i < 24; ++i) {
             const double x = 120 + (i % 6 - 2.5) * 22.0;
             const double y = chart_bottom - 45 + (i / 6 - 1.5) * 22.0;
-            scene.objects.push_back(make_plane(fmt::format("patch {}", i + 1), {x, y, depth_mm - 21}, toward_camera,
-                                               19, 19, srgb_to_linear(patches[static_cast<std::size_t>(i)])));
+            scene.objects.push_back(make_plane(fmt::format("patch {}", i + 1), {x, y, depth_mm - 21}, toward_camera, 19,
+                                               19, srgb_to_linear(patches[static_cast<std::size_t>(i)])));
         }
     } else if (name == "ball") {
         // A 40 mm ball thrown from the left across the view before a wall: up at 1.5 m/s, right at 1.2 m/s, falling
@@ -387,8 +392,8 @@ Motion load_motion(const YAML::Node& n, const Object& object, const std::string&
             if (!k["t"]) throw std::runtime_error(fmt::format("{}: keyframe: expected its time 't' (s)", where));
             f.t_s = k["t"].as<double>();
             if (!m.keyframes.empty() && !(f.t_s > m.keyframes.back().t_s)) {
-                throw std::runtime_error(fmt::format("{}: keyframe at {} s: expected after {} s", where, f.t_s,
-                                                     m.keyframes.back().t_s));
+                throw std::runtime_error(
+                    fmt::format("{}: keyframe at {} s: expected after {} s", where, f.t_s, m.keyframes.back().t_s));
             }
             if (k["translation"]) f.translation = vec3(k["translation"], where + ": translation");
             if (k["rotation_deg"]) f.rotation = rotation_deg(k["rotation_deg"], where + ": rotation_deg");
@@ -446,7 +451,8 @@ Scene load_scene(const std::filesystem::path& path) {
                 scene.objects.push_back(load_mesh(
                     name, path.parent_path() / o["file"].as<std::string>(), o["scale"] ? o["scale"].as<double>() : 1.0,
                     o["center"] ? vec3(o["center"], where + ": center") : Eigen::Vector3d::Zero(),
-                    o["rotation_deg"] ? rotation_deg(o["rotation_deg"], where + ": rotation_deg") : Eigen::Vector3d::Zero(),
+                    o["rotation_deg"] ? rotation_deg(o["rotation_deg"], where + ": rotation_deg")
+                                      : Eigen::Vector3d::Zero(),
                     albedo));
             } else {
                 throw std::runtime_error(

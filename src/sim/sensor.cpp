@@ -63,7 +63,7 @@ LightSchedule LightSchedule::constant(std::size_t pixels, float irradiance) {
 }
 
 PixelArray::PixelArray(const SensorModel& model, int width, int height, std::uint64_t seed)
-    : model_(model), seed_(seed), noise_rng_(seed ^ 0x6e6f697365ULL), zigzag_(Ziggurat::get()) {
+    : model_(model), seed_(seed), noise_rng_(seed ^ 0x6e6f697365ULL), ziggurat_(Ziggurat::get()) {
     Random rng(seed);
     const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
     if (width < 1 || height < 1 || n > PendingEvent::kMaxPixels) {
@@ -109,7 +109,8 @@ inline timestamp_us PixelArray::arrival(double t_fire, std::uint32_t pixel, std:
         // KeyedRandom(key).gaussian(), with its one-step case inline.
         const std::uint64_t key = seed_ ^ ((std::uint64_t{pixel} << 32) | n) * 0xD1B54A32D192ED03ULL;
         double g = 0;
-        if (!zigzag_.fast(SplitMix64(key)(), g)) [[unlikely]] g = keyed_gaussian(key);
+        if (!ziggurat_.fast(SplitMix64(key)(), g)) [[unlikely]]
+            g = keyed_gaussian(key);
         latency = std::max(0.0, latency + model_.jitter_us * g);
     }
     return static_cast<timestamp_us>((t_fire + latency) + 0.5);
@@ -154,8 +155,8 @@ void PixelArray::find_step(std::uint32_t slot, Pixel& px) const {
         return;
     }
     const double offset = lights_[first_[slot] + px.step].offset;
-    px.step_at = period_ > 0 ? origin_ + static_cast<double>(base_period_ + px.period) * period_ + offset
-                             : origin_ + offset;
+    px.step_at =
+        period_ > 0 ? origin_ + static_cast<double>(base_period_ + px.period) * period_ + offset : origin_ + offset;
 }
 
 void PixelArray::next_step(std::uint32_t slot, Pixel& px) const {
@@ -171,13 +172,16 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
     const std::size_t n = pixels_.size();
     if (schedule.start.size() != n || schedule.first.size() != n + 1 || schedule.first.front() != 0 ||
         schedule.first.back() != schedule.steps.size()) {
-        throw std::invalid_argument(fmt::format("light schedule for {} pixels: expected {} start values and {} step "
-                                                "offsets ending at the {} steps",
-                                                n, schedule.start.size(), n + 1, schedule.steps.size()));
+        throw std::invalid_argument(
+            fmt::format("light schedule for {} pixels: expected {} start values and {} step "
+                        "offsets ending at the {} steps",
+                        n, schedule.start.size(), n + 1, schedule.steps.size()));
     }
     if (!(schedule.period_us >= 0) || !std::isfinite(schedule.origin_us)) {
-        throw std::invalid_argument(fmt::format("light schedule origin {} us, period {} us: expected finite, period "
-                                                ">= 0", schedule.origin_us, schedule.period_us));
+        throw std::invalid_argument(
+            fmt::format("light schedule origin {} us, period {} us: expected finite, period "
+                        ">= 0",
+                        schedule.origin_us, schedule.period_us));
     }
     if (!started_) now_ = t0;
     origin_ = schedule.origin_us;
@@ -190,7 +194,8 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
         const std::uint32_t i = pixel_of_[j];
         const std::uint32_t b = schedule.first[i];
         const std::uint32_t e = schedule.first[i + 1];
-        if (e < b) throw std::invalid_argument(fmt::format("light schedule: pixel {}'s steps end before they start", i));
+        if (e < b)
+            throw std::invalid_argument(fmt::format("light schedule: pixel {}'s steps end before they start", i));
         // The start comes first: at offset 0 of every period, or before everything.
         if (period_ == 0 || b == e || schedule.steps[b].offset_us > 0) {
             lights_.push_back(prepare(period_ > 0 ? 0.0 : -kNever, schedule.start[i]));
@@ -308,31 +313,68 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
     // `remaining` is exp(-(until - t) / tau), kept up to date as t moves so that a crossing after `until` costs no
     // logarithm: the crossing comes at t + tau log(ratio), before `until` when ratio * remaining < 1.
     double remaining = std::exp(static_cast<float>(-(until - px.t) / px.tau));  // float: ample
-    while (true) {
-        if (px.blind) {
-            if (px.wake >= until) break;
-            const double decay = px.just_fired ? px.refractory_decay : std::exp(-(px.wake - px.t) / px.tau);
-            px.deviation *= decay;
-            remaining /= decay;
-            wake();
+    if (px.blind) {
+        if (px.wake >= until) {
+            px.deviation *= remaining;
+            px.t = until;
+            px.just_fired = false;  // the decay to the wake is no longer the whole refractory period's
+            return;
         }
-        const bool up = px.target > px.level + px.on;
-        if (!up && !(px.target < px.level - px.off)) break;
-        const double crossing = up ? px.level + px.on : px.level - px.off;
-        const double ratio = px.deviation / (crossing - px.target);
-        double t_fire = px.t;  // at once if the filtered value is already there
+        const double decay = px.just_fired ? px.refractory_decay : std::exp(-(px.wake - px.t) / px.tau);
+        px.deviation *= decay;
+        remaining /= decay;
+        wake();
+    }
+    // The event loop, on local copies (the events' vector could alias the pixel for all the compiler knows): fire,
+    // then at once the wake when it comes before `until`.
+    const double target = px.target;
+    const double tau = px.tau;
+    const double refractory_decay = px.refractory_decay;
+    const double on = px.on;
+    const double off = px.off;
+    double level = px.level;
+    double deviation = px.deviation;
+    double t = px.t;
+    while (true) {
+        const bool up = target > level + on;
+        if (!up && !(target < level - off)) break;
+        const double crossing = up ? level + on : level - off;
+        const double ratio = deviation / (crossing - target);
+        double t_fire = t;  // at once if the filtered value is already there
         if (ratio > 1) {
             if (ratio * remaining >= 1) break;
-            t_fire += px.tau * static_cast<double>(std::log(static_cast<float>(ratio)));  // float: ample for times
+            t_fire += tau * static_cast<double>(std::log(static_cast<float>(ratio)));  // float: ample for times
             remaining *= ratio;
         }
-        px.deviation = crossing - px.target;
-        fire(t_fire, up, crossing);
+        // Without OFF events the pixel still follows the light down (as a high OFF threshold whose events are
+        // discarded would); only ON events are sent.
+        if (up || model_.off_events) {
+            out.push_back(PendingEvent::make(arrival(t_fire, pixel, px.fired++), pixel, up));
+            ++generated_;
+        }
+        deviation = crossing - target;
+        t = t_fire;
+        if (refractory <= 0) {
+            level = crossing;  // the reference is the crossing itself
+            continue;
+        }
+        const double wake_at = t_fire + refractory;
+        if (wake_at >= until) {
+            px.blind = true;
+            px.wake = wake_at;
+            break;
+        }
+        // The reset switch opens: the new reference is the light the pixel sees now (IEBCS).
+        deviation *= refractory_decay;
+        remaining /= refractory_decay;
+        t = wake_at;
+        level = target + deviation;
     }
-    px.deviation *= remaining;
+    px.level = level;
+    px.deviation = deviation * remaining;
     if (std::abs(px.deviation) < 1e-12) px.deviation = 0;  // at rest: later calls are cheap
     px.t = until;
-    px.just_fired = false;  // the decay to the wake is no longer the whole refractory period's
+    px.just_fired = false;  // a wake after `until` decays from there
 }
 
 void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
@@ -357,9 +399,8 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
 void Readout::read(std::span<const PendingEvent> events, std::vector<EventCD>& out) {
     // Bus time in picoseconds, in integers: 50 Mev/s is exactly 20 000 ps an event, and no rounding drift lets
     // an extra event into a microsecond.
-    const std::int64_t service_ps = std::isfinite(model_.readout_rate_ev_per_s)
-                                        ? std::llround(1e12 / model_.readout_rate_ev_per_s)
-                                        : 0;
+    const std::int64_t service_ps =
+        std::isfinite(model_.readout_rate_ev_per_s) ? std::llround(1e12 / model_.readout_rate_ev_per_s) : 0;
     for (const PendingEvent& e : events) {
         const timestamp_us arrival = e.arrival();
         const std::int64_t arrival_ps = arrival * 1'000'000;
@@ -381,8 +422,8 @@ void Readout::read(std::span<const PendingEvent> events, std::vector<EventCD>& o
         ++counts_.read_out;
         const std::uint32_t pixel = e.pixel();
         // y = pixel / width by a multiplication: exact for pixel < 2^21 and width <= 2^11 (n e < 2^32).
-        const auto y = static_cast<std::uint32_t>(
-            reciprocal_ != 0 ? (std::uint64_t{pixel} * reciprocal_) >> 32 : pixel / static_cast<std::uint32_t>(width_));
+        const auto y = static_cast<std::uint32_t>(reciprocal_ != 0 ? (std::uint64_t{pixel} * reciprocal_) >> 32
+                                                                   : pixel / static_cast<std::uint32_t>(width_));
         out.push_back({static_cast<std::uint16_t>(pixel - y * static_cast<std::uint32_t>(width_)),
                        static_cast<std::uint16_t>(y), e.p(), t});
     }

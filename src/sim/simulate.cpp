@@ -139,8 +139,8 @@ struct Simulator::Impl {
         }
         natives.emplace_back(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
         leds.push_back(pattern::Led::Off);
-        const CameraView view = render_view(moving ? scene.at(0) : scene, rig,
-                                            moving ? o.samples_per_side_dynamic : o.samples_per_side);
+        const CameraView view =
+            render_view(moving ? scene.at(0) : scene, rig, moving ? o.samples_per_side_dynamic : o.samples_per_side);
         irradiance = all_irradiance(view);
 
         timestamp_us offset = 0;
@@ -183,8 +183,8 @@ struct Simulator::Impl {
             for (const Interval& interval : timeline) cuts.push_back(scan_start(k) + interval.offset);
         }
         auto add_steps = [&](double step) {
-            for (auto c = static_cast<timestamp_us>(std::ceil(static_cast<double>(t0) / step) * step);
-                 c < t1; c = static_cast<timestamp_us>(std::llround(static_cast<double>(c) + step))) {
+            for (auto c = static_cast<timestamp_us>(std::ceil(static_cast<double>(t0) / step) * step); c < t1;
+                 c = static_cast<timestamp_us>(std::llround(static_cast<double>(c) + step))) {
                 cuts.push_back(c);
             }
         };
@@ -209,9 +209,9 @@ struct Simulator::Impl {
                 const double middle = (std::floor(static_cast<double>(a) / step) + 0.5) * step;
                 view_at(middle);
                 if (step_irradiance[static_cast<std::size_t>(state)].empty()) {
-                    step_irradiance[static_cast<std::size_t>(state)] = pattern_irradiance(
-                        *step_view, rig, scene, natives[static_cast<std::size_t>(state)],
-                        leds[static_cast<std::size_t>(state)]);
+                    step_irradiance[static_cast<std::size_t>(state)] =
+                        pattern_irradiance(*step_view, rig, scene, natives[static_cast<std::size_t>(state)],
+                                           leds[static_cast<std::size_t>(state)]);
                 }
                 light = &step_irradiance[static_cast<std::size_t>(state)];
                 if (flicker_on() && step_irradiance[static_cast<std::size_t>(dark)].empty()) {
@@ -221,7 +221,8 @@ struct Simulator::Impl {
                 ambient = &step_irradiance[static_cast<std::size_t>(dark)];
             }
             // Flicker scales the ambient part of the light.
-            const double m = flicker_on() ? scene.ambient_factor(1e-6 * 0.5 * static_cast<double>(a + cuts[c + 1])) : 1.0;
+            const double m =
+                flicker_on() ? scene.ambient_factor(1e-6 * 0.5 * static_cast<double>(a + cuts[c + 1])) : 1.0;
             std::vector<float> next(*light);
             if (m != 1.0) {
                 for (std::size_t i = 0; i < n; ++i) next[i] += static_cast<float>((m - 1.0) * (*ambient)[i]);
@@ -231,8 +232,7 @@ struct Simulator::Impl {
             } else {
                 for (std::size_t i = 0; i < n; ++i) {
                     if (next[i] != value[i]) {
-                        changes.push_back({static_cast<std::uint32_t>(i),
-                                           {static_cast<double>(a - t0), next[i]}});
+                        changes.push_back({static_cast<std::uint32_t>(i), {static_cast<double>(a - t0), next[i]}});
                     }
                 }
             }
@@ -295,8 +295,8 @@ struct Simulator::Impl {
         const auto ambient = static_cast<float>(scene.ambient);
         for (int y = 0; y < view.height; ++y) {
             for (int x = 0; x < view.width; ++x) {
-                const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) +
-                                      static_cast<std::size_t>(x);
+                const std::size_t i =
+                    static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + static_cast<std::size_t>(x);
                 if (gt.depth(y, x) > 0 && !std::isnan(gt.projector_x(y, x))) gt.visible(y, x) = 255;
                 double best = 0;
                 for (std::size_t p = 0; p < seq.patterns.size(); ++p) {

@@ -71,7 +71,12 @@ public:
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(scene_, &context, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
-        return {true, rh.ray.tfar, rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v,
+        return {true,
+                rh.ray.tfar,
+                rh.hit.geomID,
+                rh.hit.primID,
+                rh.hit.u,
+                rh.hit.v,
                 {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z}};
     }
     bool occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float distance) const {

@@ -61,9 +61,7 @@ TEST(Motion, KeyframesInterpolateAndHold) {
 
 class SceneFiles : public test::ScratchDir {
 protected:
-    void write(const std::string& name, const std::string& text) {
-        std::ofstream(path(name)) << text;
-    }
+    void write(const std::string& name, const std::string& text) { std::ofstream(path(name)) << text; }
 };
 
 // A unit cube in three formats; the scene scales it to 200 mm with its centre at 700 mm: its front face is at 600 mm.
@@ -73,8 +71,9 @@ TEST_F(SceneFiles, MeshesFromOffPlyAndObjFilesHaveTheirGeometry) {
     const int f[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
                           {2, 3, 7}, {2, 7, 6}, {1, 2, 6}, {1, 6, 5}, {0, 4, 7}, {0, 7, 3}};
     std::string off = "OFF\n8 12 0\n";
-    std::string ply = "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
-                      "element face 12\nproperty list uchar int vertex_indices\nend_header\n";
+    std::string ply =
+        "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 12\nproperty list uchar int vertex_indices\nend_header\n";
     std::string obj;
     for (const auto& p : v) {
         const std::string xyz = fmt::format("{} {} {}\n", p[0], p[1], p[2]);
@@ -91,9 +90,10 @@ TEST_F(SceneFiles, MeshesFromOffPlyAndObjFilesHaveTheirGeometry) {
     write("cube.ply", ply);
     write("cube.obj", obj);
     for (const char* file : {"cube.off", "cube.ply", "cube.obj"}) {
-        write("scene.yaml", fmt::format("objects:\n  - type: mesh\n    file: {}\n    scale: 200\n    center: [0, 0, 700]\n"
-                                        "    rotation_deg: [0, 0, 90]\n    albedo: [0.5, 0.5, 0.5]\n",
-                                        file));
+        write("scene.yaml",
+              fmt::format("objects:\n  - type: mesh\n    file: {}\n    scale: 200\n    center: [0, 0, 700]\n"
+                          "    rotation_deg: [0, 0, 90]\n    albedo: [0.5, 0.5, 0.5]\n",
+                          file));
         const Scene scene = load_scene(path("scene.yaml"));
         ASSERT_EQ(scene.objects.size(), 1u);
         EXPECT_EQ(scene.objects[0].triangles.size(), 12u) << file;
@@ -113,8 +113,9 @@ TEST_F(SceneFiles, TexturesGiveTheirColourToThePixelsThatSeeThem) {
     texture(1, 0) = {200, 0, 0};
     texture(1, 1) = {255, 255, 255};
     ASSERT_TRUE(cv::imwrite(path("checker.png").string(), texture));
-    write("scene.yaml", "objects:\n  - type: plane\n    center: [0, 0, 600]\n    normal: [0, 0, -1]\n"
-                        "    size: [400, 300]\n    texture: checker.png\n");
+    write("scene.yaml",
+          "objects:\n  - type: plane\n    center: [0, 0, 600]\n    normal: [0, 0, -1]\n"
+          "    size: [400, 300]\n    texture: checker.png\n");
     const Scene scene = load_scene(path("scene.yaml"));
     const rig::Rig rig = rig::default_rig();
     const CameraView view = render_view(scene, rig, 1);

@@ -14,9 +14,8 @@ namespace ergbd::sim {
 namespace {
 
 // Runs a pixel array through a list of (start time, irradiance for every pixel) steps, until t_end.
-std::vector<PendingEvent> run(const SensorModel& model, int pixels,
-                              const std::vector<std::pair<double, float>>& steps, double t_end,
-                              std::uint64_t seed = 1) {
+std::vector<PendingEvent> run(const SensorModel& model, int pixels, const std::vector<std::pair<double, float>>& steps,
+                              double t_end, std::uint64_t seed = 1) {
     PixelArray array(model, pixels, 1, seed);
     LightSchedule schedule = LightSchedule::constant(static_cast<std::size_t>(pixels), steps.front().second);
     schedule.origin_us = steps.front().first;
@@ -215,7 +214,7 @@ TEST(Random, GaussianDrawsHaveTheNormalsMomentsAndTails) {
         beyond_tail += std::abs(x) > 3.442619855899;
     }
     const double mean = sum / n;
-    EXPECT_NEAR(mean, 0, 0.003);                        // 4 standard errors
+    EXPECT_NEAR(mean, 0, 0.003);  // 4 standard errors
     EXPECT_NEAR(std::sqrt(sq / n - mean * mean), 1, 0.002);
     EXPECT_NEAR(beyond_1 / double(n), 0.317311, 0.0015);  // 2 P(Z > 1)
     EXPECT_NEAR(beyond_tail / double(n), 5.76e-4, 8e-5);  // 2 P(Z > 3.4426)

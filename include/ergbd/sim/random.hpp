@@ -30,7 +30,7 @@ private:
 struct Ziggurat {
     static constexpr double kTailStart = 3.442619855899;       // where the base layer's tail begins
     static constexpr double kLayerArea = 9.91256303526217e-3;  // the area of each of the 128 layers
-    std::array<double, 129> x{};      // layer edges, x[1] = kTailStart down to x[128] = 0
+    std::array<double, 129> x{};                               // layer edges, x[1] = kTailStart down to x[128] = 0
     std::array<double, 128> ratio{};  // x[i + 1] / x[i]: below it, a draw is inside the layer's core
 
     static const Ziggurat& get() {

@@ -28,20 +28,20 @@ namespace ergbd::sim {
 /// Every parameter of the pixels and the readout. The defaults are the reference conditions of this project's
 /// accuracy figures; docs/simulator.md says where each comes from.
 struct SensorModel {
-    double threshold_on = 0.25;          ///< log contrast (v2e 0.2, IEBCS 0.3-0.4)
+    double threshold_on = 0.25;  ///< log contrast (v2e 0.2, IEBCS 0.3-0.4)
     double threshold_off = 0.25;
-    double threshold_sigma = 0.03;       ///< per-pixel mismatch (v2e 0.03)
-    double refractory_us = 50;           ///< IEBCS 50-100 us
-    double latency_us = 197;             ///< fixed part; with the photoreceptor's ~3 us, 200 us at the projector's light
-    double jitter_us = 50;               ///< Gaussian sigma (IEBCS 10-50 us)
-    double tau_us = 20;                  ///< photoreceptor time constant at irradiance 1 (projector white at 600 mm)
-    double dark_irradiance = 0.005;      ///< added to the irradiance before the log; bounds tau in the dark
-    double background_rate_hz = 0.1;     ///< ON noise events per pixel per second (IEBCS 0.1 Hz)
-    double hot_pixel_fraction = 1e-4;    ///< pixels that fire noise far more often
+    double threshold_sigma = 0.03;     ///< per-pixel mismatch (v2e 0.03)
+    double refractory_us = 50;         ///< IEBCS 50-100 us
+    double latency_us = 197;           ///< fixed part; with the photoreceptor's ~3 us, 200 us at the projector's light
+    double jitter_us = 50;             ///< Gaussian sigma (IEBCS 10-50 us)
+    double tau_us = 20;                ///< photoreceptor time constant at irradiance 1 (projector white at 600 mm)
+    double dark_irradiance = 0.005;    ///< added to the irradiance before the log; bounds tau in the dark
+    double background_rate_hz = 0.1;   ///< ON noise events per pixel per second (IEBCS 0.1 Hz)
+    double hot_pixel_fraction = 1e-4;  ///< pixels that fire noise far more often
     double hot_pixel_rate_hz = 100;
-    bool off_events = true;              ///< false: OFF sensitivity at its minimum, as the paper's authors ran
-    double readout_rate_ev_per_s = 50e6; ///< what the bus reads out (a Gen3's USB link carries ~50 Mev/s)
-    std::size_t queue_capacity = 16384;  ///< events waiting: a full queue delays an event by ~330 us at 50 Mev/s
+    bool off_events = true;               ///< false: OFF sensitivity at its minimum, as the paper's authors ran
+    double readout_rate_ev_per_s = 50e6;  ///< what the bus reads out (a Gen3's USB link carries ~50 Mev/s)
+    std::size_t queue_capacity = 16384;   ///< events waiting: a full queue delays an event by ~330 us at 50 Mev/s
 
     /// Throws std::invalid_argument naming the first parameter out of range.
     void check() const;
@@ -66,16 +66,17 @@ struct PendingEvent {
 };
 
 struct SensorCounts {
-    std::uint64_t generated = 0;   ///< events the pixels fired (noise included)
-    std::uint64_t noise = 0;       ///< of which background and hot-pixel events
-    std::uint64_t delayed = 0;     ///< read out later than they arrived
-    std::uint64_t dropped = 0;     ///< lost to a full queue
+    std::uint64_t generated = 0;  ///< events the pixels fired (noise included)
+    std::uint64_t noise = 0;      ///< of which background and hot-pixel events
+    std::uint64_t delayed = 0;    ///< read out later than they arrived
+    std::uint64_t dropped = 0;    ///< lost to a full queue
     std::uint64_t read_out = 0;
 };
 
 /// Each pixel's irradiance over time, as steps: pixel i takes steps[first[i]] ... steps[first[i + 1] - 1], each from
-/// `origin + offset` on. With a period, the steps repeat every period (a static scene under a looping sequence);
-/// before its first step (or, periodic, its first step of each period) a pixel has `start[i]`.
+/// `origin + offset` on, and has start[i] before them. With a period, offsets lie in [0, period) and the steps repeat
+/// every period (a static scene under a looping sequence): each period begins at start[i] (unless a step at offset
+/// 0 says otherwise), and before the origin the same periodic light holds.
 struct LightSchedule {
     struct Step {
         double offset_us = 0;
@@ -128,16 +129,16 @@ private:
     struct Pixel {
         double t = 0;
         double deviation = 0;
-        double level = 0;         // the reference: log level of the last reset
-        double wake = 0;          // when a blind pixel's refractory period ends
-        double target = 0;        // the current light
-        double step_at = 0;       // when the next step comes (infinity if none)
+        double level = 0;    // the reference: log level of the last reset
+        double wake = 0;     // when a blind pixel's refractory period ends
+        double target = 0;   // the current light
+        double step_at = 0;  // when the next step comes (infinity if none)
         float tau = 0;
         float refractory_decay = 0;
-        std::uint32_t step = 0;   // the next step to take, in this slot's list
+        std::uint32_t step = 0;    // the next step to take, in this slot's list
         std::uint32_t period = 0;  // periodic: its period, counted from base_period_
-        std::uint32_t fired = 0;  // events so far: with the pixel, the key of each event's latency draw
-        float on = 0.25f;         // this pixel's thresholds
+        std::uint32_t fired = 0;   // events so far: with the pixel, the key of each event's latency draw
+        float on = 0.25f;          // this pixel's thresholds
         float off = 0.25f;
         bool blind = false;       // in its refractory period, until `wake`
         bool just_fired = false;  // blind since an event under the current light: the decay to `wake` is known
@@ -159,19 +160,19 @@ private:
     [[nodiscard]] timestamp_us noise_arrival(double t_fire);
 
     SensorModel model_;
-    std::vector<Pixel> pixels_;        // in slot order: a fixed random permutation of the pixels
+    std::vector<Pixel> pixels_;            // in slot order: a fixed random permutation of the pixels
     std::vector<std::uint32_t> pixel_of_;  // slot -> pixel
     std::vector<std::uint32_t> slot_of_;   // pixel -> slot
     // The schedule, in slot order.
     double origin_ = 0;
     double period_ = 0;
-    std::int64_t base_period_ = 0;  // periodic: the period pixels count theirs from
+    std::int64_t base_period_ = 0;      // periodic: the period pixels count theirs from
     std::vector<std::uint32_t> first_;  // per slot, into lights_
     std::vector<Light> lights_;
     std::vector<std::uint32_t> hot_;
     std::uint64_t seed_;
     Random noise_rng_;
-    const Ziggurat& zigzag_;
+    const Ziggurat& ziggurat_;
     double now_ = 0;
     double next_background_ = kNever;  // the next noise event of each merged Poisson process
     double next_hot_ = kNever;
@@ -184,7 +185,11 @@ private:
 class Readout {
 public:
     explicit Readout(const SensorModel& model, int width)
-        : model_(model), width_(width), reciprocal_(width <= 2048 ? ((std::uint64_t{1} << 32) + width - 1) / width : 0) {}
+        : model_(model),
+          width_(width),
+          reciprocal_(width <= 2048 ? ((std::uint64_t{1} << 32) + static_cast<std::uint64_t>(width) - 1) /
+                                          static_cast<std::uint64_t>(width)
+                                    : 0) {}
     /// `events` sorted by arrival; appends what is read out to `out`.
     void read(std::span<const PendingEvent> events, std::vector<EventCD>& out);
     [[nodiscard]] const SensorCounts& counts() const { return counts_; }

@@ -32,8 +32,8 @@ struct SimulationOptions {
     double duration_s = 0.1;  ///< rig time simulated
     std::uint64_t seed = 1;   ///< everything random (mismatch, noise, latency, trigger jitter) follows from it
     SensorModel sensor{};
-    int samples_per_side = 3;           ///< sub-pixel rays per pixel side (pattern edges, partial coverage)
-    double trigger_jitter_us = 0;       ///< Gaussian sigma on each TRIG_OUT edge
+    int samples_per_side = 3;      ///< sub-pixel rays per pixel side (pattern edges, partial coverage)
+    double trigger_jitter_us = 0;  ///< Gaussian sigma on each TRIG_OUT edge
     /// Moving scenes are re-rendered this often (each render at its step's middle), with this many rays a side.
     double render_step_us = 1000;
     int samples_per_side_dynamic = 1;
@@ -42,15 +42,15 @@ struct SimulationOptions {
 
 /// What a decoder should find, per camera pixel (row-major images of the camera's size).
 struct GroundTruth {
-    cv::Mat1f depth;              ///< camera Z of the surface, mm; 0 where the pixel sees nothing
-    cv::Mat3f albedo;             ///< linear RGB reflectance of the surface
-    cv::Mat1f projector_x;        ///< orthogonal projector x lighting the pixel's centre; NaN if none
+    cv::Mat1f depth;        ///< camera Z of the surface, mm; 0 where the pixel sees nothing
+    cv::Mat3f albedo;       ///< linear RGB reflectance of the surface
+    cv::Mat1f projector_x;  ///< orthogonal projector x lighting the pixel's centre; NaN if none
     cv::Mat1f projector_y;
-    cv::Mat1b visible;            ///< 255 where the camera sees a surface the projector lights
+    cv::Mat1b visible;  ///< 255 where the camera sees a surface the projector lights
     /// 1-based index m of the depth pattern (line or dot set) that lights the pixel most, among those whose light
     /// makes a pixel of nominal threshold fire; 0 where none does. What the tagger should find.
     cv::Mat1w depth_pattern;
-    cv::Mat3f white_light;        ///< linear RGB seen under the projector's full white plus the ambient (preview)
+    cv::Mat3f white_light;  ///< linear RGB seen under the projector's full white plus the ambient (preview)
 };
 
 /// Counts over the whole simulation.
