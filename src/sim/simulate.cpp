@@ -1,10 +1,12 @@
 #include "ergbd/sim/simulate.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -18,28 +20,41 @@ bool by_arrival(const PendingEvent& a, const PendingEvent& b) {
     return a.arrival() < b.arrival();
 }
 
-// Sorts events by arrival time into `sorted` (which keeps its size between calls: no clearing of a scan's worth of
-// memory each time), stably, so that events of equal arrival keep the order they were fired in (which the seed
-// fixes): a counting sort over the microseconds they span, about a scan's worth.
-void sort_by_arrival(const std::vector<PendingEvent>& events, std::unique_ptr<PendingEvent[]>& sorted,
-                     std::size_t& capacity, std::vector<std::uint32_t>& histogram) {
-    if (capacity < events.size()) {
-        capacity = events.size() + events.size() / 4;
-        sorted = std::make_unique_for_overwrite<PendingEvent[]>(capacity);
+// Sorts events by arrival time, stably (events of equal arrival keep the order they were fired in, which the seed
+// fixes), all arriving at or after t0: a least-significant-digit radix sort on the arrival's offset from t0, two
+// digits of 8 bits (a scan's worth of microseconds), through `scratch`, which keeps its size between calls.
+void sort_by_arrival(std::vector<PendingEvent>& events, timestamp_us t0, std::unique_ptr<PendingEvent[]>& scratch,
+                     std::size_t& capacity) {
+    const std::size_t n = events.size();
+    if (n < 2) return;
+    std::array<std::size_t, 256> low{};
+    std::array<std::size_t, 256> high{};
+    timestamp_us last = 0;
+    for (const PendingEvent& e : events) {
+        const timestamp_us offset = e.arrival() - t0;
+        last = std::max(last, offset);
+        ++low[static_cast<std::size_t>(offset) & 0xFF];
+        ++high[(static_cast<std::size_t>(offset) >> 8) & 0xFF];
     }
-    if (events.empty()) return;
-    const auto [lo, hi] = std::minmax_element(events.begin(), events.end(), by_arrival);
-    const timestamp_us first = lo->arrival();
-    const auto span = static_cast<std::size_t>(hi->arrival() - first) + 1;
-    if (span > 4 * events.size() + 65536) {  // sparse: a comparison sort is cheaper than the histogram
-        std::copy(events.begin(), events.end(), sorted.get());
-        std::stable_sort(sorted.get(), sorted.get() + events.size(), by_arrival);
+    if (last >= 65536) {  // a long window: a comparison sort
+        std::stable_sort(events.begin(), events.end(), by_arrival);
         return;
     }
-    histogram.assign(span + 1, 0);
-    for (const PendingEvent& e : events) ++histogram[static_cast<std::size_t>(e.arrival() - first) + 1];
-    for (std::size_t i = 1; i <= span; ++i) histogram[i] += histogram[i - 1];
-    for (const PendingEvent& e : events) sorted[histogram[static_cast<std::size_t>(e.arrival() - first)]++] = e;
+    if (capacity < n) {
+        capacity = n + n / 4;
+        scratch = std::make_unique_for_overwrite<PendingEvent[]>(capacity);
+    }
+    auto scatter = [t0](const PendingEvent* from, std::size_t count, PendingEvent* to,
+                        std::array<std::size_t, 256>& bins, int shift) {
+        std::size_t sum = 0;
+        for (std::size_t& b : bins) sum += std::exchange(b, sum);
+        for (std::size_t i = 0; i < count; ++i) {
+            const auto digit = (static_cast<std::size_t>(from[i].arrival() - t0) >> shift) & 0xFF;
+            to[bins[digit]++] = from[i];
+        }
+    };
+    scatter(events.data(), n, scratch.get(), low, 0);
+    scatter(scratch.get(), n, events.data(), high, 8);
 }
 
 void check_options(const SimulationOptions& o, const rig::Rig& rig) {
@@ -110,9 +125,8 @@ struct Simulator::Impl {
     timestamp_us last_trigger = std::numeric_limits<timestamp_us>::min();
 
     std::vector<PendingEvent> fired;  // still on its way to the bus from earlier windows, then this window's
-    std::unique_ptr<PendingEvent[]> sorted;
-    std::size_t sorted_capacity = 0;
-    std::vector<std::uint32_t> histogram;
+    std::unique_ptr<PendingEvent[]> scratch;
+    std::size_t scratch_capacity = 0;
     std::vector<EventCD> read;  // read out, not yet returned (timestamps at or after t)
     std::size_t read_head = 0;
     std::deque<EventExtTrigger> triggers;
@@ -369,19 +383,17 @@ struct Simulator::Impl {
             scan_truth_index = scan - 1;
         }
         pixels.advance(static_cast<double>(t1), fired);
-        sort_by_arrival(fired, sorted, sorted_capacity, histogram);
+        sort_by_arrival(fired, t0, scratch, scratch_capacity);
         // Everything arriving before t1 is known now (latency is never negative), so it goes to the bus; the rest
         // waits for the next window.
-        const PendingEvent* begin = sorted.get();
-        const PendingEvent* stop = begin + fired.size();
-        const PendingEvent* due =
-            std::partition_point(begin, stop, [t1](const PendingEvent& e) { return e.arrival() < t1; });
+        const auto due =
+            std::partition_point(fired.begin(), fired.end(), [t1](const PendingEvent& e) { return e.arrival() < t1; });
         if (read_head > 0 && read_head * 2 >= read.size()) {  // a saturated bus always has a tail left
             read.erase(read.begin(), read.begin() + static_cast<std::ptrdiff_t>(read_head));
             read_head = 0;
         }
-        bus.read({begin, static_cast<std::size_t>(due - begin)}, read);
-        fired.assign(due, stop);
+        bus.read({fired.data(), static_cast<std::size_t>(due - fired.begin())}, read);
+        fired.erase(fired.begin(), due);
 
         while (read_head < read.size() && read[read_head].t < t1) batch.cd.push_back(read[read_head++]);
         while (!triggers.empty() && triggers.front().t < t1) {
