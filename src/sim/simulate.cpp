@@ -102,7 +102,7 @@ struct Simulator::Impl {
     GroundTruth truth;
     std::vector<cv::Mat1b> natives;              // per state, the DMD image
     std::vector<pattern::Led> leds;              // per state
-    std::vector<std::vector<float>> irradiance;  // per state, row-major, the scene at time 0
+    std::vector<std::vector<float>> irradiance;  // dynamic scenes: per state, row-major, the scene at time 0
     int dark = 0;
     std::vector<Interval> timeline;  // one scan
 
@@ -147,16 +147,8 @@ struct Simulator::Impl {
           trigger_rng(o.seed ^ 0x7269676765727321ULL) {
         const int P = static_cast<int>(seq.patterns.size());
         dark = P;
-        for (int p = 0; p < P; ++p) {
-            natives.push_back(pattern::render_native(seq, p));
-            leds.push_back(seq.patterns[static_cast<std::size_t>(p)].led);
-        }
-        natives.emplace_back(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
+        for (int p = 0; p < P; ++p) leds.push_back(seq.patterns[static_cast<std::size_t>(p)].led);
         leds.push_back(pattern::Led::Off);
-        const CameraView view =
-            render_view(moving ? scene.at(0) : scene, rig, moving ? o.samples_per_side_dynamic : o.samples_per_side);
-        irradiance = all_irradiance(view);
-
         timestamp_us offset = 0;
         for (int p = 0; p < P; ++p) {
             const pattern::Pattern& pat = seq.patterns[static_cast<std::size_t>(p)];
@@ -164,8 +156,45 @@ struct Simulator::Impl {
             if (pat.period_us > pat.exposure_us) timeline.push_back({offset + pat.exposure_us, dark});
             offset += pat.period_us;
         }
-        truth = make_ground_truth(view, irradiance);
-        if (!scene.dynamic()) pixels.set_schedule(light_schedule(), 0.0);  // dynamic: one schedule per window
+        const cv::Mat1b off(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
+        auto native = [&](int state) { return state == dark ? off : pattern::render_native(seq, state); };
+        const CameraView view =
+            render_view(moving ? scene.at(0) : scene, rig, moving ? o.samples_per_side_dynamic : o.samples_per_side);
+        if (scene.dynamic()) {
+            // Re-lit (flicker) or re-rendered (motion) window by window: keep every state's image and light.
+            for (int state = 0; state <= dark; ++state) natives.push_back(native(state));
+            irradiance = all_irradiance(view);
+            truth = make_ground_truth(view, irradiance);
+            return;
+        }
+        // A static scene: every pixel's light in every state, pixel by pixel, straight into the periodic schedule
+        // and the ground truth.
+        PatternLights lights(view, rig, scene, dark + 1);
+        for (int state = 0; state <= dark; ++state)
+            lights.set_state(state, native(state), leds[static_cast<std::size_t>(state)]);
+        truth = base_truth(view);
+        LightSchedule schedule;
+        schedule.origin_us = static_cast<double>(options.first_scan_us);
+        schedule.period_us = static_cast<double>(seq.duration_us);
+        const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
+        schedule.start.resize(n);
+        schedule.first.resize(n + 1);
+        std::vector<float> light(static_cast<std::size_t>(dark) + 1);
+        for (std::size_t i = 0; i < n; ++i) {
+            lights.pixel(i, light.data());
+            truth.depth_pattern(static_cast<int>(i)) = depth_pattern_of(light.data());
+            // A step wherever a pattern switch changes the light; the scan starts where the one before ended.
+            schedule.first[i] = static_cast<std::uint32_t>(schedule.steps.size());
+            float value = light[static_cast<std::size_t>(timeline.back().state)];
+            schedule.start[i] = value;
+            for (const Interval& interval : timeline) {
+                const float next = light[static_cast<std::size_t>(interval.state)];
+                if (next != value) schedule.steps.push_back({static_cast<double>(interval.offset), next});
+                value = next;
+            }
+        }
+        schedule.first[n] = static_cast<std::uint32_t>(schedule.steps.size());
+        pixels.set_schedule(schedule, 0.0);
     }
 
     [[nodiscard]] std::vector<std::vector<float>> all_irradiance(const CameraView& view) const {
@@ -271,30 +300,8 @@ struct Simulator::Impl {
         step_irradiance.assign(natives.size(), {});
     }
 
-    // The light of every pixel over one scan, repeating: a step wherever a pattern switch changes it.
-    [[nodiscard]] LightSchedule light_schedule() const {
-        LightSchedule schedule;
-        schedule.origin_us = static_cast<double>(options.first_scan_us);
-        schedule.period_us = static_cast<double>(seq.duration_us);
-        const std::size_t n = irradiance.front().size();
-        schedule.start.resize(n);
-        schedule.first.resize(n + 1);
-        for (std::size_t i = 0; i < n; ++i) {
-            schedule.first[i] = static_cast<std::uint32_t>(schedule.steps.size());
-            float value = irradiance[static_cast<std::size_t>(timeline.back().state)][i];  // the scan before's end
-            schedule.start[i] = value;
-            for (const Interval& interval : timeline) {
-                const float next = irradiance[static_cast<std::size_t>(interval.state)][i];
-                if (next != value) schedule.steps.push_back({static_cast<double>(interval.offset), next});
-                value = next;
-            }
-        }
-        schedule.first[n] = static_cast<std::uint32_t>(schedule.steps.size());
-        return schedule;
-    }
-
-    [[nodiscard]] GroundTruth make_ground_truth(const CameraView& view,
-                                                const std::vector<std::vector<float>>& light) const {
+    // Everything of the ground truth but the depth pattern, from the view.
+    [[nodiscard]] GroundTruth base_truth(const CameraView& view) const {
         GroundTruth gt;
         gt.depth = view.depth.clone();
         gt.albedo = view.albedo.clone();
@@ -303,8 +310,6 @@ struct Simulator::Impl {
         gt.visible = cv::Mat1b(view.height, view.width, static_cast<unsigned char>(0));
         gt.depth_pattern = cv::Mat1w(view.height, view.width, static_cast<unsigned short>(0));
         gt.white_light = cv::Mat3f(view.height, view.width, cv::Vec3f(0, 0, 0));
-        const double d = options.sensor.dark_irradiance;
-        const double fires = options.sensor.threshold_on;
         const int spp = view.samples_per_pixel();
         const auto ambient = static_cast<float>(scene.ambient);
         for (int y = 0; y < view.height; ++y) {
@@ -312,16 +317,6 @@ struct Simulator::Impl {
                 const std::size_t i =
                     static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + static_cast<std::size_t>(x);
                 if (gt.depth(y, x) > 0 && !std::isnan(gt.projector_x(y, x))) gt.visible(y, x) = 255;
-                double best = 0;
-                for (std::size_t p = 0; p < seq.patterns.size(); ++p) {
-                    if (seq.patterns[p].role != pattern::Role::Depth) continue;
-                    const double lit = light[p][i];
-                    const double unlit = light[static_cast<std::size_t>(dark)][i];
-                    if (std::log((lit + d) / (unlit + d)) >= fires && lit > best) {
-                        best = lit;
-                        gt.depth_pattern(y, x) = static_cast<unsigned short>(seq.patterns[p].depth_index + 1);
-                    }
-                }
                 cv::Vec3f sum(0, 0, 0);
                 for (int k = 0; k < spp; ++k) {
                     const Sample& s = view.samples[i * static_cast<std::size_t>(spp) + static_cast<std::size_t>(k)];
@@ -330,6 +325,36 @@ struct Simulator::Impl {
                 }
                 gt.white_light(y, x) = sum / static_cast<float>(spp);
             }
+        }
+        return gt;
+    }
+
+    // The 1-based index of the depth pattern that lights a pixel most, among those whose light would make a pixel
+    // of nominal threshold fire; 0 for none. `light` holds the pixel's light in every state.
+    [[nodiscard]] unsigned short depth_pattern_of(const float* light) const {
+        const double d = options.sensor.dark_irradiance;
+        const double unlit = light[dark];
+        double best = 0;
+        unsigned short index = 0;
+        for (std::size_t p = 0; p < seq.patterns.size(); ++p) {
+            if (seq.patterns[p].role != pattern::Role::Depth) continue;
+            const double lit = light[p];
+            if (std::log((lit + d) / (unlit + d)) >= options.sensor.threshold_on && lit > best) {
+                best = lit;
+                index = static_cast<unsigned short>(seq.patterns[p].depth_index + 1);
+            }
+        }
+        return index;
+    }
+
+    // The ground truth of a view whose every state's light is known (state-major).
+    [[nodiscard]] GroundTruth make_ground_truth(const CameraView& view,
+                                                const std::vector<std::vector<float>>& light) const {
+        GroundTruth gt = base_truth(view);
+        std::vector<float> pixel(light.size());
+        for (std::size_t i = 0; i < light.front().size(); ++i) {
+            for (std::size_t s = 0; s < light.size(); ++s) pixel[s] = light[s][i];
+            gt.depth_pattern(static_cast<int>(i)) = depth_pattern_of(pixel.data());
         }
         return gt;
     }

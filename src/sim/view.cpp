@@ -171,22 +171,36 @@ CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_
     return view;
 }
 
-std::vector<float> pattern_irradiance(const CameraView& view, const rig::Rig& rig, const Scene& scene,
-                                      const cv::Mat1b& native, pattern::Led led) {
-    CV_Assert(native.isContinuous() && native.rows == pattern::Dmd::kRows && native.cols == pattern::Dmd::kColumns);
-    // How the sensor weighs each LED, normalised so that white light on a white surface counts 1.
+namespace {
+
+// How the sensor weighs each LED, normalised so that white light on a white surface counts 1; and the ambient light,
+// as white as the projector's.
+struct LightWeights {
+    std::array<float, 3> led{};
+    std::array<float, 3> ambient{};
+};
+
+LightWeights light_weights(const rig::Rig& rig, const Scene& scene, pattern::Led led) {
     double total = 0;
     for (int c = 0; c < 3; ++c)
         total += rig.led_power[static_cast<std::size_t>(c)] * rig.sensor_response[static_cast<std::size_t>(c)];
-    std::array<float, 3> led_weight{};
-    std::array<float, 3> ambient_weight{};
+    LightWeights w;
     for (int c = 0; c < 3; ++c) {
         const auto k = static_cast<std::size_t>(c);
         const bool on = (static_cast<unsigned>(led) >> c) & 1u;
         const double white = rig.led_power[k] * rig.sensor_response[k] / total;
-        led_weight[k] = on ? static_cast<float>(white) : 0.0f;
-        ambient_weight[k] = static_cast<float>(scene.ambient * white);  // ambient light as white as the projector's
+        w.led[k] = on ? static_cast<float>(white) : 0.0f;
+        w.ambient[k] = static_cast<float>(scene.ambient * white);
     }
+    return w;
+}
+
+}  // namespace
+
+std::vector<float> pattern_irradiance(const CameraView& view, const rig::Rig& rig, const Scene& scene,
+                                      const cv::Mat1b& native, pattern::Led led) {
+    CV_Assert(native.isContinuous() && native.rows == pattern::Dmd::kRows && native.cols == pattern::Dmd::kColumns);
+    const LightWeights w = light_weights(rig, scene, led);
     const int spp = view.samples_per_pixel();
     const float per_sample = 1.0f / static_cast<float>(spp);
     const unsigned char* mirrors = native.ptr<unsigned char>(0);
@@ -199,13 +213,61 @@ std::vector<float> pattern_irradiance(const CameraView& view, const rig::Rig& ri
             const auto& a = q.albedo;
             float lit = 0;
             if (q.mirror >= 0 && mirrors[q.mirror] != 0) {
-                lit = q.shade * (led_weight[0] * a[0] + led_weight[1] * a[1] + led_weight[2] * a[2]);
+                lit = q.shade * (w.led[0] * a[0] + w.led[1] * a[1] + w.led[2] * a[2]);
             }
-            sum += lit + ambient_weight[0] * a[0] + ambient_weight[1] * a[1] + ambient_weight[2] * a[2];
+            sum += lit + w.ambient[0] * a[0] + w.ambient[1] * a[1] + w.ambient[2] * a[2];
         }
         irradiance[p] = sum * per_sample;
     }
     return irradiance;
+}
+
+PatternLights::PatternLights(const CameraView& view, const rig::Rig& rig, const Scene& scene, int states)
+    : view_(view),
+      rig_(rig),
+      scene_(scene),
+      states_(states),
+      words_(static_cast<std::size_t>(states + 63) / 64),
+      on_(words_ * pattern::Dmd::kRows * pattern::Dmd::kColumns, 0),
+      led_weight_(static_cast<std::size_t>(states)),
+      ambient_weight_(light_weights(rig, scene, pattern::Led::Off).ambient) {}
+
+void PatternLights::set_state(int s, const cv::Mat1b& native, pattern::Led led) {
+    CV_Assert(native.isContinuous() && native.rows == pattern::Dmd::kRows && native.cols == pattern::Dmd::kColumns);
+    CV_Assert(s >= 0 && s < states_);
+    led_weight_[static_cast<std::size_t>(s)] = light_weights(rig_, scene_, led).led;
+    const unsigned char* mirrors = native.ptr<unsigned char>(0);
+    const std::uint64_t bit = std::uint64_t{1} << (s % 64);
+    const auto word = static_cast<std::size_t>(s / 64);
+    for (std::size_t m = 0; m < native.total(); ++m) {
+        if (mirrors[m] != 0) on_[m * words_ + word] |= bit;
+    }
+}
+
+void PatternLights::pixel(std::size_t pixel, float* out) const {
+    const int spp = view_.samples_per_pixel();
+    const float per_sample = 1.0f / static_cast<float>(spp);
+    const auto n = static_cast<std::size_t>(states_);
+    std::fill(out, out + n, 0.0f);
+    // The same operations in the same order as pattern_irradiance(), state by state: the same floats.
+    const Sample* s = &view_.samples[pixel * static_cast<std::size_t>(spp)];
+    for (int k = 0; k < spp; ++k) {
+        const Sample& q = s[k];
+        const auto& a = q.albedo;
+        const float a0 = ambient_weight_[0] * a[0];
+        const float a1 = ambient_weight_[1] * a[1];
+        const float a2 = ambient_weight_[2] * a[2];
+        const std::uint64_t* on = q.mirror >= 0 ? &on_[static_cast<std::size_t>(q.mirror) * words_] : nullptr;
+        for (std::size_t st = 0; st < n; ++st) {
+            float lit = 0;
+            if (on != nullptr && ((on[st / 64] >> (st % 64)) & 1u) != 0) {
+                const auto& w = led_weight_[st];
+                lit = q.shade * (w[0] * a[0] + w[1] * a[1] + w[2] * a[2]);
+            }
+            out[st] += lit + a0 + a1 + a2;  // in pattern_irradiance()'s order
+        }
+    }
+    for (std::size_t st = 0; st < n; ++st) out[st] *= per_sample;
 }
 
 }  // namespace ergbd::sim

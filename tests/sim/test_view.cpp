@@ -1,5 +1,6 @@
 // The simulator's view of a scene, against analytic geometry.
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -61,6 +62,32 @@ TEST(CameraView, ALineLandsOnTheCameraColumnTheGeometryPredicts) {
         ++rows_checked;
     }
     EXPECT_GT(rows_checked, 30);
+}
+
+TEST(CameraView, AllPatternsAtOnceGiveEachPatternsLightBitForBit) {
+    const rig::Rig rig = rig::default_rig();
+    const Scene scene = builtin_scene("colorchecker", 600);
+    const CameraView view = render_view(scene, rig, 2);
+    const pattern::Sequence seq = pattern::make_sequence(pattern::parse_sequence_name("M4L23"));  // 70 states
+    const int states = static_cast<int>(seq.patterns.size());
+    PatternLights lights(view, rig, scene, states);
+    std::vector<std::vector<float>> one_by_one;
+    for (int p = 0; p < states; ++p) {
+        const cv::Mat1b native = pattern::render_native(seq, p);
+        lights.set_state(p, native, seq.patterns[static_cast<std::size_t>(p)].led);
+        one_by_one.push_back(
+            pattern_irradiance(view, rig, scene, native, seq.patterns[static_cast<std::size_t>(p)].led));
+    }
+    std::vector<float> light(static_cast<std::size_t>(states));
+    int lit = 0;
+    for (std::size_t i = 0; i < one_by_one.front().size(); i += 7) {
+        lights.pixel(i, light.data());
+        for (int p = 0; p < states; ++p) {
+            ASSERT_EQ(light[static_cast<std::size_t>(p)], one_by_one[static_cast<std::size_t>(p)][i]) << i << " " << p;
+        }
+        lit += *std::max_element(light.begin() + 1, light.begin() + 24) > 2 * light[0];  // a red line over the ID
+    }
+    EXPECT_GT(lit, 1000);  // the comparison saw lit pixels
 }
 
 TEST(CameraView, ShadowsAndAmbient) {

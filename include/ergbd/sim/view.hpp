@@ -4,6 +4,7 @@
 // projector lights it. Any pattern's irradiance on the sensor then follows by looking the sub-samples up in the
 // pattern's image: the diamond layout and sub-pixel coverage at pattern edges come for free.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -44,5 +45,28 @@ CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_
 /// in units of the projector's full white on a white surface 600 mm away, as the monochrome sensor weighs the LEDs.
 std::vector<float> pattern_irradiance(const CameraView& view, const rig::Rig& rig, const Scene& scene,
                                       const cv::Mat1b& native, pattern::Led led);
+
+/// Every state's irradiance on a pixel at once (a state being a pattern and its LED), pixel by pixel: the values
+/// pattern_irradiance() gives for each, bit for bit, without an image of floats per pattern. Each mirror keeps the
+/// set of states it is on in, so a pixel costs a look-up per sub-pixel sample.
+class PatternLights {
+public:
+    PatternLights(const CameraView& view, const rig::Rig& rig, const Scene& scene, int states);
+    /// State s shows `native` with `led`.
+    void set_state(int s, const cv::Mat1b& native, pattern::Led led);
+    [[nodiscard]] int states() const { return states_; }
+    /// The irradiance of every state on `pixel` (row-major index), into out[0 .. states()).
+    void pixel(std::size_t pixel, float* out) const;
+
+private:
+    const CameraView& view_;
+    const rig::Rig& rig_;
+    const Scene& scene_;
+    int states_;
+    std::size_t words_;                             // 64-bit words of state bits per mirror
+    std::vector<std::uint64_t> on_;                 // per mirror, the states it is on in
+    std::vector<std::array<float, 3>> led_weight_;  // per state
+    std::array<float, 3> ambient_weight_{};
+};
 
 }  // namespace ergbd::sim
