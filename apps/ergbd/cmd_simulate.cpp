@@ -97,7 +97,10 @@ void run_simulate(const SimulateOptions& o) {
                                with_commas(c.sensor.delayed), 100.0 * static_cast<double>(c.sensor.delayed) / generated,
                                with_commas(c.sensor.dropped), 100.0 * static_cast<double>(c.sensor.dropped) / generated,
                                with_commas(c.in_flight)));
-    row("time", fmt::format("{:.2f} s ({:.2f} s per second of rig time)", run.seconds, run.seconds / duration));
+    const double running = run.seconds - run.setup_seconds;
+    row("time", fmt::format("{:.2f} s: {:.2f} s to render the scene under every pattern, {:.2f} s to simulate and "
+                            "write ({:.2f} s per second of rig time)",
+                            run.seconds, run.setup_seconds, running, running / duration));
     row("wrote", run.recording.string());
     std::string rest;
     int per_scan = 0;

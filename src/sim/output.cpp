@@ -191,6 +191,7 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
 
     Simulator sim(scene, rig, sequence, options);
     SimulationRun run;
+    run.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     run.recording = dir / "recording.raw";
     // A fixed date in the header: the same seed gives the same bytes.
     auto writer = open_writer(run.recording, output.format,

@@ -23,7 +23,8 @@ struct OutputOptions {
 
 struct SimulationRun {
     SimulationCounts counts;
-    double seconds = 0;  ///< wall time of the simulation and the writing
+    double seconds = 0;        ///< wall time of it all
+    double setup_seconds = 0;  ///< of which rendering the view and every pattern's light
     std::filesystem::path recording;
     std::vector<std::filesystem::path> files;  ///< everything written, the recording first
 };
