@@ -133,15 +133,24 @@ PixelArray::Light PixelArray::prepare(double offset, float irradiance) const {
     return light;
 }
 
-void PixelArray::take(Pixel& px, const Light& light, double t) {
-    // The filtered value is continuous; it now relaxes to the new target, at the new light's speed.
-    const double filtered = px.target + px.deviation;
+void PixelArray::take(Pixel& px, const Light& light, double t, bool next_step) {
+    // The filtered value is continuous; it now relaxes to the new target, at the new light's speed. A pixel quiet
+    // since its last step is still at that step's time: its decay over the whole step was computed in advance.
+    double deviation = px.deviation;
+    if (deviation != 0 && t > px.t) {
+        deviation *= next_step && px.at_step && px.hold_decay >= 0
+                         ? static_cast<double>(px.hold_decay)
+                         : static_cast<double>(std::exp(static_cast<float>(-(t - px.t) / px.tau)));
+    }
+    const double filtered = px.target + deviation;
     px.t = t;
     px.target = light.target;
     px.tau = light.tau;
     px.refractory_decay = light.refractory_decay;
+    px.hold_decay = light.hold_decay;
     px.deviation = light.tau > 0 ? filtered - light.target : 0.0;
     px.just_fired = false;
+    px.at_step = next_step;
 }
 
 void PixelArray::find_step(std::uint32_t slot, Pixel& px) const {
@@ -212,6 +221,22 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
             lights_.push_back(prepare(offset, schedule.steps[k].irradiance));
         }
         first_[j + 1] = static_cast<std::uint32_t>(lights_.size());
+        // Each light's decay until the next step, when that is known: as relax() computes exp(-(until - t) / tau).
+        const std::size_t begin = first_[j];
+        const std::size_t end = first_[j + 1];
+        for (std::size_t k = begin; k < end; ++k) {
+            Light& light = lights_[k];
+            if (light.tau <= 0 || !std::isfinite(light.offset)) continue;
+            double hold = 0;
+            if (k + 1 < end) {
+                hold = lights_[k + 1].offset - light.offset;
+            } else if (period_ > 0 && end - begin > 1) {
+                hold = period_ - light.offset + lights_[begin].offset;
+            } else {
+                continue;
+            }
+            light.hold_decay = std::exp(static_cast<float>(-hold / static_cast<double>(light.tau)));
+        }
 
         // The pixel's next step is its first at or after now; the light before it is what it sees now.
         Pixel& px = pixels_[j];
@@ -232,9 +257,13 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
             px.target = px.level = light.target;
             px.tau = light.tau;
             px.refractory_decay = light.refractory_decay;
+            px.hold_decay = light.hold_decay;
             px.deviation = 0;
+            px.at_step = false;
         } else if (light.target != px.target || light.tau != px.tau) {
-            take(px, light, now_);
+            take(px, light, now_, false);
+        } else {
+            px.at_step = false;  // the decays held were the old schedule's
         }
     }
     if (!started_) {
@@ -269,6 +298,9 @@ void PixelArray::add_noise(double t1, std::vector<PendingEvent>& out) {
 
 void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out) {
     if (!(until > px.t)) return;
+    // A quiet pixel (not blind, its light within a threshold of its reference) fires nothing until the light
+    // changes: its state (t, deviation) stays as it is, valid for any later time.
+    if (!px.blind && !(px.target > px.level + px.on) && !(px.target < px.level - px.off)) return;
     const double refractory = model_.refractory_us;
     auto fire = [&](double t_fire, bool up, double crossing) {
         // Without OFF events the pixel still follows the light down (as a high OFF threshold whose events are
@@ -307,17 +339,22 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
         }
         px.t = until;
         px.just_fired = false;
+        px.at_step = false;
         return;
     }
 
     // `remaining` is exp(-(until - t) / tau), kept up to date as t moves so that a crossing after `until` costs no
     // logarithm: the crossing comes at t + tau log(ratio), before `until` when ratio * remaining < 1.
-    double remaining = std::exp(static_cast<float>(-(until - px.t) / px.tau));  // float: ample
+    double remaining =
+        px.at_step && until == px.step_at && px.hold_decay >= 0
+            ? static_cast<double>(px.hold_decay)
+            : static_cast<double>(std::exp(static_cast<float>(-(until - px.t) / px.tau)));  // float: ample
     if (px.blind) {
         if (px.wake >= until) {
             px.deviation *= remaining;
             px.t = until;
             px.just_fired = false;  // the decay to the wake is no longer the whole refractory period's
+            px.at_step = false;
             return;
         }
         const double decay = px.just_fired ? px.refractory_decay : std::exp(-(px.wake - px.t) / px.tau);
@@ -375,6 +412,7 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
     if (std::abs(px.deviation) < 1e-12) px.deviation = 0;  // at rest: later calls are cheap
     px.t = until;
     px.just_fired = false;  // a wake after `until` decays from there
+    px.at_step = false;
 }
 
 void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
@@ -388,7 +426,7 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
         while (px.step_at < t1) {
             const double when = px.step_at;
             relax(px, pixel, when, out);
-            take(px, lights_[first_[j] + px.step], when);
+            take(px, lights_[first_[j] + px.step], when, true);
             next_step(j, px);
         }
         relax(px, pixel, t1, out);

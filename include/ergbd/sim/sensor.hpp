@@ -123,6 +123,7 @@ private:
         double target = 0;
         float tau = 0;  // 0: the pixel follows the light at once
         float refractory_decay = 0;
+        float hold_decay = -1;  // the decay from this step to the next (-1: unknown), as relax() would compute it
     };
     // The filtered log irradiance relaxes to the current light's target: filtered(s) = target + deviation *
     // exp(-(s - t) / tau) for s >= t.
@@ -135,6 +136,7 @@ private:
         double step_at = 0;  // when the next step comes (infinity if none)
         float tau = 0;
         float refractory_decay = 0;
+        float hold_decay = -1;     // the current light's, for a pixel quiet from its step to the next
         std::uint32_t step = 0;    // the next step to take, in this slot's list
         std::uint32_t period = 0;  // periodic: its period, counted from base_period_
         std::uint32_t fired = 0;   // events so far: with the pixel, the key of each event's latency draw
@@ -142,11 +144,13 @@ private:
         float off = 0.25f;
         bool blind = false;       // in its refractory period, until `wake`
         bool just_fired = false;  // blind since an event under the current light: the decay to `wake` is known
+        bool at_step = false;     // `t` is the time of the step the pixel took last (nothing happened since)
     };
     static constexpr double kNever = std::numeric_limits<double>::infinity();
 
     [[nodiscard]] Light prepare(double offset, float irradiance) const;
-    static void take(Pixel& px, const Light& light, double t);
+    /// The pixel takes a new light at time t; `next_step`: t is the step after the one it took last.
+    static void take(Pixel& px, const Light& light, double t, bool next_step);
     /// Sets px.step_at from px.step and px.period.
     void find_step(std::uint32_t slot, Pixel& px) const;
     /// Moves px to its following step.
