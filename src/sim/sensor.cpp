@@ -434,37 +434,113 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
     now_ = t1;
 }
 
-void Readout::read(std::span<const PendingEvent> events, std::vector<EventCD>& out) {
+std::int64_t Readout::service_ps() const {
     // Bus time in picoseconds, in integers: 50 Mev/s is exactly 20 000 ps an event, and no rounding drift lets
     // an extra event into a microsecond.
-    const std::int64_t service_ps =
-        std::isfinite(model_.readout_rate_ev_per_s) ? std::llround(1e12 / model_.readout_rate_ev_per_s) : 0;
+    return std::isfinite(model_.readout_rate_ev_per_s) ? std::llround(1e12 / model_.readout_rate_ev_per_s) : 0;
+}
+
+void Readout::drain(std::int64_t arrival_ps) {
+    // Events read out by the time this one arrives have left the queue.
+    while (queue_head_ < in_queue_.size() && in_queue_[queue_head_] <= arrival_ps) ++queue_head_;
+    if (queue_head_ > 4096 && queue_head_ * 2 > in_queue_.size()) {
+        in_queue_.erase(in_queue_.begin(), in_queue_.begin() + static_cast<std::ptrdiff_t>(queue_head_));
+        queue_head_ = 0;
+    }
+}
+
+EventCD Readout::event_at(const PendingEvent& e, timestamp_us t) const {
+    const std::uint32_t pixel = e.pixel();
+    // y = pixel / width by a multiplication: exact for pixel < 2^21 and width <= 2^11 (n e < 2^32).
+    const auto y = static_cast<std::uint32_t>(reciprocal_ != 0 ? (std::uint64_t{pixel} * reciprocal_) >> 32
+                                                               : pixel / static_cast<std::uint32_t>(width_));
+    return {static_cast<std::uint16_t>(pixel - y * static_cast<std::uint32_t>(width_)), static_cast<std::uint16_t>(y),
+            e.p(), t};
+}
+
+void Readout::read(std::span<const PendingEvent> events, std::vector<EventCD>& out) {
+    const std::int64_t service = service_ps();
     for (const PendingEvent& e : events) {
         const timestamp_us arrival = e.arrival();
-        const std::int64_t arrival_ps = arrival * 1'000'000;
-        // Events read out by the time this one arrives have left the queue.
-        while (queue_head_ < in_queue_.size() && in_queue_[queue_head_] <= arrival_ps) ++queue_head_;
-        if (queue_head_ > 4096 && queue_head_ * 2 > in_queue_.size()) {
-            in_queue_.erase(in_queue_.begin(), in_queue_.begin() + static_cast<std::ptrdiff_t>(queue_head_));
-            queue_head_ = 0;
-        }
+        drain(arrival * 1'000'000);
         if (in_queue_.size() - queue_head_ >= model_.queue_capacity) {
             ++counts_.dropped;
             continue;
         }
-        const std::int64_t read_ps = std::max(arrival_ps, free_at_ps_);
-        free_at_ps_ = read_ps + service_ps;
+        const std::int64_t read_ps = std::max(arrival * 1'000'000, free_at_ps_);
+        free_at_ps_ = read_ps + service;
         in_queue_.push_back(free_at_ps_);
         const timestamp_us t = read_ps / 1'000'000;
         if (t > arrival) ++counts_.delayed;
         ++counts_.read_out;
-        const std::uint32_t pixel = e.pixel();
-        // y = pixel / width by a multiplication: exact for pixel < 2^21 and width <= 2^11 (n e < 2^32).
-        const auto y = static_cast<std::uint32_t>(reciprocal_ != 0 ? (std::uint64_t{pixel} * reciprocal_) >> 32
-                                                                   : pixel / static_cast<std::uint32_t>(width_));
-        out.push_back({static_cast<std::uint16_t>(pixel - y * static_cast<std::uint32_t>(width_)),
-                       static_cast<std::uint16_t>(y), e.p(), t});
+        out.push_back(event_at(e, t));
     }
+}
+
+void Readout::read_window(std::vector<PendingEvent>& events, timestamp_us t0, timestamp_us t1,
+                          std::vector<EventCD>& out) {
+    const auto span = static_cast<std::size_t>(std::max<timestamp_us>(t1 - t0, 0));
+    arrivals_.assign(span, 0);
+    for (const PendingEvent& e : events) {
+        const auto b = static_cast<std::size_t>(e.arrival() - t0);
+        if (b < span) ++arrivals_[b];
+    }
+    // The bus, a microsecond at a time: all of a microsecond's arrivals see the same queue, so the first of them
+    // fill it and the rest are dropped; those it takes are read one service time apart.
+    const std::int64_t service = service_ps();
+    accepted_.resize(span);
+    first_read_ps_.resize(span);
+    placed_.resize(span);
+    std::size_t total = 0;
+    for (std::size_t b = 0; b < span; ++b) {
+        accepted_[b] = 0;
+        placed_[b] = total;
+        const std::uint32_t n = arrivals_[b];
+        if (n == 0) continue;
+        const timestamp_us arrival = t0 + static_cast<timestamp_us>(b);
+        const std::int64_t arrival_ps = arrival * 1'000'000;
+        drain(arrival_ps);
+        const std::size_t queued = in_queue_.size() - queue_head_;
+        const std::size_t room = queued < model_.queue_capacity ? model_.queue_capacity - queued : 0;
+        const auto take = static_cast<std::uint32_t>(std::min<std::size_t>(n, room));
+        counts_.dropped += n - take;
+        if (take == 0) continue;
+        const std::int64_t first = std::max(arrival_ps, free_at_ps_);
+        for (std::uint32_t r = 0; r < take; ++r) in_queue_.push_back(first + (r + 1) * service);
+        free_at_ps_ = first + take * service;
+        // Delayed: read in a later microsecond than the one it arrived in.
+        const std::int64_t next_us_ps = arrival_ps + 1'000'000;
+        std::uint32_t on_time = 0;
+        if (first < next_us_ps) {
+            on_time =
+                service == 0
+                    ? take
+                    : static_cast<std::uint32_t>(std::min<std::int64_t>(take, (next_us_ps - 1 - first) / service + 1));
+        }
+        counts_.delayed += take - on_time;
+        counts_.read_out += take;
+        accepted_[b] = take;
+        first_read_ps_[b] = first;
+        total += take;
+    }
+    // Place the events taken, in their order within each microsecond; keep those arriving from t1 on.
+    const std::size_t base = out.size();
+    out.resize(base + total);
+    std::size_t kept = 0;
+    for (const PendingEvent& e : events) {
+        const auto b = static_cast<std::size_t>(e.arrival() - t0);
+        if (b >= span) {
+            events[kept++] = e;
+            continue;
+        }
+        if (accepted_[b] == 0) continue;
+        --accepted_[b];
+        const std::size_t at = placed_[b]++;
+        const std::int64_t read_ps = first_read_ps_[b];
+        first_read_ps_[b] += service;
+        out[base + at] = event_at(e, read_ps / 1'000'000);
+    }
+    events.resize(kept);
 }
 
 }  // namespace ergbd::sim

@@ -16,47 +16,6 @@
 namespace ergbd::sim {
 namespace {
 
-bool by_arrival(const PendingEvent& a, const PendingEvent& b) {
-    return a.arrival() < b.arrival();
-}
-
-// Sorts events by arrival time, stably (events of equal arrival keep the order they were fired in, which the seed
-// fixes), all arriving at or after t0: a least-significant-digit radix sort on the arrival's offset from t0, two
-// digits of 8 bits (a scan's worth of microseconds), through `scratch`, which keeps its size between calls.
-void sort_by_arrival(std::vector<PendingEvent>& events, timestamp_us t0, std::unique_ptr<PendingEvent[]>& scratch,
-                     std::size_t& capacity) {
-    const std::size_t n = events.size();
-    if (n < 2) return;
-    std::array<std::size_t, 256> low{};
-    std::array<std::size_t, 256> high{};
-    timestamp_us last = 0;
-    for (const PendingEvent& e : events) {
-        const timestamp_us offset = e.arrival() - t0;
-        last = std::max(last, offset);
-        ++low[static_cast<std::size_t>(offset) & 0xFF];
-        ++high[(static_cast<std::size_t>(offset) >> 8) & 0xFF];
-    }
-    if (last >= 65536) {  // a long window: a comparison sort
-        std::stable_sort(events.begin(), events.end(), by_arrival);
-        return;
-    }
-    if (capacity < n) {
-        capacity = n + n / 4;
-        scratch = std::make_unique_for_overwrite<PendingEvent[]>(capacity);
-    }
-    auto scatter = [t0](const PendingEvent* from, std::size_t count, PendingEvent* to,
-                        std::array<std::size_t, 256>& bins, int shift) {
-        std::size_t sum = 0;
-        for (std::size_t& b : bins) sum += std::exchange(b, sum);
-        for (std::size_t i = 0; i < count; ++i) {
-            const auto digit = (static_cast<std::size_t>(from[i].arrival() - t0) >> shift) & 0xFF;
-            to[bins[digit]++] = from[i];
-        }
-    };
-    scatter(events.data(), n, scratch.get(), low, 0);
-    scatter(scratch.get(), n, events.data(), high, 8);
-}
-
 void check_options(const SimulationOptions& o, const rig::Rig& rig) {
     if (!(o.duration_s > 0) || o.duration_s > 24 * 3600.0) {
         throw std::invalid_argument(fmt::format("duration {} s: expected more than 0 and at most a day", o.duration_s));
@@ -125,9 +84,7 @@ struct Simulator::Impl {
     timestamp_us last_trigger = std::numeric_limits<timestamp_us>::min();
 
     std::vector<PendingEvent> fired;  // still on its way to the bus from earlier windows, then this window's
-    std::unique_ptr<PendingEvent[]> scratch;
-    std::size_t scratch_capacity = 0;
-    std::vector<EventCD> read;  // read out, not yet returned (timestamps at or after t)
+    std::vector<EventCD> read;        // read out, not yet returned (timestamps at or after t)
     std::size_t read_head = 0;
     std::deque<EventExtTrigger> triggers;
     std::uint64_t triggers_emitted = 0;
@@ -408,17 +365,13 @@ struct Simulator::Impl {
             scan_truth_index = scan - 1;
         }
         pixels.advance(static_cast<double>(t1), fired);
-        sort_by_arrival(fired, t0, scratch, scratch_capacity);
         // Everything arriving before t1 is known now (latency is never negative), so it goes to the bus; the rest
         // waits for the next window.
-        const auto due =
-            std::partition_point(fired.begin(), fired.end(), [t1](const PendingEvent& e) { return e.arrival() < t1; });
         if (read_head > 0 && read_head * 2 >= read.size()) {  // a saturated bus always has a tail left
             read.erase(read.begin(), read.begin() + static_cast<std::ptrdiff_t>(read_head));
             read_head = 0;
         }
-        bus.read({fired.data(), static_cast<std::size_t>(due - fired.begin())}, read);
-        fired.erase(fired.begin(), due);
+        bus.read_window(fired, t0, t1, read);
 
         while (read_head < read.size() && read[read_head].t < t1) batch.cd.push_back(read[read_head++]);
         while (!triggers.empty() && triggers.front().t < t1) {

@@ -250,6 +250,51 @@ TEST(Readout, NeverFasterThanItsRateAndCountsWhatItDrops) {
     EXPECT_GT(bus.counts().delayed, 900u);
 }
 
+// The windowed bus against its definition: a stable sort by arrival, then read() of what arrives before t1.
+TEST(Readout, AWindowAtATimeIsASortThenARead) {
+    SensorModel m;
+    m.queue_capacity = 300;
+    m.readout_rate_ev_per_s = 20e6;
+    Random rng(9);
+    Readout windowed(m, 640);
+    Readout reference(m, 640);
+    std::vector<PendingEvent> pending;
+    std::vector<PendingEvent> pending_reference;
+    std::vector<EventCD> out;
+    std::vector<EventCD> out_reference;
+    for (timestamp_us t0 = 0; t0 < 20'000; t0 += 1000) {
+        const timestamp_us t1 = t0 + 1000;
+        // Bursts and quiet stretches, arriving up to 600 us after the window.
+        const int n = static_cast<int>(rng.below(40'000));
+        for (int i = 0; i < n; ++i) {
+            const auto arrival = t0 + static_cast<timestamp_us>(rng.below(rng.uniform() < 0.5 ? 100u : 1600u));
+            const PendingEvent e = PendingEvent::make(arrival, rng.below(640 * 480), rng.uniform() < 0.5);
+            pending.push_back(e);
+            pending_reference.push_back(e);
+        }
+        windowed.read_window(pending, t0, t1, out);
+        std::stable_sort(pending_reference.begin(), pending_reference.end(),
+                         [](const auto& a, const auto& b) { return a.arrival() < b.arrival(); });
+        const auto due = std::partition_point(pending_reference.begin(), pending_reference.end(),
+                                              [t1](const auto& e) { return e.arrival() < t1; });
+        reference.read({pending_reference.data(), static_cast<std::size_t>(due - pending_reference.begin())},
+                       out_reference);
+        pending_reference.erase(pending_reference.begin(), due);
+        // What stays is the same events (read_window keeps the given order, the reference sorted them).
+        auto sorted = pending;
+        std::stable_sort(sorted.begin(), sorted.end(),
+                         [](const auto& a, const auto& b) { return a.arrival() < b.arrival(); });
+        ASSERT_EQ(sorted.size(), pending_reference.size()) << t0;
+        for (std::size_t i = 0; i < sorted.size(); ++i) ASSERT_EQ(sorted[i].bits, pending_reference[i].bits);
+    }
+    ASSERT_EQ(out.size(), out_reference.size());
+    for (std::size_t i = 0; i < out.size(); ++i) ASSERT_EQ(out[i], out_reference[i]) << i;
+    EXPECT_EQ(windowed.counts().dropped, reference.counts().dropped);
+    EXPECT_EQ(windowed.counts().delayed, reference.counts().delayed);
+    EXPECT_GT(reference.counts().dropped, 10'000u);  // the bursts did overflow the queue
+    EXPECT_GT(reference.counts().delayed, 10'000u);
+}
+
 TEST(Readout, AnIdealBusPassesEverythingOnTime) {
     Readout bus(SensorModel::preset("ideal"), 640);
     std::vector<PendingEvent> burst;

@@ -196,6 +196,11 @@ public:
                                     : 0) {}
     /// `events` sorted by arrival; appends what is read out to `out`.
     void read(std::span<const PendingEvent> events, std::vector<EventCD>& out);
+    /// The same for the events of `events` that arrive before t1 (all arriving at t0 or later, in any order; of
+    /// equal arrival, in the order given), which it removes; the others stay, in their order. As a stable sort by
+    /// arrival and read(), without the sort: the bus's state changes only between microseconds, so each
+    /// microsecond's arrivals are counted first, and only the events it accepts are placed.
+    void read_window(std::vector<PendingEvent>& events, timestamp_us t0, timestamp_us t1, std::vector<EventCD>& out);
     [[nodiscard]] const SensorCounts& counts() const { return counts_; }
 
 private:
@@ -206,6 +211,15 @@ private:
     std::vector<std::int64_t> in_queue_;  // readout times (ps) of the events queued, oldest first
     std::size_t queue_head_ = 0;
     SensorCounts counts_;
+    // read_window()'s per-microsecond tallies, kept between calls.
+    std::vector<std::uint32_t> arrivals_;
+    std::vector<std::uint32_t> accepted_;
+    std::vector<std::int64_t> first_read_ps_;
+    std::vector<std::size_t> placed_;
+
+    [[nodiscard]] std::int64_t service_ps() const;
+    void drain(std::int64_t arrival_ps);
+    [[nodiscard]] EventCD event_at(const PendingEvent& e, timestamp_us t) const;
 };
 
 }  // namespace ergbd::sim
