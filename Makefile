@@ -28,7 +28,7 @@ demo: build
 
 bench: build
 	@$(BUILD)/bench/ergbd_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-	  --benchmark_min_time=0.5 $(BENCH_ARGS)
+	  --benchmark_enable_random_interleaving=true --benchmark_min_time=0.5 $(BENCH_ARGS)
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log
