@@ -17,6 +17,7 @@
 #include "ergbd/io/reader.hpp"
 #include "ergbd/io/writer.hpp"
 #include "input_options.hpp"
+#include "progress.hpp"
 #include "report.hpp"
 
 namespace ergbd::cli {
@@ -42,32 +43,6 @@ EventFormat output_format(const ConvertOptions& o, EventFormat input_format) {
     if (*from_ext == EventFormat::Evt3 && input_format == EventFormat::Evt2) return EventFormat::Evt2;
     return *from_ext;
 }
-
-/// Rewrites itself on one line of stderr, once the job has run for a second.
-class Progress {
-public:
-    explicit Progress(std::uint64_t total_bytes) : total_(total_bytes), start_(Clock::now()) {}
-    void update(std::uint64_t bytes, std::uint64_t events) {
-        const auto now = Clock::now();
-        if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(200)) return;
-        last_ = now;
-        shown_ = true;
-        const double pct = total_ > 0 ? 100.0 * static_cast<double>(bytes) / static_cast<double>(total_) : 0.0;
-        fmt::print(stderr, "\rconverting: {:5.1f}%  {} events  {:.1f} s", pct, with_commas(events), seconds());
-        std::fflush(stderr);
-    }
-    void finish() {
-        if (shown_) fmt::print(stderr, "\n");
-    }
-    [[nodiscard]] double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-
-private:
-    using Clock = std::chrono::steady_clock;
-    std::uint64_t total_;
-    Clock::time_point start_;
-    Clock::time_point last_{};
-    bool shown_ = false;
-};
 
 /// Refuses an output that would replace a file the conversion reads (the input, or the trigger file beside it).
 void check_not_overwriting(const RecordingInfo& input, const std::filesystem::path& output, EventFormat format) {
@@ -99,7 +74,7 @@ void run_convert(const ConvertOptions& o) {
     const bool cut = o.start_us || o.end_us;
     std::uint64_t cd_written = 0;
     std::uint64_t triggers_written = 0;
-    Progress progress(info.size_bytes);
+    ProgressLine progress;
     EventBatch batch;
     EventBatch kept;
     std::optional<InputError> problem;
@@ -123,7 +98,13 @@ void run_convert(const ConvertOptions& o) {
             writer->write(*out);
             cd_written += out->cd.size();
             triggers_written += out->triggers.size();
-            progress.update(reader->bytes_consumed(), cd_written + triggers_written);
+            if (progress.due()) {
+                const double pct = info.size_bytes > 0 ? 100.0 * static_cast<double>(reader->bytes_consumed()) /
+                                                             static_cast<double>(info.size_bytes)
+                                                       : 0.0;
+                progress.show(fmt::format("converting: {:5.1f}%  {} events  {:.1f} s", pct,
+                                          with_commas(cd_written + triggers_written), progress.seconds()));
+            }
         }
     } catch (const InputError& e) {
         problem = e;

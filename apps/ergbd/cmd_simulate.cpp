@@ -11,6 +11,7 @@
 #include "ergbd/pattern/sequence.hpp"
 #include "ergbd/rig/rig.hpp"
 #include "ergbd/sim/output.hpp"
+#include "progress.hpp"
 #include "report.hpp"
 
 namespace ergbd::cli {
@@ -32,32 +33,6 @@ struct SimulateOptions {
     bool no_off_events = false;
 };
 
-/// A bar on one line of stderr, redrawn at most five times a second once the job has run for half a second.
-class ProgressBar {
-public:
-    void update(double fraction) {
-        const auto now = Clock::now();
-        if (now - start_ < std::chrono::milliseconds(500) || now - last_ < std::chrono::milliseconds(200)) return;
-        last_ = now;
-        shown_ = true;
-        const int width = 30;
-        const int filled = static_cast<int>(fraction * width + 0.5);
-        fmt::print(stderr, "\rsimulating [{}{}] {:5.1f}%  {:.1f} s", std::string(static_cast<std::size_t>(filled), '#'),
-                   std::string(static_cast<std::size_t>(width - filled), '.'), 100 * fraction, seconds());
-        std::fflush(stderr);
-    }
-    void finish() {
-        if (shown_) fmt::print(stderr, "\n");
-    }
-    [[nodiscard]] double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-
-private:
-    using Clock = std::chrono::steady_clock;
-    Clock::time_point start_ = Clock::now();
-    Clock::time_point last_{};
-    bool shown_ = false;
-};
-
 void run_simulate(const SimulateOptions& o) {
     const sim::Scene scene = sim::scene_from_argument(o.scene, o.depth_mm);
     const rig::Rig rig = o.rig.empty() ? rig::default_rig() : rig::load_rig(o.rig);
@@ -76,8 +51,14 @@ void run_simulate(const SimulateOptions& o) {
         throw std::invalid_argument(fmt::format("--format {}: expected evt2 or evt3", o.format));
     }
     output.format = *format;
-    ProgressBar bar;
-    output.progress = [&bar](double f) { bar.update(f); };
+    ProgressLine bar(std::chrono::milliseconds(500));
+    output.progress = [&bar](double f) {
+        if (!bar.due()) return;
+        const int width = 30;
+        const int filled = static_cast<int>(f * width + 0.5);
+        bar.show(fmt::format("simulating [{}{}] {:5.1f}%  {:.1f} s", std::string(static_cast<std::size_t>(filled), '#'),
+                             std::string(static_cast<std::size_t>(width - filled), '.'), 100 * f, bar.seconds()));
+    };
     const sim::SimulationRun run = sim::simulate_to_directory(scene, rig, seq, options, o.out, output);
     bar.finish();
 
