@@ -2,8 +2,11 @@
 // Where a projector line falls on a fronto-parallel plane, seen by the camera: analytic, from the rig alone.
 
 #include <cmath>
+#include <functional>
 #include <utility>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "ergbd/pattern/dmd.hpp"
 #include "ergbd/rig/rig.hpp"
@@ -28,6 +31,25 @@ inline double predicted_column(const rig::Rig& rig, double xp, double depth, dou
         if ((v0 - v) * (v1 - v) <= 0 && v0 != v1) return u0 + (u1 - u0) * (v - v0) / (v1 - v0);
     }
     return std::nan("");
+}
+
+/// Checks every tenth camera row from 20 to 450 that the line crosses: `row_light(v)` gives the row's weighted sum
+/// of columns and its total weight (light, or event counts), whose ratio must be within half a pixel of the
+/// predicted column. Expects more than 30 such rows.
+inline void expect_line_on_predicted_columns(const rig::Rig& rig, double xp, double depth,
+                                             const std::function<std::pair<double, double>(int)>& row_light) {
+    int rows = 0;
+    for (int v = 20; v < 460; v += 10) {
+        const double predicted = predicted_column(rig, xp, depth, v);
+        if (std::isnan(predicted)) continue;
+        const auto [sum, weight] = row_light(v);
+        EXPECT_GT(weight, 0) << "row " << v;
+        if (weight > 0) {
+            EXPECT_NEAR(sum / weight, predicted, 0.5) << "row " << v;
+        }
+        ++rows;
+    }
+    EXPECT_GT(rows, 30);
 }
 
 }  // namespace ergbd::sim::testing

@@ -52,22 +52,15 @@ TEST(Simulator, EventsOfALineLandOnTheColumnTheGeometryPredicts) {
     for (const auto& e : events.cd) {
         if (e.p == 1 && e.t >= on && e.t < on + seq.patterns[1].exposure_us) ++on_events[e.y][e.x];
     }
-    const double xp = seq.lines[0].center_x();
-    int rows = 0;
-    for (int v = 20; v < 460; v += 10) {
-        const double predicted = testing::predicted_column(rig, xp, 600.0, v);
-        if (std::isnan(predicted)) continue;
+    testing::expect_line_on_predicted_columns(rig, seq.lines[0].center_x(), 600.0, [&](int v) {
         double sum = 0;
         double n = 0;
         for (const auto& [x, count] : on_events[v]) {
             sum += x * count;
             n += count;
         }
-        ASSERT_GT(n, 0) << "row " << v;
-        EXPECT_NEAR(sum / n, predicted, 0.5) << "row " << v;
-        ++rows;
-    }
-    EXPECT_GT(rows, 30);
+        return std::pair{sum, n};
+    });
     // The ground truth: the plane's depth wherever the camera sees it, and the line as depth pattern 1 where it
     // fires pixels.
     const GroundTruth& truth = sim.ground_truth();

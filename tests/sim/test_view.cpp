@@ -42,12 +42,8 @@ TEST(CameraView, ALineLandsOnTheCameraColumnTheGeometryPredicts) {
     const std::vector<float> irradiance =
         pattern_irradiance(plane_view(), rig, scene, pattern::render_native(seq, 1), pattern::Led::White);
     // Predicted: the line's centre (orthogonal x) cast from the projector onto the plane, seen by the camera.
-    const double xp = seq.lines[0].center_x();
-    int rows_checked = 0;
-    for (int v = 20; v < 460; v += 10) {
-        const double predicted = testing::predicted_column(rig, xp, 600.0, v);
-        if (std::isnan(predicted)) continue;
-        // Measured: the centroid of the light above the ambient along the row.
+    // Measured: the centroid of the light above the ambient along each row.
+    testing::expect_line_on_predicted_columns(rig, seq.lines[0].center_x(), 600.0, [&](int v) {
         double sum = 0;
         double weight = 0;
         for (int u = 0; u < 640; ++u) {
@@ -57,11 +53,8 @@ TEST(CameraView, ALineLandsOnTheCameraColumnTheGeometryPredicts) {
                 weight += lit;
             }
         }
-        ASSERT_GT(weight, 0) << v;
-        EXPECT_NEAR(sum / weight, predicted, 0.5) << "row " << v;
-        ++rows_checked;
-    }
-    EXPECT_GT(rows_checked, 30);
+        return std::pair{sum, weight};
+    });
 }
 
 TEST(CameraView, AllPatternsAtOnceGiveEachPatternsLightBitForBit) {
