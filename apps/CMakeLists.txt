@@ -6,6 +6,8 @@ add_executable(ergbd
   ergbd/cmd_patterns.cpp
   ergbd/cmd_projector.cpp
   ergbd/cmd_simulate.cpp
+  ergbd/cmd_reconstruct.cpp
+  ergbd/cmd_evaluate.cpp
 )
 target_link_libraries(ergbd PRIVATE ergbd::ergbd CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(ergbd PRIVATE ${ERGBD_WARNINGS})

@@ -1,5 +1,11 @@
 # The ergbd library: everything the command-line tool does, usable from C++.
 add_library(ergbd_lib
+  colour/response.cpp
+  decode/sequencer.cpp
+  depth/lookup.cpp
+  eval/metrics.cpp
+  frames/images.cpp
+  frames/scan_frames.cpp
   io/byte_source.cpp
   io/csv_reader.cpp
   io/csv_writer.cpp
@@ -22,12 +28,16 @@ add_library(ergbd_lib
   pattern/lightcrafter.cpp
   pattern/render.cpp
   pattern/sequence.cpp
+  reconstruct/reconstructor.cpp
+  reconstruct/run.cpp
   rig/rig.cpp
   sim/output.cpp
   sim/scene.cpp
   sim/sensor.cpp
   sim/simulate.cpp
   sim/view.cpp
+  tag/tagged_events.cpp
+  tag/tagger.cpp
 )
 add_library(ergbd::ergbd ALIAS ergbd_lib)
 set_target_properties(ergbd_lib PROPERTIES OUTPUT_NAME ergbd)

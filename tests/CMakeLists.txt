@@ -2,6 +2,10 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(ergbd_tests
+  decode/test_sequencer.cpp
+  depth/test_lookup.cpp
+  eval/test_metrics.cpp
+  reconstruct/test_reconstruct.cpp
   io/test_evt2.cpp
   io/test_bad_input.cpp
   io/test_evt3.cpp
@@ -17,7 +21,7 @@ add_executable(ergbd_tests
   sim/test_simulate.cpp
   sim/test_view.cpp
 )
-target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json opencv_calib3d)
 target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ergbd_tests PRIVATE ${ERGBD_WARNINGS})
 target_compile_definitions(ergbd_tests PRIVATE ERGBD_REAL_DATA_DIR="${ERGBD_SHARED_DIR}/data/real"

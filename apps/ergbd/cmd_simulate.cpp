@@ -53,14 +53,10 @@ void run_simulate(const SimulateOptions& o) {
     output.format = *format;
     ProgressLine bar(std::chrono::milliseconds(500));
     output.progress = [&bar](double f) {
-        if (!bar.due()) return;
-        const int width = 30;
-        const int filled = static_cast<int>(f * width + 0.5);
-        bar.show(fmt::format("simulating [{}{}] {:5.1f}%  {:.1f} s", std::string(static_cast<std::size_t>(filled), '#'),
-                             std::string(static_cast<std::size_t>(width - filled), '.'), 100 * f, bar.seconds()));
+        if (bar.due()) bar.show(bar.bar("simulating", f));
     };
     const sim::SimulationRun run = sim::simulate_to_directory(scene, rig, seq, options, o.out, output);
-    bar.finish();
+    bar.finish(bar.bar("simulating", 1.0));
 
     const auto& c = run.counts;
     const double duration = o.duration_s;
@@ -125,8 +121,11 @@ void add_simulate_command(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--render-step", o->render_step_us, "Moving scenes: re-render every this many us")
         ->capture_default_str();
-    auto* off = cmd->add_flag("--off-events", o->off_events, "Record OFF events (the presets do)");
-    cmd->add_flag("--no-off-events", o->no_off_events, "No OFF events, as with OFF sensitivity at its minimum")
+    auto* off = cmd->add_flag(
+        "--off-events", o->off_events,
+        "Record OFF events (the ideal preset does; default and noisy do not, as the paper's authors ran)");
+    cmd->add_flag("--no-off-events", o->no_off_events,
+                  "No OFF events, as with OFF sensitivity at its minimum (default)")
         ->excludes(off);
     cmd->add_option("--out", o->out, "The folder to write (created if needed)")->required();
     cmd->callback([o] { run_simulate(*o); });

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
     ergbd::cli::add_patterns_command(app);
     ergbd::cli::add_projector_command(app);
     ergbd::cli::add_simulate_command(app);
+    ergbd::cli::add_reconstruct_command(app);
+    ergbd::cli::add_evaluate_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -26,8 +26,18 @@ public:
         fmt::print(stderr, "\r{}", text);
         std::fflush(stderr);
     }
-    void finish() {
-        if (shown_) fmt::print(stderr, "\n");
+    /// Ends the line, if it was shown, with `last` (the job at 100%).
+    void finish(const std::string& last = {}) {
+        if (!shown_) return;
+        if (!last.empty()) fmt::print(stderr, "\r{}", last);
+        fmt::print(stderr, "\n");
+    }
+    /// "label [#####.....]  42.0%  1.2 s"
+    [[nodiscard]] std::string bar(const std::string& label, double fraction) const {
+        const int width = 30;
+        const int filled = static_cast<int>(fraction * width + 0.5);
+        return fmt::format("{} [{}{}] {:5.1f}%  {:.1f} s", label, std::string(static_cast<std::size_t>(filled), '#'),
+                           std::string(static_cast<std::size_t>(width - filled), '.'), 100 * fraction, seconds());
     }
     [[nodiscard]] double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 

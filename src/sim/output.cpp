@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/files.hpp"
+#include "ergbd/frames/images.hpp"
 #include "ergbd/io/writer.hpp"
 #include "ergbd/pattern/dmd.hpp"
 #include "ergbd/pattern/export.hpp"
@@ -68,35 +69,14 @@ public:
 
     [[nodiscard]] cv::Mat3b render() const {
         const double span = static_cast<double>(t1_ - t0_);
-        cv::Mat1b level(first_on_.size());
-        for (int y = 0; y < level.rows; ++y) {
-            for (int x = 0; x < level.cols; ++x) {
-                level(y, x) = static_cast<uchar>(std::clamp(first_on_(y, x) / span * 255.0, 0.0, 255.0));
+        const cv::Mat1f ms(first_on_ / 1000.0f);
+        cv::Mat3b out = frames::colour_mapped(ms, cv::Mat1b(first_on_ >= 0), 0, span / 1000.0,
+                                              fmt::format("first ON event (ms) in the scan from t = {} us", t0_));
+        for (int y = 0; y < first_on_.rows; ++y) {
+            for (int x = 0; x < first_on_.cols; ++x) {
+                if (first_on_(y, x) < 0 && off_(y, x)) out(y, x) = cv::Vec3b(110, 110, 110);
             }
         }
-        cv::Mat3b colour;
-        cv::applyColorMap(level, colour, cv::COLORMAP_TURBO);
-        for (int y = 0; y < level.rows; ++y) {
-            for (int x = 0; x < level.cols; ++x) {
-                if (first_on_(y, x) < 0) colour(y, x) = off_(y, x) ? cv::Vec3b(110, 110, 110) : cv::Vec3b(0, 0, 0);
-            }
-        }
-        // The scale: a TURBO bar with the scan's start and end times.
-        const int bar = 28;
-        cv::Mat3b out(colour.rows + bar, colour.cols, cv::Vec3b(255, 255, 255));
-        colour.copyTo(out(cv::Rect(0, 0, colour.cols, colour.rows)));
-        cv::Mat1b ramp(1, colour.cols);
-        for (int x = 0; x < colour.cols; ++x) ramp(0, x) = static_cast<uchar>(x * 255 / std::max(1, colour.cols - 1));
-        cv::Mat3b ramp_colour;
-        cv::applyColorMap(ramp, ramp_colour, cv::COLORMAP_TURBO);
-        cv::resize(ramp_colour, ramp_colour, cv::Size(colour.cols, 8), 0, 0, cv::INTER_NEAREST);
-        ramp_colour.copyTo(out(cv::Rect(0, colour.rows, colour.cols, 8)));
-        const auto text = [&](const std::string& s, int x) {
-            cv::putText(out, s, cv::Point(x, colour.rows + bar - 5), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0),
-                        1, cv::LINE_AA);
-        };
-        text("first ON event: 0 ms", 4);
-        text(fmt::format("{:.2f} ms (scan from t = {} us)", span / 1000.0, t0_), colour.cols / 2);
         return out;
     }
 

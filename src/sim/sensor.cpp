@@ -23,6 +23,7 @@ SensorModel SensorModel::preset(std::string_view name) {
         m.hot_pixel_fraction = 0;
         m.readout_rate_ev_per_s = std::numeric_limits<double>::infinity();
         m.queue_capacity = std::numeric_limits<std::size_t>::max();
+        m.off_events = true;
         return m;
     }
     if (name == "noisy") {

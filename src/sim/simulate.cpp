@@ -284,19 +284,37 @@ struct Simulator::Impl {
         return gt;
     }
 
-    // The 1-based index of the depth pattern that lights a pixel most, among those whose light would make a pixel
-    // of nominal threshold fire; 0 for none. `light` holds the pixel's light in every state.
+    // The 1-based index of the depth pattern that lights a pixel most, among those that make a pixel of nominal
+    // thresholds fire; 0 for none. The pixel is followed through the periodic sequence (two scans, from rest): its
+    // filtered log light relaxes towards each interval's light with the photoreceptor's time constant (slow in dim
+    // light, and still high a few milliseconds after a bright colour pattern), its reference follows the light down
+    // (an OFF threshold below it, half of one on average), and a depth pattern counts if the filtered value rises one
+    // ON threshold above the reference within its exposure. `light` holds the pixel's light in every state.
     [[nodiscard]] unsigned short depth_pattern_of(const float* light) const {
-        const double d = options.sensor.dark_irradiance;
-        const double unlit = light[dark];
-        double best = 0;
+        const SensorModel& m = options.sensor;
+        const double d = m.dark_irradiance;
+        const auto level = [&](int state) { return std::log(static_cast<double>(light[state]) + d); };
+        double filtered = level(dark), reference = filtered, best = 0;
         unsigned short index = 0;
-        for (std::size_t p = 0; p < seq.patterns.size(); ++p) {
-            if (seq.patterns[p].role != pattern::Role::Depth) continue;
-            const double lit = light[p];
-            if (std::log((lit + d) / (unlit + d)) >= options.sensor.threshold_on && lit > best) {
-                best = lit;
-                index = static_cast<unsigned short>(seq.patterns[p].depth_index + 1);
+        for (int pass = 0; pass < 2; ++pass) {
+            for (std::size_t k = 0; k < timeline.size(); ++k) {
+                const int state = timeline[k].state;
+                const timestamp_us next = k + 1 < timeline.size() ? timeline[k + 1].offset : seq.duration_us;
+                const double duration = static_cast<double>(next - timeline[k].offset);
+                const double target = level(state);
+                const double tau = m.tau_us * (1.0 + d) / (static_cast<double>(light[state]) + d);
+                const double after = tau > 0 ? target + (filtered - target) * std::exp(-duration / tau) : target;
+                if (after > reference + m.threshold_on) {
+                    const auto& pat = seq.patterns[static_cast<std::size_t>(std::min(state, dark - 1))];
+                    if (pass == 1 && state != dark && pat.role == pattern::Role::Depth && light[state] > best) {
+                        best = light[state];
+                        index = static_cast<unsigned short>(pat.depth_index + 1);
+                    }
+                    reference = after - m.threshold_on / 2;
+                } else if (after < reference - m.threshold_off) {
+                    reference = after + m.threshold_off / 2;
+                }
+                filtered = after;
             }
         }
         return index;

@@ -95,5 +95,27 @@ run 0 "$ergbd" projector upload M2L1 --dry-run
 has "# variable-exposure configuration"; has "40 05 08 00 40 1a 01 00 01 00 00 01"
 run 1 "$ergbd" projector upload M2L1;  has "no LightCrafter 4500 found"
 
+# Reconstruction as a user runs it: simulate a plane, reconstruct it, score it, and refuse bad input by name.
+run 0 "$ergbd" reconstruct --help;  has "--rig"; has "--average"; has "--events"
+run 0 "$ergbd" evaluate --help;     has "--gt"; has "fill rate"
+run 0 "$ergbd" simulate --scene plane --depth 800 --duration 0.03 --out "$work/plane"
+run 0 "$ergbd" reconstruct "$work/plane/recording.raw" --out "$work/rec" --events "$work/rec/events.csv"
+has "M3L45 (from"; has "0 unknown widths, 0 missed, 0 extra"; has "estimated from"
+for f in depth.png depth.tiff depth_preview.png colour.png temporal.png cloud.ply summary.json events.csv; do
+  [[ -f "$work/rec/$f" ]] || fail "reconstruct wrote no $f"
+done
+[[ $(head -c 3 "$work/rec/cloud.ply") == "ply" ]] || fail "cloud.ply is not a PLY"
+head -1 "$work/rec/events.csv" | grep -q "^t,x,y,p,pattern,depth,X,Y,Z,r,g,b" || fail "events.csv header"
+run 0 "$ergbd" evaluate --gt "$work/plane" --est "$work/rec" --json
+python3 -c "import json,sys; d=json.loads(sys.argv[1])['depth']; assert d['fill_rate'] >= 0.85 and abs(d['mean_gt_mm'] - 800) < 0.01 and d['rmse_percent_of_mean'] <= 1, d" "$out" \
+  || fail "evaluate: the plane at 800 mm misses the depth floors: $out"
+[[ -f "$work/rec/evaluation.png" ]] || fail "no evaluation.png"
+run 1 "$ergbd" reconstruct "$data/gen3_evt2_faery.raw" --out "$work/bad";  has "no rig.yaml beside"
+run 2 "$ergbd" reconstruct "$data/imx636_evt3_trigger.raw" --rig "$work/plane/rig.yaml" --out "$work/bad"
+has "1280x720 but the rig's camera is 640x480"
+run 0 "$ergbd" reconstruct "$data/gen3_evt2_faery.raw" --rig "$work/plane/rig.yaml" --out "$work/none"
+has "no scan was found"
+run 1 "$ergbd" evaluate --gt "$work/none" --est "$work/rec";  has "depth.png: no such file"
+
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

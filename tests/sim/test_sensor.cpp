@@ -143,7 +143,8 @@ TEST(Pixels, AfterTheRefractoryPeriodTheReferenceIsTheLightOfThatMoment) {
 // A square wave at 1 kHz between three levels, for four pixels, as a periodic schedule and as its steps written
 // out; advanced in one call or in uneven pieces. All four give the same events.
 TEST(Pixels, PeriodicSchedulesAndPiecewiseAdvancesGiveTheSameEvents) {
-    const SensorModel m;  // the default: refractory, photoreceptor, jitter, noise
+    SensorModel m;  // the default: refractory, photoreceptor, jitter, noise; and OFF events, so every switch fires
+    m.off_events = true;
     const std::vector<LightSchedule::Step> wave{{0, 0.6f}, {300, 0.05f}, {650, 0.3f}};
     LightSchedule periodic = LightSchedule::constant(4, 0.3f);
     periodic.origin_us = 500;

@@ -39,7 +39,9 @@ struct SensorModel {
     double background_rate_hz = 0.1;   ///< ON noise events per pixel per second (IEBCS 0.1 Hz)
     double hot_pixel_fraction = 1e-4;  ///< pixels that fire noise far more often
     double hot_pixel_rate_hz = 100;
-    bool off_events = true;               ///< false: OFF sensitivity at its minimum, as the paper's authors ran
+    /// OFF events: off by default, as the paper's authors ran their Gen3 (OFF sensitivity at its minimum), which also
+    /// keeps the OFF tails of every pattern from saturating the bus; the ideal preset has them.
+    bool off_events = false;
     double readout_rate_ev_per_s = 50e6;  ///< what the bus reads out (a Gen3's USB link carries ~50 Mev/s)
     std::size_t queue_capacity = 16384;   ///< events waiting: a full queue delays an event by ~330 us at 50 Mev/s
 

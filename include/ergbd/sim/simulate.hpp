@@ -48,7 +48,7 @@ struct GroundTruth {
     cv::Mat1f projector_y;
     cv::Mat1b visible;  ///< 255 where the camera sees a surface the projector lights
     /// 1-based index m of the depth pattern (line or dot set) that lights the pixel most, among those whose light
-    /// makes a pixel of nominal threshold fire; 0 where none does. What the tagger should find.
+    /// makes a pixel of nominal threshold fire within the exposure; 0 where none does. What the tagger should find.
     cv::Mat1w depth_pattern;
     cv::Mat3f white_light;  ///< linear RGB seen under the projector's full white plus the ambient (preview)
 };

@@ -1,0 +1,100 @@
+// ergbd evaluate: an estimate against ground truth, with the field's metrics and a side-by-side picture.
+
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.hpp"
+#include "ergbd/eval/metrics.hpp"
+#include "ergbd/io/errors.hpp"
+
+namespace ergbd::cli {
+namespace {
+
+struct EvaluateOptions {
+    std::string gt, est, picture;
+    bool json = false;
+};
+
+void run_evaluate(const EvaluateOptions& o) {
+    const eval::GroundTruth gt = eval::load_ground_truth(o.gt);
+    const eval::Estimate est = eval::load_estimate(o.est);
+    const eval::DepthMetrics d = eval::compare_depth(gt, est.depth);
+    std::optional<eval::ColourMetrics> c;
+    if (!gt.colour.empty() && !est.colour.empty()) c = eval::compare_colour(gt, est.colour);
+    const std::string picture =
+        o.picture.empty() ? (std::filesystem::path(o.est) / "evaluation.png").string() : o.picture;
+    if (!cv::imwrite(picture, eval::side_by_side(gt, est, d, c))) {
+        throw FileError(fmt::format("{}: cannot write the image", picture));
+    }
+    if (o.json) {
+        nlohmann::json j = {{"depth",
+                             {{"rmse_mm", d.rmse_mm},
+                              {"mae_mm", d.mae_mm},
+                              {"median_abs_mm", d.median_abs_mm},
+                              {"mean_gt_mm", d.mean_gt_mm},
+                              {"rmse_percent_of_mean", d.mean_gt_mm > 0 ? 100 * d.rmse_mm / d.mean_gt_mm : 0},
+                              {"fill_rate", d.fill_rate},
+                              {"completeness", d.completeness},
+                              {"lit_pixels", d.lit},
+                              {"estimated_pixels", d.estimated},
+                              {"compared_pixels", d.compared}}},
+                            {"picture", picture}};
+        if (c) {
+            nlohmann::json patches = nlohmann::json::array();
+            for (const auto& p : c->patches) patches.push_back(p.delta_e);
+            j["colour"] = {{"psnr_db", c->psnr_db},
+                           {"rmse", c->rmse},
+                           {"compared_pixels", c->compared},
+                           {"visible_pixels", c->visible}};
+            if (!c->patches.empty()) {
+                j["colour"]["ciede2000_mean"] = c->mean_delta_e;
+                j["colour"]["ciede2000_patches"] = patches;
+            }
+        }
+        fmt::print("{}\n", j.dump(2));
+        return;
+    }
+    fmt::print("depth    RMSE {:.2f} mm ({:.2f}% of the mean {:.0f} mm), MAE {:.2f} mm, median |error| {:.2f} mm\n",
+               d.rmse_mm, d.mean_gt_mm > 0 ? 100 * d.rmse_mm / d.mean_gt_mm : 0.0, d.mean_gt_mm, d.mae_mm,
+               d.median_abs_mm);
+    fmt::print("         fill rate {:.1f}% (within 1% of the mean depth), completeness {:.1f}% of {} lit pixels\n",
+               100 * d.fill_rate, 100 * d.completeness, d.lit);
+    if (c) {
+        fmt::print("colour   PSNR {:.2f} dB, RMSE {:.2f} (8-bit) over {} of {} visible pixels\n", c->psnr_db, c->rmse,
+                   c->compared, c->visible);
+        if (!c->patches.empty()) {
+            std::string per;
+            for (std::size_t i = 0; i < c->patches.size(); ++i) {
+                per += fmt::format("{}{:.1f}", i % 6 == 0 ? (i == 0 ? "" : " | ") : " ", c->patches[i].delta_e);
+            }
+            fmt::print("         CIEDE2000 mean {:.2f} over the 24 patches: {}\n", c->mean_delta_e, per);
+        }
+    }
+    fmt::print("picture  {}\n", picture);
+}
+
+}  // namespace
+
+void add_evaluate_command(CLI::App& app) {
+    auto o = std::make_shared<EvaluateOptions>();
+    CLI::App* cmd =
+        app.add_subcommand("evaluate", "Compare a reconstruction with ground truth (RMSE, fill rate, PSNR)");
+    cmd->footer(
+        "GT is a folder as 'ergbd simulate' writes (depth.tiff or depth.png, depth_pattern.png, albedo.png, "
+        "visible.png), or any folder with depth.png (mm) and colour.png; EST a folder as 'ergbd reconstruct' writes. "
+        "Depth RMSE and MAE are over pixels where both have depth; fill rate (as ESL defines it) is the share of the "
+        "pixels the depth patterns light whose estimate is within 1% of the mean ground-truth depth; completeness the "
+        "share with any estimate. Colour PSNR is on 8-bit sRGB over pixels where both have colour; CIEDE2000 is "
+        "given per patch when the ground truth shows a 24-patch colour checker.\n\n"
+        "Example:\n  ergbd evaluate --gt out/sim --est out/rec");
+    cmd->add_option("--gt", o->gt, "Ground-truth folder")->required()->check(CLI::ExistingDirectory);
+    cmd->add_option("--est", o->est, "Estimate folder")->required()->check(CLI::ExistingDirectory);
+    cmd->add_option("--picture", o->picture, "Side-by-side picture to write (default: EST/evaluation.png)");
+    cmd->add_flag("--json", o->json, "Print the metrics as JSON");
+    cmd->callback([o] { run_evaluate(*o); });
+}
+
+}  // namespace ergbd::cli

@@ -1,0 +1,127 @@
+// Reconstruction speed on one core. The recording: 50 ms of M3L45 on the default scene ('duck'), simulated once.
+//   - Tag: the sequencer and the per-event tagging (pattern, depth and 3D point, colour channel), decode excluded
+//     (the floor: at least 50 Mev/s).
+//   - TagAndAccumulate: the same plus the per-pixel scan state (votes, colour answers) and the frames of every scan.
+//   - ReconstructRecording: everything from the EVT 2.0 bytes in memory, decode included.
+// Counters: events per second of wall time.
+//
+//     make bench BENCH_ARGS=--benchmark_filter=Tag\|Reconstruct
+
+#include <filesystem>
+#include <fstream>
+
+#include <benchmark/benchmark.h>
+
+#include "ergbd/io/byte_source.hpp"
+#include "ergbd/io/reader.hpp"
+#include "ergbd/io/writer.hpp"
+#include "ergbd/reconstruct/reconstructor.hpp"
+#include "ergbd/sim/simulate.hpp"
+
+namespace {
+
+using namespace ergbd;
+
+struct Recording {
+    rig::Rig rig = rig::default_rig();
+    pattern::Sequence sequence = pattern::make_sequence(pattern::parse_sequence_name("M3L45"));
+    std::vector<EventCD> cd;
+    std::vector<EventExtTrigger> triggers;
+    std::vector<decode::PatternSlot> slots;
+    double latency_us = 0;
+    std::vector<std::uint8_t> raw;  // the same events as EVT 2.0
+    Recording() {
+        sim::SimulationOptions o;
+        o.duration_s = 0.05;
+        sim::Simulator s(sim::builtin_scene("duck"), rig, sequence, o);
+        const auto path = std::filesystem::temp_directory_path() / "ergbd_bench_reconstruct.raw";
+        {
+            auto writer = open_writer(path, EventFormat::Evt2, {.geometry = {rig.camera.width, rig.camera.height}});
+            EventBatch b;
+            while (s.next(b)) {
+                cd.insert(cd.end(), b.cd.begin(), b.cd.end());
+                triggers.insert(triggers.end(), b.triggers.begin(), b.triggers.end());
+                writer->write(b);
+            }
+            writer->close();
+        }
+        std::ifstream in(path, std::ios::binary);
+        const std::vector<char> bytes(std::istreambuf_iterator<char>(in), {});
+        raw.assign(bytes.begin(), bytes.end());
+        std::filesystem::remove(path);
+        decode::Sequencer seq({sequence});
+        seq.push(triggers);
+        seq.finish();
+        slots.assign(seq.slots().begin(), seq.slots().end());
+        latency_us = tag::estimate_latency(cd, slots, {sequence}, 200).latency_us;
+    }
+};
+
+const Recording& recording() {
+    static const Recording r;
+    return r;
+}
+
+void BM_Tag(benchmark::State& state) {
+    const Recording& r = recording();
+    std::vector<tag::TaggedEvent> out;
+    out.reserve(r.cd.size());
+    for (auto _ : state) {
+        state.PauseTiming();
+        decode::Sequencer seq({r.sequence});
+        tag::Tagger tagger(r.rig, {r.sequence}, {.range = {}, .latency_us = r.latency_us});
+        static_cast<void>(tagger.lookup(0));  // the tables, built once per rig and sequence
+        out.clear();
+        state.ResumeTiming();
+        seq.push(r.triggers);
+        seq.finish();
+        for (const auto& slot : seq.slots()) tagger.add_slot(slot);
+        tagger.tag(r.cd, out);
+        benchmark::DoNotOptimize(out.data());
+    }
+    state.counters["events_per_s"] = benchmark::Counter(
+        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Tag)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TagAndAccumulate(benchmark::State& state) {
+    const Recording& r = recording();
+    std::vector<tag::TaggedEvent> out;
+    out.reserve(r.cd.size());
+    for (auto _ : state) {
+        state.PauseTiming();
+        tag::Tagger tagger(r.rig, {r.sequence}, {.range = {}, .latency_us = r.latency_us});
+        static_cast<void>(tagger.lookup(0));
+        frames::ScanAccumulator acc(tagger, {});
+        out.clear();
+        state.ResumeTiming();
+        for (const auto& slot : r.slots) tagger.add_slot(slot);
+        tagger.tag(r.cd, out);
+        acc.add(out);
+        acc.finish();
+        benchmark::DoNotOptimize(acc.frames().size());
+    }
+    state.counters["events_per_s"] = benchmark::Counter(
+        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TagAndAccumulate)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ReconstructRecording(benchmark::State& state) {
+    const Recording& r = recording();
+    for (auto _ : state) {
+        auto reader = open_reader(make_memory_source(r.raw, "bench.raw"));
+        reconstruct::Reconstructor rec(r.rig, {r.sequence});
+        EventBatch b;
+        while (reader->read(b)) {
+            rec.push(b);
+            rec.frames().clear();
+        }
+        rec.finish();
+        benchmark::DoNotOptimize(rec.frames().size());
+    }
+    state.counters["events_per_s"] = benchmark::Counter(
+        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ReconstructRecording)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace

@@ -1,0 +1,100 @@
+#pragma once
+// From tagged events to frames: per pixel and scan, one refined depth and one colour; a depth map, a colour image,
+// a temporal map and a point cloud per completed scan (or averaged over several).
+//
+// Depth per pixel: the depth pattern most of its ON events name wins; events of other patterns that are not its
+// neighbours are rejected as outliers. Sub-pixel refinement (lines): along each camera row, the pixels lit by one
+// line form a run whose centroid is where the line's centre falls; between the centroids of neighbouring lines the
+// projector's x varies smoothly, so each pixel gets x = x_line + (u - centroid) * slope, the slope from the
+// neighbouring lines' centroids (none at a depth edge: the pixel keeps the line's x).
+//
+// Colour per pixel: what the pixel answered to each of the red, green and blue patterns (colour::ChannelAnswer),
+// turned into linear RGB by the colour response (colour/response.hpp).
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <span>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "ergbd/colour/response.hpp"
+#include "ergbd/tag/tagger.hpp"
+
+namespace ergbd::frames {
+
+struct FrameOptions {
+    bool subpixel = true;
+    int average_scans = 1;  ///< each frame averages this many consecutive scans (depth: median, colour: mean)
+    colour::Response colour;
+};
+
+struct Frame {
+    std::int64_t first_scan = 0, last_scan = 0;
+    timestamp_us start = 0, end = 0;  ///< the scans' span (pattern times)
+    int sequence = 0;
+    cv::Mat depth;               ///< CV_32F, camera-frame Z in mm, 0 none
+    cv::Mat points;              ///< CV_32FC3, camera-frame X, Y, Z in mm (Z 0 none)
+    cv::Mat colour;              ///< CV_32FC3, linear RGB 0..1 (R, G, B order), negative none
+    cv::Mat temporal;            ///< CV_32F, the pixel's depth pattern normalised to 0..1, negative none
+    std::uint64_t rejected = 0;  ///< depth events that disagreed with their pixel's others
+    std::uint64_t isolated = 0;  ///< pixels dropped because their neighbourhood did not back their depth up
+};
+
+struct FrameStats {
+    std::uint64_t scans = 0;
+    std::uint64_t frames = 0;
+    std::uint64_t rejected = 0;
+    std::uint64_t isolated = 0;
+};
+
+class ScanAccumulator {
+public:
+    ScanAccumulator(tag::Tagger& tagger, FrameOptions options);
+    /// Tagged events in time order; a scan closes when the first event of a later scan comes (or at finish()).
+    void add(std::span<const tag::TaggedEvent> events);
+    void finish();
+    [[nodiscard]] std::deque<Frame>& frames() { return frames_; }
+    [[nodiscard]] const FrameStats& stats() const { return stats_; }
+    /// The pixel's colour from the last closed scan (linear RGB, negative none), for per-event colour.
+    [[nodiscard]] const cv::Mat& last_colour() const { return last_colour_; }
+
+private:
+    struct PixelScan {
+        std::int64_t scan = -1;                         // the scan its contents belong to
+        std::array<std::int16_t, 4> k{-1, -1, -1, -1};  // depth patterns seen
+        std::array<std::uint16_t, 4> count{};
+        std::array<float, 4> x_sum{};  // projector x sums (dots differ per event)
+        colour::PixelAnswer answer;
+    };
+    struct ScanResult {
+        std::int64_t scan = 0;
+        timestamp_us start = 0, end = 0;
+        int sequence = 0;
+        cv::Mat depth, points, colour, temporal;
+        std::uint64_t rejected = 0;
+        std::uint64_t isolated = 0;
+    };
+    void close_scan();
+    std::uint64_t remove_isolated(ScanResult& r) const;
+    void emit_frame();
+
+    tag::Tagger& tagger_;
+    FrameOptions options_;
+    int width_ = 0, height_ = 0;
+    std::vector<PixelScan> pixels_;
+    std::vector<std::uint32_t> touched_;  // pixels with anything this scan
+    std::int32_t scan_ = -1;
+    int sequence_ = 0;
+    timestamp_us scan_start_ = 0, scan_end_ = 0;
+    std::deque<ScanResult> recent_;
+    std::array<cv::Mat, 4> work_;  // a scan's images, reused when nobody holds them any more
+    std::vector<std::int16_t> best_, voted_;
+    std::vector<float> x_, weight_, refined_;
+    std::deque<Frame> frames_;
+    FrameStats stats_;
+    cv::Mat last_colour_;
+};
+
+}  // namespace ergbd::frames

@@ -1,0 +1,80 @@
+#pragma once
+// The whole E-RGB-D reconstruction as a stream: event batches in, tagged events and frames out.
+//
+//     ergbd::reconstruct::Reconstructor rec(rig, {sequence});
+//     while (reader->read(batch)) {
+//         rec.push(batch);
+//         for (auto& frame : rec.frames()) { /* frame.depth, frame.colour, frame.points */ }
+//         rec.frames().clear();
+//     }
+//     rec.finish();
+//
+// Events wait until the sequencer knows which pattern was on when they were caused, and at the start until the
+// latency has been estimated from the first scans: memory is bounded by a few scans' events, whatever the length.
+
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "ergbd/decode/sequencer.hpp"
+#include "ergbd/frames/scan_frames.hpp"
+#include "ergbd/io/events.hpp"
+#include "ergbd/tag/tagger.hpp"
+
+namespace ergbd::reconstruct {
+
+struct ReconstructOptions {
+    std::optional<double> latency_us;  ///< use this latency instead of estimating it
+    double latency_prior_us = 200;     ///< kept if too few events to estimate from
+    int warmup_scans = 2;              ///< scans the estimate looks at
+    depth::DepthRange range;
+    frames::FrameOptions frames;
+    decode::SequencerOptions sequencer;
+    timestamp_us start_us = std::numeric_limits<timestamp_us>::min();  ///< CD events before are ignored
+    timestamp_us end_us = std::numeric_limits<timestamp_us>::max();    ///< and from here on
+    bool keep_tagged = false;  ///< keep each push's tagged events for the caller (tagged())
+};
+
+class Reconstructor {
+public:
+    Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence> candidates, ReconstructOptions options = {});
+
+    void push(const EventBatch& batch);
+    void finish();
+
+    /// Completed frames; the caller takes them.
+    [[nodiscard]] std::deque<frames::Frame>& frames() { return accumulator_.frames(); }
+    /// With keep_tagged: the events tagged by the last push() or finish() (they may be from earlier batches).
+    [[nodiscard]] const std::vector<tag::TaggedEvent>& tagged() const { return tagged_; }
+
+    [[nodiscard]] const tag::LatencyEstimate& latency() const { return latency_; }
+    [[nodiscard]] const decode::Sequencer& sequencer() const { return sequencer_; }
+    [[nodiscard]] const tag::Tagger& tagger() const { return tagger_; }
+    [[nodiscard]] const frames::ScanAccumulator& accumulator() const { return accumulator_; }
+    [[nodiscard]] std::uint64_t events_in() const { return events_in_; }
+    [[nodiscard]] std::uint64_t events_tagged() const { return events_out_; }
+    /// The most events held back at once (the memory bound in practice).
+    [[nodiscard]] std::size_t peak_pending() const { return peak_pending_; }
+
+private:
+    void take_slots();
+    void process(timestamp_us before);
+    void estimate(timestamp_us before);
+
+    ReconstructOptions options_;
+    decode::Sequencer sequencer_;
+    tag::Tagger tagger_;
+    frames::ScanAccumulator accumulator_;
+    std::vector<EventCD> pending_;
+    std::size_t head_ = 0;  // pending_[head_..] are waiting
+    std::vector<decode::PatternSlot> warmup_slots_;
+    bool latency_known_ = false;
+    tag::LatencyEstimate latency_;
+    std::vector<tag::TaggedEvent> tagged_;
+    std::uint64_t events_in_ = 0, events_out_ = 0;
+    std::size_t peak_pending_ = 0;
+};
+
+}  // namespace ergbd::reconstruct

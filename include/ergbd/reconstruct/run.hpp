@@ -1,0 +1,55 @@
+#pragma once
+// A recording in, a folder of results out: what `ergbd reconstruct` does, as one call.
+//
+//     auto run = ergbd::reconstruct::reconstruct_to_directory("sim/recording.raw",
+//     ergbd::rig::load_rig("sim/rig.yaml"),
+//                                                            {ergbd::pattern::make_sequence(...)}, {}, "out", {});
+//
+// Writes the last complete frame as depth.png (16-bit mm), depth_preview.png, colour.png, temporal.png and
+// cloud.ply, every frame into frames/ if asked, the tagged events if asked, and summary.json.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ergbd/reconstruct/reconstructor.hpp"
+
+namespace ergbd::reconstruct {
+
+struct OutputOptions {
+    bool every_frame = false;                     ///< also frames/scan_NNNNN_*.png and .ply for every frame
+    std::optional<std::filesystem::path> events;  ///< tagged events (.csv: CSV, else binary)
+    std::function<void(double)> progress;         ///< share of the file read, now and then
+};
+
+struct ReconstructionRun {
+    std::uint64_t events = 0;  ///< CD events read
+    std::uint64_t triggers = 0;
+    std::array<std::uint64_t, tag::kReasons> reasons{};
+    decode::SequencerCounts sequencer;
+    std::vector<std::uint64_t> scans_per_sequence;
+    tag::LatencyEstimate latency;
+    std::uint64_t frames = 0;
+    std::uint64_t rejected = 0;  ///< depth events that disagreed with their pixel
+    std::uint64_t isolated = 0;  ///< pixel depths no neighbour shared (dropped)
+    std::uint64_t scans_closed = 0;
+    std::size_t peak_pending = 0;
+    double seconds = 0;         ///< all of it
+    double decode_seconds = 0;  ///< reading and decoding the file
+    timestamp_us first_t = 0, last_t = 0;
+    std::optional<frames::Frame> frame;  ///< the one written at the top of the folder
+    std::vector<std::filesystem::path> files;
+};
+
+ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recording, const rig::Rig& rig,
+                                           std::vector<pattern::Sequence> candidates, const ReconstructOptions& options,
+                                           const std::filesystem::path& dir, const OutputOptions& output);
+
+/// The sequences to try when the user names none: the one a simulator's manifest.json beside the recording names,
+/// else the paper's (M1, M2L1, M3L23, M3L45, M3D45, M4L23; M3L45 and M3D45 cannot be told apart by their triggers).
+std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& recording, std::string* source);
+
+}  // namespace ergbd::reconstruct

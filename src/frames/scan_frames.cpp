@@ -1,0 +1,316 @@
+#include "ergbd/frames/scan_frames.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ergbd::frames {
+
+ScanAccumulator::ScanAccumulator(tag::Tagger& tagger, FrameOptions options)
+    : tagger_(tagger),
+      options_(options),
+      width_(tagger.rig().camera.width),
+      height_(tagger.rig().camera.height),
+      pixels_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_)) {
+    options_.average_scans = std::max(1, options_.average_scans);
+    last_colour_ = cv::Mat(height_, width_, CV_32FC3, cv::Scalar::all(-1));
+}
+
+void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
+    for (const tag::TaggedEvent& te : events) {
+        if (te.scan < scan_) continue;  // before the first scan, or between scans
+        if (te.scan > scan_) {
+            if (scan_ >= 0) close_scan();
+            scan_ = te.scan;
+            sequence_ = te.sequence;
+            scan_start_ = scan_end_ = te.t - static_cast<timestamp_us>(te.since_onset);
+        }
+        const timestamp_us slot_start = te.t - static_cast<timestamp_us>(te.since_onset);
+        scan_start_ = std::min(scan_start_, slot_start);
+        scan_end_ = std::max(scan_end_, slot_start);
+        const std::uint32_t index = static_cast<std::uint32_t>(te.y) * static_cast<std::uint32_t>(width_) + te.x;
+        PixelScan& px = pixels_[index];
+        if (px.scan != scan_) {
+            px = PixelScan{};
+            px.scan = scan_;
+            touched_.push_back(index);
+        }
+        if (te.reason == tag::Reason::Depth) {
+            std::size_t slot = 0;
+            while (slot < px.k.size() && px.k[slot] != te.depth_index && px.k[slot] >= 0) ++slot;
+            if (slot == px.k.size()) {
+                ++stats_.rejected;  // a fifth pattern at one pixel: an outlier whatever it is
+            } else {
+                px.k[slot] = te.depth_index;
+                if (px.count[slot] < UINT16_MAX) ++px.count[slot];
+            }
+        }
+        if (te.channel >= 0 && te.reason != tag::Reason::NoPattern && te.reason != tag::Reason::Blank) {
+            px.answer.add(te.channel, te.p == 1, te.since_onset);
+        }
+    }
+}
+
+void ScanAccumulator::close_scan() {
+    const depth::DepthLookup& lookup = tagger_.lookup(sequence_);
+    const std::size_t n = pixels_.size();
+    const int patterns = lookup.depth_patterns();
+    ScanResult r;
+    r.scan = scan_;
+    r.start = scan_start_;
+    r.end = scan_end_;
+    r.sequence = sequence_;
+    // The images of the scan before are written over unless someone still holds them (fresh memory costs a page
+    // fault per 4 KiB, as much as the rest of the work).
+    const auto reuse = [&](cv::Mat& m, int type, double fill) -> cv::Mat& {
+        if (m.empty() || m.u->refcount > 1) m = cv::Mat(height_, width_, type);
+        m.setTo(cv::Scalar::all(fill));
+        return m;
+    };
+    r.depth = reuse(work_[0], CV_32F, 0);
+    r.points = reuse(work_[1], CV_32FC3, 0);
+    r.colour = reuse(work_[2], CV_32FC3, -1);
+    r.temporal = reuse(work_[3], CV_32F, -1);
+
+    // The winning pattern per pixel, its projector x, and how many events voted for it.
+    std::vector<std::int16_t>& best = best_;
+    std::vector<float>& x = x_;
+    std::vector<float>& weight = weight_;
+    best.assign(n, -1);
+    x.assign(n, 0);
+    weight.assign(n, 0);
+    for (const std::uint32_t i : touched_) {
+        const PixelScan& px = pixels_[i];
+        std::size_t b = 0;
+        for (std::size_t s = 1; s < px.k.size(); ++s) {
+            if (px.count[s] > px.count[b]) b = s;
+        }
+        if (px.count[b] > 0) {
+            best[i] = px.k[b];
+            bool ambiguous = false;
+            x[i] = lookup.lines() ? lookup.line_x(px.k[b], i) : lookup.dot_x(px.k[b], i, ambiguous);
+            weight[i] = px.count[b];
+            for (std::size_t s = 0; s < px.k.size(); ++s) {
+                const bool neighbour = lookup.lines() && std::abs(px.k[s] - px.k[b]) == 1;
+                if (s != b && !neighbour) r.rejected += px.count[s];
+            }
+        }
+        if (px.answer.any()) {
+            const auto rgb = options_.colour.rgb(px.answer);
+            r.colour.at<cv::Vec3f>(static_cast<int>(i) / width_, static_cast<int>(i) % width_) = {rgb[0], rgb[1],
+                                                                                                  rgb[2]};
+        }
+    }
+
+    if (lookup.lines()) {
+        // A pixel's line by the vote of its column, three rows up and down: a line is lit along the column, and a
+        // late or early event (jitter, a dim pixel's slow photoreceptor) names the line before or after.
+        const auto count_of = [&](std::size_t i, int k) {
+            const PixelScan& px = pixels_[i];
+            if (px.scan != scan_) return 0;
+            for (std::size_t s = 0; s < px.k.size(); ++s) {
+                if (px.k[s] == k) return static_cast<int>(px.count[s]);
+            }
+            return 0;
+        };
+        std::vector<std::int16_t>& voted = voted_;
+        voted = best;
+        for (const std::uint32_t i : touched_) {
+            if (best[i] < 0) continue;
+            const int yy = static_cast<int>(i) / width_;
+            int best_score = -1, best_k = best[i];
+            for (int k = best[i] - 1; k <= best[i] + 1; ++k) {
+                if (k < 0 || k >= patterns) continue;
+                int score = 2 * count_of(i, k);
+                for (int dy = -3; dy <= 3; ++dy) {
+                    if (dy == 0 || yy + dy < 0 || yy + dy >= height_) continue;
+                    score += count_of(static_cast<std::size_t>(static_cast<int>(i) + dy * width_), k);
+                }
+                if (score > best_score || (score == best_score && k == best[i])) {
+                    best_score = score;
+                    best_k = k;
+                }
+            }
+            if (best_k != best[i]) {
+                voted[i] = static_cast<std::int16_t>(best_k);
+                x[i] = lookup.line_x(best_k, i);
+                if (std::isnan(x[i])) voted[i] = -1;
+            }
+        }
+        best.swap(voted);
+    }
+
+    if (lookup.lines() && options_.subpixel) {
+        // Runs of pixels on one line along each camera row; a run's centroid and the neighbouring runs' give each
+        // pixel its own projector x.
+        struct Run {
+            int k = 0, begin = 0, end = 0;
+            double u = 0, x = 0;
+        };
+        std::vector<Run> runs;
+        std::vector<float>& refined = refined_;
+        refined = x;
+        for (int y = 0; y < height_; ++y) {
+            runs.clear();
+            const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
+            for (int c = 0; c < width_;) {
+                const std::int16_t k = best[row + static_cast<std::size_t>(c)];
+                if (k < 0) {
+                    ++c;
+                    continue;
+                }
+                Run run{k, c, c, 0, 0};
+                double w = 0;
+                while (run.end < width_ && best[row + static_cast<std::size_t>(run.end)] == k) {
+                    const std::size_t i = row + static_cast<std::size_t>(run.end);
+                    run.u += weight[i] * lookup.rectified(static_cast<std::uint32_t>(i)).x();
+                    run.x += weight[i] * x[i];
+                    w += weight[i];
+                    ++run.end;
+                }
+                run.u /= w;
+                run.x /= w;
+                runs.push_back(run);
+                c = run.end;
+            }
+            for (std::size_t j = 0; j < runs.size(); ++j) {
+                double slope_sum = 0;
+                int slopes = 0;
+                for (const std::size_t o : {j - 1, j + 1}) {
+                    if (o >= runs.size() || std::abs(runs[o].k - runs[j].k) != 1) continue;
+                    const double s = (runs[o].x - runs[j].x) / (runs[o].u - runs[j].u);
+                    if (s > 0.25 && s < 4) {  // 1 on a plane facing the rig; other values: a depth edge between
+                        slope_sum += s;
+                        ++slopes;
+                    }
+                }
+                if (slopes == 0) continue;
+                const double slope = slope_sum / slopes;
+                for (int c = runs[j].begin; c < runs[j].end; ++c) {
+                    const std::size_t i = row + static_cast<std::size_t>(c);
+                    refined[i] = static_cast<float>(
+                        runs[j].x + (lookup.rectified(static_cast<std::uint32_t>(i)).x() - runs[j].u) * slope);
+                }
+            }
+        }
+        x.swap(refined);
+    }
+
+    for (const std::uint32_t i : touched_) {
+        if (best[i] < 0) continue;
+        Eigen::Vector3f p;
+        if (!lookup.point(i, x[i], p)) continue;
+        const int yy = static_cast<int>(i) / width_, xx = static_cast<int>(i) % width_;
+        r.depth.at<float>(yy, xx) = p.z();
+        r.points.at<cv::Vec3f>(yy, xx) = {p.x(), p.y(), p.z()};
+        r.temporal.at<float>(yy, xx) =
+            patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
+    }
+    touched_.clear();
+    r.isolated = remove_isolated(r);
+    stats_.rejected += r.rejected;
+    stats_.isolated += r.isolated;
+    ++stats_.scans;
+    last_colour_ = r.colour;
+    recent_.push_back(std::move(r));
+    if (recent_.size() >= static_cast<std::size_t>(options_.average_scans)) emit_frame();
+}
+
+std::uint64_t ScanAccumulator::remove_isolated(ScanResult& r) const {
+    // A depth that its neighbourhood (5 x 5) does not back up is noise or a pixel that took the wrong line: fewer
+    // than four neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs along
+    // each line.
+    const cv::Mat1f depth = r.depth.clone();
+    std::uint64_t removed = 0;
+    std::vector<float> around;
+    for (int y = 0; y < height_; ++y) {
+        for (int x = 0; x < width_; ++x) {
+            const float z = depth(y, x);
+            if (!(z > 0)) continue;
+            around.clear();
+            int agree = -1;  // not itself
+            for (int yy = std::max(0, y - 2); yy <= std::min(height_ - 1, y + 2); ++yy) {
+                for (int xx = std::max(0, x - 2); xx <= std::min(width_ - 1, x + 2); ++xx) {
+                    const float n = depth(yy, xx);
+                    if (!(n > 0)) continue;
+                    around.push_back(n);
+                    agree += std::abs(n - z) <= 0.02f * z;
+                }
+            }
+            if (agree >= 4) {
+                const auto mid = around.begin() + static_cast<long>(around.size() / 2);
+                std::nth_element(around.begin(), mid, around.end());
+                if (std::abs(z - *mid) <= 0.02f * *mid) continue;
+            }
+            r.depth.at<float>(y, x) = 0;
+            r.points.at<cv::Vec3f>(y, x) = {0, 0, 0};
+            r.temporal.at<float>(y, x) = -1;
+            ++removed;
+        }
+    }
+    return removed;
+}
+
+void ScanAccumulator::emit_frame() {
+    Frame f;
+    f.first_scan = recent_.front().scan;
+    f.last_scan = recent_.back().scan;
+    f.start = recent_.front().start;
+    f.end = recent_.back().end;
+    f.sequence = recent_.back().sequence;
+    for (const auto& r : recent_) {
+        f.rejected += r.rejected;
+        f.isolated += r.isolated;
+    }
+    if (recent_.size() == 1) {
+        f.depth = recent_.front().depth;
+        f.points = recent_.front().points;
+        f.colour = recent_.front().colour;
+        f.temporal = recent_.front().temporal;
+    } else {
+        // Depth: the median of the scans that have one; colour: the mean.
+        const depth::DepthLookup& lookup = tagger_.lookup(f.sequence);
+        f.depth = cv::Mat(height_, width_, CV_32F, cv::Scalar(0));
+        f.points = cv::Mat(height_, width_, CV_32FC3, cv::Scalar::all(0));
+        f.colour = cv::Mat(height_, width_, CV_32FC3, cv::Scalar::all(-1));
+        f.temporal = recent_.back().temporal.clone();
+        std::vector<float> values;
+        for (int y = 0; y < height_; ++y) {
+            for (int c = 0; c < width_; ++c) {
+                values.clear();
+                cv::Vec3f sum(0, 0, 0);
+                int colours = 0;
+                for (const auto& r : recent_) {
+                    const float z = r.depth.at<float>(y, c);
+                    if (z > 0) values.push_back(z);
+                    const cv::Vec3f rgb = r.colour.at<cv::Vec3f>(y, c);
+                    if (rgb[0] >= 0) {
+                        sum += rgb;
+                        ++colours;
+                    }
+                }
+                if (colours > 0) f.colour.at<cv::Vec3f>(y, c) = sum / colours;
+                if (values.empty()) continue;
+                const auto mid = values.begin() + static_cast<long>(values.size() / 2);
+                std::nth_element(values.begin(), mid, values.end());
+                float z = *mid;
+                if (values.size() % 2 == 0) z = 0.5f * (z + *std::max_element(values.begin(), mid));
+                const std::uint32_t i = static_cast<std::uint32_t>(y * width_ + c);
+                const Eigen::Vector3f ray = lookup.ray(lookup.rectified(i));
+                const Eigen::Vector3f p = ray * (z / ray.z());
+                f.depth.at<float>(y, c) = z;
+                f.points.at<cv::Vec3f>(y, c) = {p.x(), p.y(), p.z()};
+            }
+        }
+    }
+    recent_.clear();
+    ++stats_.frames;
+    frames_.push_back(std::move(f));
+}
+
+void ScanAccumulator::finish() {
+    if (scan_ >= 0) close_scan();
+    scan_ = -1;
+    if (!recent_.empty()) emit_frame();
+}
+
+}  // namespace ergbd::frames

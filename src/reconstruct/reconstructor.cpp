@@ -1,0 +1,100 @@
+#include "ergbd/reconstruct/reconstructor.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <span>
+
+namespace ergbd::reconstruct {
+
+namespace {
+// Held back events beyond this: estimate the latency with what there is rather than hold more.
+constexpr std::size_t kMaxWarmupEvents = std::size_t{1} << 24;
+}  // namespace
+
+Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence> candidates, ReconstructOptions options)
+    : options_(options),
+      sequencer_(candidates, options.sequencer),
+      tagger_(rig, std::move(candidates), {options.range, options.latency_us.value_or(options.latency_prior_us)}),
+      accumulator_(tagger_, options.frames) {
+    if (options_.latency_us) {
+        latency_known_ = true;
+        latency_.latency_us = *options_.latency_us;
+    }
+}
+
+void Reconstructor::take_slots() {
+    for (const auto& slot : sequencer_.slots()) {
+        tagger_.add_slot(slot);
+        if (!latency_known_) warmup_slots_.push_back(slot);
+    }
+    sequencer_.slots().clear();
+}
+
+void Reconstructor::estimate(timestamp_us before) {
+    // From the events before `before` only, whatever else is held: the same recording cut into other batches gives
+    // the same estimate.
+    const auto first = pending_.begin() + static_cast<long>(head_);
+    const auto last =
+        std::lower_bound(first, pending_.end(), before, [](const EventCD& e, timestamp_us t) { return e.t < t; });
+    const std::span<const EventCD> events(pending_.data() + head_, static_cast<std::size_t>(last - first));
+    latency_ = tag::estimate_latency(events, warmup_slots_, tagger_.sequences(), options_.latency_prior_us);
+    tagger_.set_latency(latency_.latency_us);
+    latency_known_ = true;
+    warmup_slots_.clear();
+    warmup_slots_.shrink_to_fit();
+}
+
+void Reconstructor::process(timestamp_us before) {
+    const timestamp_us offset = tagger_.offset_us();
+    std::size_t end = head_;
+    while (end < pending_.size() && pending_[end].t - offset < before) ++end;
+    if (!options_.keep_tagged) tagged_.clear();
+    const std::size_t first = tagged_.size();
+    tagger_.tag(std::span<const EventCD>(pending_.data() + head_, end - head_), tagged_);
+    accumulator_.add(std::span<const tag::TaggedEvent>(tagged_.data() + first, tagged_.size() - first));
+    events_out_ += end - head_;
+    head_ = end;
+    if (head_ > pending_.size() / 2) {
+        pending_.erase(pending_.begin(), pending_.begin() + static_cast<long>(head_));
+        head_ = 0;
+    }
+}
+
+void Reconstructor::push(const EventBatch& batch) {
+    if (options_.keep_tagged) tagged_.clear();
+    sequencer_.push(batch.triggers);
+    for (const EventCD& e : batch.cd) {
+        if (e.t >= options_.start_us && e.t < options_.end_us) pending_.push_back(e);
+    }
+    events_in_ += batch.cd.size();
+    if (!batch.cd.empty()) sequencer_.advance(batch.cd.back().t);
+    take_slots();
+    peak_pending_ = std::max(peak_pending_, pending_.size() - head_);
+    if (!latency_known_) {
+        // Enough once a slot of the scan after the warm-up scans has come: the estimate looks at what precedes it.
+        const auto after = std::find_if(warmup_slots_.begin(), warmup_slots_.end(), [&](const auto& slot) {
+            return slot.scan - warmup_slots_.front().scan >= options_.warmup_scans;
+        });
+        if (after != warmup_slots_.end()) {
+            const timestamp_us cut = after->start;
+            warmup_slots_.erase(after, warmup_slots_.end());
+            estimate(cut);
+        } else if (pending_.size() - head_ >= kMaxWarmupEvents) {
+            estimate(std::numeric_limits<timestamp_us>::max());
+        } else {
+            return;
+        }
+    }
+    process(sequencer_.resolved_until());
+}
+
+void Reconstructor::finish() {
+    if (options_.keep_tagged) tagged_.clear();
+    sequencer_.finish();
+    take_slots();
+    if (!latency_known_) estimate(std::numeric_limits<timestamp_us>::max());
+    process(std::numeric_limits<timestamp_us>::max());
+    accumulator_.finish();
+}
+
+}  // namespace ergbd::reconstruct

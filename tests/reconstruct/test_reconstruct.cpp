@@ -1,0 +1,164 @@
+// End to end: the simulator's recordings reconstructed and compared with their exact ground truth.
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "ergbd/eval/metrics.hpp"
+#include "ergbd/reconstruct/reconstructor.hpp"
+#include "ergbd/sim/simulate.hpp"
+
+namespace ergbd::reconstruct {
+namespace {
+
+struct Simulated {
+    std::vector<EventBatch> batches;
+    sim::GroundTruth truth;
+    pattern::Sequence sequence;
+    rig::Rig rig = rig::default_rig();
+};
+
+Simulated simulate(const std::string& scene, double depth, const std::string& sequence, double duration_s,
+                   const sim::SensorModel& sensor = {}) {
+    Simulated out;
+    out.sequence = pattern::make_sequence(pattern::parse_sequence_name(sequence));
+    sim::SimulationOptions o;
+    o.duration_s = duration_s;
+    o.sensor = sensor;
+    sim::Simulator s(sim::builtin_scene(scene, depth), out.rig, out.sequence, o);
+    EventBatch b;
+    while (s.next(b)) out.batches.push_back(b);
+    out.truth = s.ground_truth();
+    return out;
+}
+
+std::vector<frames::Frame> reconstruct(const Simulated& sim, ReconstructOptions options = {}, std::size_t split = 0) {
+    Reconstructor rec(sim.rig, {sim.sequence}, options);
+    std::vector<frames::Frame> frames;
+    for (const EventBatch& b : sim.batches) {
+        if (split == 0) {
+            rec.push(b);
+        } else {
+            // The same stream cut into small batches: CD events in pieces, each piece's triggers with it.
+            std::size_t t = 0;
+            for (std::size_t i = 0; i < b.cd.size(); i += split) {
+                EventBatch piece;
+                piece.cd.assign(b.cd.begin() + static_cast<long>(i),
+                                b.cd.begin() + static_cast<long>(std::min(b.cd.size(), i + split)));
+                while (t < b.triggers.size() && b.triggers[t].t <= piece.cd.back().t)
+                    piece.triggers.push_back(b.triggers[t++]);
+                rec.push(piece);
+            }
+            EventBatch rest;
+            rest.triggers.assign(b.triggers.begin() + static_cast<long>(t), b.triggers.end());
+            rec.push(rest);
+        }
+        for (auto& f : rec.frames()) frames.push_back(std::move(f));
+        rec.frames().clear();
+    }
+    rec.finish();
+    for (auto& f : rec.frames()) frames.push_back(std::move(f));
+    return frames;
+}
+
+eval::GroundTruth truth_of(const sim::GroundTruth& t) {
+    eval::GroundTruth gt;
+    gt.depth = t.depth.clone();
+    gt.lit = t.depth_pattern > 0;
+    gt.lit.setTo(0, t.depth <= 0);
+    gt.visible = t.visible;
+    return gt;
+}
+
+// The second scan: the first one's pixels start at rest.
+template <class Frames>
+const frames::Frame& second_scan(const Frames& frames) {
+    for (const auto& f : frames) {
+        if (f.last_scan == 1) return f;
+    }
+    throw std::runtime_error("no second scan");
+}
+
+class Plane : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { plane_ = new Simulated(simulate("plane", 700, "M3L45", 0.026)); }
+    static void TearDownTestSuite() {
+        delete plane_;
+        plane_ = nullptr;
+    }
+    static Simulated* plane_;
+};
+Simulated* Plane::plane_ = nullptr;
+
+TEST_F(Plane, OneScanMeetsTheDepthFloorsAtAKnownDepth) {
+    const auto frames = reconstruct(*plane_);
+    const auto& f = second_scan(frames);
+    const auto gt = truth_of(plane_->truth);
+    const auto m = eval::compare_depth(gt, f.depth);
+    EXPECT_NEAR(m.mean_gt_mm, 700.0, 1e-3);  // the plane is where the scene put it
+    EXPECT_LE(m.rmse_mm, 0.01 * 700);
+    EXPECT_GE(m.fill_rate, 0.85);
+    EXPECT_GE(m.completeness, 0.95);
+    // Unbiased: the estimates' mean is the plane's depth.
+    double sum = 0;
+    std::size_t n = 0;
+    for (auto it = f.depth.begin<float>(); it != f.depth.end<float>(); ++it) {
+        if (*it > 0) {
+            sum += *it;
+            ++n;
+        }
+    }
+    EXPECT_NEAR(sum / static_cast<double>(n), 700.0, 1.0);
+}
+
+TEST_F(Plane, SubpixelRefinementCutsTheRmseByAtLeastThirtyPercent) {
+    ReconstructOptions integer;
+    integer.frames.subpixel = false;
+    const auto gt = truth_of(plane_->truth);
+    const auto refined = eval::compare_depth(gt, second_scan(reconstruct(*plane_)).depth);
+    const auto plain = eval::compare_depth(gt, second_scan(reconstruct(*plane_, integer)).depth);
+    EXPECT_LE(refined.rmse_mm, 0.7 * plain.rmse_mm) << refined.rmse_mm << " vs " << plain.rmse_mm;
+}
+
+TEST_F(Plane, SmallBatchesGiveExactlyTheSameFrames) {
+    const auto whole = reconstruct(*plane_);
+    const auto pieces = reconstruct(*plane_, {}, 777);
+    ASSERT_EQ(whole.size(), pieces.size());
+    for (std::size_t i = 0; i < whole.size(); ++i) {
+        EXPECT_EQ(cv::norm(whole[i].depth, pieces[i].depth, cv::NORM_INF), 0.0) << "frame " << i;
+    }
+}
+
+TEST(Reconstruct, TiltedPlaneMeetsTheDepthFloors) {
+    const auto sim = simulate("tilted-plane", 600, "M3L45", 0.026);
+    const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth);
+    EXPECT_LE(m.rmse_mm, 0.01 * m.mean_gt_mm);
+    EXPECT_GE(m.fill_rate, 0.85);
+    EXPECT_GE(m.completeness, 0.95);
+}
+
+TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
+    // Events arrive a pixel latency after their pattern's onset, and the refractory period spaces a burst's later
+    // events: the estimate is where they arrive. Slowing the sensor by 100 us must move it by 100 us.
+    sim::SensorModel sensor;
+    sensor.readout_rate_ev_per_s = std::numeric_limits<double>::infinity();
+    sensor.queue_capacity = std::numeric_limits<std::size_t>::max();
+    std::vector<double> estimates;
+    for (const double latency : {150.0, 250.0}) {
+        sensor.latency_us = latency;
+        const auto sim = simulate("plane", 700, "M3L23", 0.02, sensor);
+        Reconstructor rec(sim.rig, {sim.sequence});
+        for (const auto& b : sim.batches) rec.push(b);
+        rec.finish();
+        ASSERT_TRUE(rec.latency().estimated);
+        EXPECT_GT(rec.latency().latency_us, latency);
+        EXPECT_LT(rec.latency().latency_us, latency + 60);
+        estimates.push_back(rec.latency().latency_us);
+        const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(rec.frames()).depth);
+        EXPECT_GE(m.fill_rate, 0.85) << "latency " << latency;
+    }
+    EXPECT_NEAR(estimates[1] - estimates[0], 100, 5);
+}
+
+}  // namespace
+}  // namespace ergbd::reconstruct
