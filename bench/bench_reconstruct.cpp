@@ -3,6 +3,7 @@
 //     (the floor: at least 50 Mev/s).
 //   - TagAndAccumulate: the same plus the per-pixel scan state (votes, colour answers) and the frames of every scan.
 //   - ReconstructRecording: everything from the EVT 2.0 bytes in memory, decode included.
+//   - TagBaselineCopy: the events copied into the same output records, nothing else (the memory traffic alone).
 // Counters: events per second of wall time.
 //
 //     make bench BENCH_ARGS=--benchmark_filter=Tag\|Reconstruct
@@ -83,6 +84,25 @@ void BM_Tag(benchmark::State& state) {
         static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Tag)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The baseline: the same events copied into the same output records, nothing looked up.
+void BM_TagBaselineCopy(benchmark::State& state) {
+    const Recording& r = recording();
+    std::vector<tag::TaggedEvent> out(r.cd.size());
+    for (auto _ : state) {
+        for (std::size_t i = 0; i < r.cd.size(); ++i) {
+            out[i].t = r.cd[i].t;
+            out[i].x = r.cd[i].x;
+            out[i].y = r.cd[i].y;
+            out[i].p = r.cd[i].p;
+        }
+        benchmark::DoNotOptimize(out.data());
+        benchmark::ClobberMemory();
+    }
+    state.counters["events_per_s"] = benchmark::Counter(
+        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TagBaselineCopy)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_TagAndAccumulate(benchmark::State& state) {
     const Recording& r = recording();

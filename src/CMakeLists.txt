@@ -5,6 +5,7 @@ add_library(ergbd_lib
   depth/lookup.cpp
   eval/metrics.cpp
   frames/images.cpp
+  frames/rate_frames.cpp
   frames/scan_frames.cpp
   io/byte_source.cpp
   io/csv_reader.cpp

@@ -20,6 +20,7 @@ add_executable(ergbd_tests
   sim/test_sensor.cpp
   sim/test_simulate.cpp
   sim/test_view.cpp
+  tag/test_tagger.cpp
 )
 target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json opencv_calib3d)
 target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -26,6 +26,7 @@ struct ReconstructCliOptions {
     timestamp_us start_us = std::numeric_limits<timestamp_us>::min();
     timestamp_us end_us = std::numeric_limits<timestamp_us>::max();
     int average = 1;
+    double rate_hz = 0;
     int tolerance_us = 5;
     bool no_subpixel = false;
     bool every_frame = false;
@@ -58,6 +59,7 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     options.start_us = o.start_us;
     options.end_us = o.end_us;
     options.frames.average_scans = o.average;
+    options.rate_hz = o.rate_hz;
     options.frames.subpixel = !o.no_subpixel;
     options.sequencer.tolerance_us = o.tolerance_us;
     reconstruct::OutputOptions output;
@@ -101,9 +103,11 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     row("", fmt::format("{:>12}         depth events rejected by their pixel's others", with_commas(run.rejected)));
     row("", fmt::format("{:>12}         pixel depths a scan dropped by the neighbourhood filter (on average)",
                         with_commas(run.isolated / std::max<std::uint64_t>(1, run.scans_closed))));
-    row("time", fmt::format("{:.2f} s ({:.2f} s reading and decoding), {:.0f} ns per event, {} ({:.2f} x real time)",
-                            run.seconds, run.decode_seconds, 1e9 * run.seconds / n, human_rate(n / run.seconds),
-                            static_cast<double>(run.last_t - run.first_t) / 1e6 / run.seconds));
+    row("time",
+        fmt::format(
+            "{:.2f} s ({:.2f} s reading and decoding), {:.0f} ns per event, {}, {:.3f} s of recording per second",
+            run.seconds, run.decode_seconds, 1e9 * run.seconds / n, human_rate(n / run.seconds),
+            static_cast<double>(run.last_t - run.first_t) / 1e6 / run.seconds));
     row("memory", fmt::format("at most {} events held back", with_commas(run.peak_pending)));
     if (run.frame) {
         row("wrote",
@@ -141,6 +145,10 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("--average", o->average, "Frames average this many scans (the paper's ground truth: 10)")
         ->capture_default_str()
         ->check(CLI::Range(1, 1000));
+    cmd->add_option("--rate", o->rate_hz,
+                    "Frames at this rate (Hz) instead of one per scan: each pixel's latest depth event within the "
+                    "last scan's time, the colour of the last scan")
+        ->check(CLI::Range(0.001, 1e6));
     cmd->add_option("--start-us", o->start_us, "Ignore CD events before this time");
     cmd->add_option("--end-us", o->end_us, "Ignore CD events from this time on");
     cmd->add_option("--latency-us", o->latency_us, "Pixel latency to use instead of estimating it");

@@ -206,7 +206,7 @@ void ScanAccumulator::close_scan() {
             patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
     }
     touched_.clear();
-    r.isolated = remove_isolated(r);
+    r.isolated = drop_unsupported(r.depth, r.points, r.temporal);
     stats_.rejected += r.rejected;
     stats_.isolated += r.isolated;
     ++stats_.scans;
@@ -215,21 +215,22 @@ void ScanAccumulator::close_scan() {
     if (recent_.size() >= static_cast<std::size_t>(options_.average_scans)) emit_frame();
 }
 
-std::uint64_t ScanAccumulator::remove_isolated(ScanResult& r) const {
+std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal) {
     // A depth that its neighbourhood (5 x 5) does not back up is noise or a pixel that took the wrong line: fewer
     // than four neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs along
     // each line.
-    const cv::Mat1f depth = r.depth.clone();
+    const cv::Mat1f depth = depth_image.clone();
+    const int height = depth.rows, width = depth.cols;
     std::uint64_t removed = 0;
     std::vector<float> around;
-    for (int y = 0; y < height_; ++y) {
-        for (int x = 0; x < width_; ++x) {
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
             const float z = depth(y, x);
             if (!(z > 0)) continue;
             around.clear();
             int agree = -1;  // not itself
-            for (int yy = std::max(0, y - 2); yy <= std::min(height_ - 1, y + 2); ++yy) {
-                for (int xx = std::max(0, x - 2); xx <= std::min(width_ - 1, x + 2); ++xx) {
+            for (int yy = std::max(0, y - 2); yy <= std::min(height - 1, y + 2); ++yy) {
+                for (int xx = std::max(0, x - 2); xx <= std::min(width - 1, x + 2); ++xx) {
                     const float n = depth(yy, xx);
                     if (!(n > 0)) continue;
                     around.push_back(n);
@@ -241,9 +242,9 @@ std::uint64_t ScanAccumulator::remove_isolated(ScanResult& r) const {
                 std::nth_element(around.begin(), mid, around.end());
                 if (std::abs(z - *mid) <= 0.02f * *mid) continue;
             }
-            r.depth.at<float>(y, x) = 0;
-            r.points.at<cv::Vec3f>(y, x) = {0, 0, 0};
-            r.temporal.at<float>(y, x) = -1;
+            depth_image.at<float>(y, x) = 0;
+            points.at<cv::Vec3f>(y, x) = {0, 0, 0};
+            temporal.at<float>(y, x) = -1;
             ++removed;
         }
     }

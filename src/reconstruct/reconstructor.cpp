@@ -16,6 +16,11 @@ Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence>
       sequencer_(candidates, options.sequencer),
       tagger_(rig, std::move(candidates), {options.range, options.latency_us.value_or(options.latency_prior_us)}),
       accumulator_(tagger_, options.frames) {
+    if (options_.rate_hz > 0) {
+        const timestamp_us window =
+            options_.rate_window_us > 0 ? options_.rate_window_us : tagger_.sequences().front().duration_us;
+        rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, options_.rate_hz, window);
+    }
     if (options_.latency_us) {
         latency_known_ = true;
         latency_.latency_us = *options_.latency_us;
@@ -51,7 +56,15 @@ void Reconstructor::process(timestamp_us before) {
     if (!options_.keep_tagged) tagged_.clear();
     const std::size_t first = tagged_.size();
     tagger_.tag(std::span<const EventCD>(pending_.data() + head_, end - head_), tagged_);
-    accumulator_.add(std::span<const tag::TaggedEvent>(tagged_.data() + first, tagged_.size() - first));
+    const std::span<const tag::TaggedEvent> now(tagged_.data() + first, tagged_.size() - first);
+    accumulator_.add(now);
+    if (rate_) {
+        accumulator_.frames().clear();  // the scans still give each pixel its colour
+        rate_->add(now, accumulator_.last_colour(),
+                   tagger_.sequences().front().lines.empty()
+                       ? static_cast<int>(tagger_.sequences().front().dots.size())
+                       : static_cast<int>(tagger_.sequences().front().lines.size()));
+    }
     events_out_ += end - head_;
     head_ = end;
     if (head_ > pending_.size() / 2) {
@@ -95,6 +108,10 @@ void Reconstructor::finish() {
     if (!latency_known_) estimate(std::numeric_limits<timestamp_us>::max());
     process(std::numeric_limits<timestamp_us>::max());
     accumulator_.finish();
+    if (rate_) {
+        accumulator_.frames().clear();
+        rate_->finish(accumulator_.last_colour());
+    }
 }
 
 }  // namespace ergbd::reconstruct

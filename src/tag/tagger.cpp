@@ -191,7 +191,11 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
         const timestamp_us s = e.t - offset_;
         if (s >= next_start) {
             while (slots_.size() > 1 && slots_[1].start <= s) slots_.pop_front();
-            take_slot();
+            if (slots_.empty()) {
+                next_start = std::numeric_limits<timestamp_us>::max();  // nothing known yet: every event is untagged
+            } else {
+                take_slot();
+            }
         }
         if (slot == nullptr || s < slot->start || s >= slot->end) {
             te->reason = Reason::NoPattern;

@@ -129,6 +129,21 @@ TEST_F(Plane, SmallBatchesGiveExactlyTheSameFrames) {
     }
 }
 
+TEST_F(Plane, FramesAtAFixedRateComeAtThatRateWithTheRightDepth) {
+    ReconstructOptions o;
+    o.rate_hz = 2000;
+    const auto frames = reconstruct(*plane_, o);
+    // From the first event (~1 ms) to the end (26 ms): one frame every 500 us.
+    ASSERT_GE(frames.size(), 48u);
+    ASSERT_LE(frames.size(), 52u);
+    const auto gt = truth_of(plane_->truth);
+    for (std::size_t i = 1; i < frames.size(); ++i) EXPECT_EQ(frames[i].end - frames[i - 1].end, 500);
+    // A late frame holds the last scan's worth of per-event depths: on the plane, unrefined but within the floor.
+    const auto m = eval::compare_depth(gt, frames[frames.size() - 2].depth);
+    EXPECT_GT(m.compared, 30000u);
+    EXPECT_LE(m.rmse_mm, 0.01 * 700);
+}
+
 TEST(Reconstruct, TiltedPlaneMeetsTheDepthFloors) {
     const auto sim = simulate("tilted-plane", 600, "M3L45", 0.026);
     const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth);

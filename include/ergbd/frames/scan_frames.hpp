@@ -49,6 +49,10 @@ struct FrameStats {
     std::uint64_t isolated = 0;
 };
 
+/// Drops depths their 5 x 5 neighbourhood does not back up (fewer than four within 2%, or more than 2% from the
+/// median around them), in depth (CV_32F), points and temporal alike. Returns how many.
+std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal);
+
 class ScanAccumulator {
 public:
     ScanAccumulator(tag::Tagger& tagger, FrameOptions options);
@@ -77,7 +81,6 @@ private:
         std::uint64_t isolated = 0;
     };
     void close_scan();
-    std::uint64_t remove_isolated(ScanResult& r) const;
     void emit_frame();
 
     tag::Tagger& tagger_;

@@ -15,10 +15,12 @@
 #include <cstdint>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "ergbd/decode/sequencer.hpp"
+#include "ergbd/frames/rate_frames.hpp"
 #include "ergbd/frames/scan_frames.hpp"
 #include "ergbd/io/events.hpp"
 #include "ergbd/tag/tagger.hpp"
@@ -34,7 +36,9 @@ struct ReconstructOptions {
     decode::SequencerOptions sequencer;
     timestamp_us start_us = std::numeric_limits<timestamp_us>::min();  ///< CD events before are ignored
     timestamp_us end_us = std::numeric_limits<timestamp_us>::max();    ///< and from here on
-    bool keep_tagged = false;  ///< keep each push's tagged events for the caller (tagged())
+    bool keep_tagged = false;         ///< keep each push's tagged events for the caller (tagged())
+    double rate_hz = 0;               ///< frames at this rate instead of one per scan (frames/rate_frames.hpp)
+    timestamp_us rate_window_us = 0;  ///< with rate_hz: a pixel's depth counts this long (0: one scan)
 };
 
 class Reconstructor {
@@ -45,7 +49,7 @@ public:
     void finish();
 
     /// Completed frames; the caller takes them.
-    [[nodiscard]] std::deque<frames::Frame>& frames() { return accumulator_.frames(); }
+    [[nodiscard]] std::deque<frames::Frame>& frames() { return rate_ ? rate_->frames() : accumulator_.frames(); }
     /// With keep_tagged: the events tagged by the last push() or finish() (they may be from earlier batches).
     [[nodiscard]] const std::vector<tag::TaggedEvent>& tagged() const { return tagged_; }
 
@@ -67,6 +71,7 @@ private:
     decode::Sequencer sequencer_;
     tag::Tagger tagger_;
     frames::ScanAccumulator accumulator_;
+    std::unique_ptr<frames::RateFrames> rate_;
     std::vector<EventCD> pending_;
     std::size_t head_ = 0;  // pending_[head_..] are waiting
     std::vector<decode::PatternSlot> warmup_slots_;

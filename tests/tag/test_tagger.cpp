@@ -1,0 +1,50 @@
+// The tagger on hand-made events and slots: which pattern, which reason.
+
+#include <gtest/gtest.h>
+
+#include "ergbd/tag/tagger.hpp"
+
+namespace ergbd::tag {
+namespace {
+
+TEST(Tagger, EventsBeforeAnySlotAreUntaggedAndLaterOnesFindTheirPattern) {
+    const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3L23"));
+    Tagger tagger(rig::default_rig(), {seq}, {.range = {}, .latency_us = 200});
+    std::vector<TaggedEvent> out;
+    // Nothing known yet: every event, whenever it is, has no pattern.
+    const std::vector<EventCD> early{{10, 10, 1, 0}, {20, 20, 1, 500}, {30, 30, 0, 90'000}};
+    tagger.tag(early, out);
+    ASSERT_EQ(out.size(), 3u);
+    for (const auto& e : out) EXPECT_EQ(e.reason, Reason::NoPattern);
+    EXPECT_EQ(tagger.reasons()[static_cast<int>(Reason::NoPattern)], 3u);
+
+    // One scan from t = 100 ms. The offset is 200 - 235 / 2 = 83 us (rounded).
+    decode::Sequencer s({seq});
+    for (const auto& e : seq.trigger_edges(100'000, 1)) s.push({static_cast<std::int16_t>(e.rising), e.t, 0});
+    s.finish();
+    for (const auto& slot : s.slots()) tagger.add_slot(slot);
+    ASSERT_EQ(tagger.offset_us(), 83);
+    const timestamp_us id = 100'000, d1 = id + seq.patterns[0].period_us, red = id + 24 * 235 + 270 - 235;
+    out.clear();
+    const std::vector<EventCD> later{
+        {320, 240, 1, id + 100},       // during the ID (blank)
+        {320, 240, 1, d1 + 83 + 5},    // D1, ON
+        {320, 240, 0, d1 + 83 + 10},   // D1, OFF
+        {320, 240, 1, d1 + 83 + 230},  // still D1 (its window ends 235 us after it starts)
+        {320, 240, 1, red + 83 + 3},   // the red pattern (the 24th after the ID)
+    };
+    tagger.tag(later, out);
+    ASSERT_EQ(out.size(), 5u);
+    EXPECT_EQ(out[0].reason, Reason::Blank);
+    EXPECT_EQ(out[1].pattern, 1);
+    EXPECT_TRUE(out[1].reason == Reason::Depth || out[1].reason == Reason::OutOfRange ||
+                out[1].reason == Reason::NoProjection);
+    EXPECT_EQ(out[2].reason, Reason::Off);
+    EXPECT_EQ(out[3].pattern, 1);
+    EXPECT_EQ(out[4].reason, Reason::Colour);
+    EXPECT_EQ(out[4].channel, 0);
+    EXPECT_EQ(seq.patterns[static_cast<std::size_t>(out[4].pattern)].label, "R");
+}
+
+}  // namespace
+}  // namespace ergbd::tag
