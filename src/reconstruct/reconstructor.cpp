@@ -7,8 +7,10 @@
 namespace ergbd::reconstruct {
 
 namespace {
-// Held back events beyond this: estimate the latency with what there is rather than hold more.
+// Held back events beyond this: estimate the latency with what there is rather than hold more. Fewer if no scan
+// has begun at all (a recording without triggers, or a long stretch before the projector starts): the prior then.
 constexpr std::size_t kMaxWarmupEvents = std::size_t{1} << 24;
+constexpr std::size_t kMaxUnsyncedEvents = std::size_t{1} << 20;
 }  // namespace
 
 Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence> candidates, ReconstructOptions options)
@@ -92,7 +94,7 @@ void Reconstructor::push(const EventBatch& batch) {
             const timestamp_us cut = after->start;
             warmup_slots_.erase(after, warmup_slots_.end());
             estimate(cut);
-        } else if (pending_.size() - head_ >= kMaxWarmupEvents) {
+        } else if (pending_.size() - head_ >= (warmup_slots_.empty() ? kMaxUnsyncedEvents : kMaxWarmupEvents)) {
             estimate(std::numeric_limits<timestamp_us>::max());
         } else {
             return;

@@ -227,7 +227,6 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
                         te->reason = Reason::OutOfRange;
                     } else {
                         te->reason = Reason::Depth;
-                        te->projector_x = px;
                         te->X = point.x();
                         te->Y = point.y();
                         te->Z = point.z();

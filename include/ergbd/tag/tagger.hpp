@@ -51,12 +51,11 @@ struct TaggedEvent {
     Reason reason = Reason::NoPattern;
     std::int32_t scan = -1;
     float since_onset = 0;      ///< us from its pattern's start to the event
-    float projector_x = 0;      ///< rectified projector x (depth events)
     float X = 0, Y = 0, Z = 0;  ///< camera frame, mm (depth events)
 };
 
 struct LatencyEstimate {
-    double latency_us = 0;     ///< from a pattern's start to where its events arrive (median of the circular spread)
+    double latency_us = 0;     ///< from a pattern's start to where its events arrive on average
     double spread_us = 0;      ///< circular standard deviation
     std::uint64_t events = 0;  ///< ON events of depth patterns it came from
     bool estimated = false;    ///< false: too few events, the prior was kept
