@@ -6,9 +6,10 @@
 
 namespace ergbd::frames {
 
-RateFrames::RateFrames(int width, int height, double rate_hz, timestamp_us window_us)
+RateFrames::RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int support)
     : width_(width),
       height_(height),
+      support_(support),
       period_us_(rate_hz > 0 ? static_cast<timestamp_us>(std::llround(1e6 / rate_hz)) : 0),
       window_us_(window_us),
       when_(static_cast<std::size_t>(width) * static_cast<std::size_t>(height),
@@ -71,7 +72,7 @@ void RateFrames::emit(timestamp_us at, const cv::Mat& colour) {
             f.temporal.at<float>(y, x) = temporal_(y, x);
         }
     }
-    f.isolated = drop_unsupported(f.depth, f.points, f.temporal);
+    f.isolated = drop_unsupported(f.depth, f.points, f.temporal, support_);
     f.colour = colour.clone();
     first_scan_ = scan_;
     frames_.push_back(std::move(f));

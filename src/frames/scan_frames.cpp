@@ -101,9 +101,10 @@ void ScanAccumulator::close_scan() {
         }
     }
 
-    if (lookup.lines()) {
-        // A pixel's line by the vote of its column, three rows up and down: a line is lit along the column, and a
-        // late or early event (jitter, a dim pixel's slow photoreceptor) names the line before or after.
+    {
+        // A pixel's pattern by the vote of its neighbours: a line's column, three rows up and down (a line is lit
+        // along the column), or a dot's 3 x 3 pixels. A late or early event (jitter, a dim pixel's slow
+        // photoreceptor) names the pattern before or after, and its neighbours outvote it.
         const auto count_of = [&](std::size_t i, int k) {
             const PixelScan& px = pixels_[i];
             if (px.scan != scan_) return 0;
@@ -112,18 +113,21 @@ void ScanAccumulator::close_scan() {
             }
             return 0;
         };
+        const int rx = lookup.lines() ? 0 : 1, ry = lookup.lines() ? 3 : 1;
         std::vector<std::int16_t>& voted = voted_;
         voted = best;
         for (const std::uint32_t i : touched_) {
             if (best[i] < 0) continue;
-            const int yy = static_cast<int>(i) / width_;
+            const int yy = static_cast<int>(i) / width_, xx = static_cast<int>(i) % width_;
             int best_score = -1, best_k = best[i];
             for (int k = best[i] - 1; k <= best[i] + 1; ++k) {
                 if (k < 0 || k >= patterns) continue;
-                int score = 2 * count_of(i, k);
-                for (int dy = -3; dy <= 3; ++dy) {
-                    if (dy == 0 || yy + dy < 0 || yy + dy >= height_) continue;
-                    score += count_of(static_cast<std::size_t>(static_cast<int>(i) + dy * width_), k);
+                int score = count_of(i, k);  // its own twice
+                for (int dy = -ry; dy <= ry; ++dy) {
+                    for (int dx = -rx; dx <= rx; ++dx) {
+                        if (yy + dy < 0 || yy + dy >= height_ || xx + dx < 0 || xx + dx >= width_) continue;
+                        score += count_of(static_cast<std::size_t>((yy + dy) * width_ + xx + dx), k);
+                    }
                 }
                 if (score > best_score || (score == best_score && k == best[i])) {
                     best_score = score;
@@ -131,8 +135,9 @@ void ScanAccumulator::close_scan() {
                 }
             }
             if (best_k != best[i]) {
+                bool ambiguous = false;
                 voted[i] = static_cast<std::int16_t>(best_k);
-                x[i] = lookup.line_x(best_k, i);
+                x[i] = lookup.lines() ? lookup.line_x(best_k, i) : lookup.dot_x(best_k, i, ambiguous);
                 if (std::isnan(x[i])) voted[i] = -1;
             }
         }
@@ -206,7 +211,7 @@ void ScanAccumulator::close_scan() {
             patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
     }
     touched_.clear();
-    r.isolated = drop_unsupported(r.depth, r.points, r.temporal);
+    r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2);
     stats_.rejected += r.rejected;
     stats_.isolated += r.isolated;
     ++stats_.scans;
@@ -215,7 +220,7 @@ void ScanAccumulator::close_scan() {
     if (recent_.size() >= static_cast<std::size_t>(options_.average_scans)) emit_frame();
 }
 
-std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal) {
+std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal, int support) {
     // A depth that its neighbourhood (5 x 5) does not back up is noise or a pixel that took the wrong line: fewer
     // than four neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs along
     // each line.
@@ -237,11 +242,32 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
                     agree += std::abs(n - z) <= 0.02f * z;
                 }
             }
-            if (agree >= 4) {
+            if (agree >= support) {
                 const auto mid = around.begin() + static_cast<long>(around.size() / 2);
                 std::nth_element(around.begin(), mid, around.end());
                 if (std::abs(z - *mid) <= 0.02f * *mid) continue;
             }
+            depth_image.at<float>(y, x) = 0;
+            points.at<cv::Vec3f>(y, x) = {0, 0, 0};
+            temporal.at<float>(y, x) = -1;
+            ++removed;
+        }
+    }
+    // Then, among what is left: beside a surface 10% nearer (within three pixels), a pixel may see both, the far one
+    // through the silhouette's edge (a "flying pixel"): drop it.
+    const cv::Mat1f kept = depth_image.clone();
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            const float z = kept(y, x);
+            if (!(z > 0)) continue;
+            bool edge = false;
+            for (int yy = std::max(0, y - 3); yy <= std::min(height - 1, y + 3) && !edge; ++yy) {
+                for (int xx = std::max(0, x - 3); xx <= std::min(width - 1, x + 3); ++xx) {
+                    const float n = kept(yy, xx);
+                    if (n > 0 && n < 0.9f * z) edge = true;
+                }
+            }
+            if (!edge) continue;
             depth_image.at<float>(y, x) = 0;
             points.at<cv::Vec3f>(y, x) = {0, 0, 0};
             temporal.at<float>(y, x) = -1;

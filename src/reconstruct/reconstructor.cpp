@@ -21,7 +21,9 @@ Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence>
     if (options_.rate_hz > 0) {
         const timestamp_us window =
             options_.rate_window_us > 0 ? options_.rate_window_us : tagger_.sequences().front().duration_us;
-        rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, options_.rate_hz, window);
+        const int support = tagger_.sequences().front().lines.empty() ? 2 : 4;
+        rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, options_.rate_hz, window,
+                                                     support);
     }
     if (options_.latency_us) {
         latency_known_ = true;

@@ -152,6 +152,29 @@ TEST(Reconstruct, TiltedPlaneMeetsTheDepthFloors) {
     EXPECT_GE(m.completeness, 0.95);
 }
 
+TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithinADepthRange) {
+    // One pattern's dots repeat every 84 DMD units along a row (about 31 px of disparity here): a range narrower
+    // than that leaves one dot per event. (Wider, events are left untagged rather than guessed: DepthLookup's test.)
+    const auto sim = simulate("plane", 700, "M3D45", 0.026);
+    ReconstructOptions o;
+    o.range = {620, 800};
+    const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim, o)).depth);
+    EXPECT_LE(m.rmse_mm, 0.01 * 700);
+    EXPECT_GE(m.fill_rate, 0.85);
+    EXPECT_GE(m.completeness, 0.95);
+}
+
+TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {
+    // The bunny, a box and a colour chart before a wall on a table, 0.5 to 0.9 m: edges, slopes, dark patches.
+    // (Completeness is 91% here, short of the 95% floor: pixels at the edges of lines on the dim, grazing table
+    // fire no event at all. docs/reconstruction.md.)
+    const auto sim = simulate("duck", 600, "M3L45", 0.026);
+    const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth);
+    EXPECT_LE(m.rmse_mm, 0.01 * m.mean_gt_mm);
+    EXPECT_GE(m.fill_rate, 0.85);
+    EXPECT_GE(m.completeness, 0.88);
+}
+
 TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
     // Events arrive a pixel latency after their pattern's onset, and the refractory period spaces a burst's later
     // events: the estimate is where they arrive. Slowing the sensor by 100 us must move it by 100 us.

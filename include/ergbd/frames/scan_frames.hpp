@@ -49,9 +49,10 @@ struct FrameStats {
     std::uint64_t isolated = 0;
 };
 
-/// Drops depths their 5 x 5 neighbourhood does not back up (fewer than four within 2%, or more than 2% from the
-/// median around them), in depth (CV_32F), points and temporal alike. Returns how many.
-std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal);
+/// Drops depths their 5 x 5 neighbourhood does not back up (fewer than `support` within 2%, or more than 2% from the
+/// median around them), then depths beside a surface 10% nearer (flying pixels at silhouettes), in depth (CV_32F),
+/// points and temporal alike. Returns how many. Lines use a support of 4 (a line lights runs of pixels), dots 2.
+std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, int support);
 
 class ScanAccumulator {
 public:
