@@ -128,8 +128,8 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->footer(
         "Reads the projector's trigger pulses on channel 0 to know which pattern was on, tags every event with its "
         "depth or colour, and combines each scan into frames. Writes to DIR: depth.png (16-bit mm, 0 none), "
-        "depth_preview.png, colour.png, temporal.png, cloud.ply (binary PLY, camera frame, mm) of the last complete "
-        "frame, summary.json, and with --every-frame all frames in frames/.\n\n"
+        "depth.tiff (float mm), depth_preview.png, colour.png, temporal.png, cloud.ply (binary PLY, camera frame, mm) "
+        "of the last complete frame, summary.json, and with --every-frame all frames in frames/.\n\n"
         "Examples:\n  ergbd reconstruct out/sim/recording.raw --out out/rec\n"
         "  ergbd reconstruct rec.raw --rig rig.yaml --sequence M3L45 --average 10 --out out/avg\n"
         "  ergbd reconstruct rec.raw --rig rig.yaml --events out/events.csv --end-us 50000 --out out/rec");
@@ -152,7 +152,9 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("--start-us", o->start_us, "Ignore CD events before this time");
     cmd->add_option("--end-us", o->end_us, "Ignore CD events from this time on");
     cmd->add_option("--latency-us", o->latency_us, "Pixel latency to use instead of estimating it");
-    cmd->add_option("--min-depth", o->min_depth, "Nearest depth kept, mm")->capture_default_str();
+    cmd->add_option("--min-depth", o->min_depth,
+                    "Nearest depth kept, mm (dot patterns need the scene's range: docs/reconstruction.md)")
+        ->capture_default_str();
     cmd->add_option("--max-depth", o->max_depth, "Farthest depth kept, mm")->capture_default_str();
     cmd->add_option("--tolerance-us", o->tolerance_us, "On trigger pulse widths and times")->capture_default_str();
     cmd->add_flag("--no-subpixel", o->no_subpixel, "One depth per line instead of the sub-pixel refinement");
