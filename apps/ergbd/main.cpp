@@ -4,6 +4,9 @@
 #include <exception>
 
 #include <fmt/format.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "commands.hpp"
 #include "ergbd/io/errors.hpp"
@@ -11,6 +14,12 @@
 #include "ergbd/version.hpp"
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+    // Frames, batches and images are megabytes each, made and dropped every scan: served from mmap by default, each
+    // one costs a page fault per 4 KiB (on this project's VM, 14% of a reconstruction). Keep them on the heap.
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
     CLI::App app{
         "ergbd: colour and depth (RGB-D) at kilohertz rates from a monochrome event camera and a DLP projector, by "
         "the E-RGB-D method. Reads and writes Prophesee RAW (EVT 2.0, 2.1, 3.0), DAT and CSV recordings.",

@@ -222,57 +222,63 @@ void ScanAccumulator::close_scan() {
 
 std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal, int support) {
     // A depth that its neighbourhood (5 x 5) does not back up is noise or a pixel that took the wrong line: fewer
-    // than four neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs along
-    // each line.
+    // than `support` neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs
+    // along each line.
     const cv::Mat1f depth = depth_image.clone();
     const int height = depth.rows, width = depth.cols;
+    std::vector<cv::Point> with_depth;
+    for (int y = 0; y < height; ++y) {
+        const float* row = depth[y];
+        for (int x = 0; x < width; ++x) {
+            if (row[x] > 0) with_depth.emplace_back(x, y);
+        }
+    }
+    const auto drop = [&](const cv::Point& p) {
+        depth_image.at<float>(p) = 0;
+        points.at<cv::Vec3f>(p) = {0, 0, 0};
+        temporal.at<float>(p) = -1;
+    };
     std::uint64_t removed = 0;
     std::vector<float> around;
-    for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) {
-            const float z = depth(y, x);
-            if (!(z > 0)) continue;
-            around.clear();
-            int agree = -1;  // not itself
-            for (int yy = std::max(0, y - 2); yy <= std::min(height - 1, y + 2); ++yy) {
-                for (int xx = std::max(0, x - 2); xx <= std::min(width - 1, x + 2); ++xx) {
-                    const float n = depth(yy, xx);
-                    if (!(n > 0)) continue;
-                    around.push_back(n);
-                    agree += std::abs(n - z) <= 0.02f * z;
-                }
+    std::vector<cv::Point> kept_points;
+    for (const cv::Point& p : with_depth) {
+        const float z = depth(p);
+        around.clear();
+        int agree = -1;  // not itself
+        for (int yy = std::max(0, p.y - 2); yy <= std::min(height - 1, p.y + 2); ++yy) {
+            for (int xx = std::max(0, p.x - 2); xx <= std::min(width - 1, p.x + 2); ++xx) {
+                const float n = depth(yy, xx);
+                if (!(n > 0)) continue;
+                around.push_back(n);
+                agree += std::abs(n - z) <= 0.02f * z;
             }
-            if (agree >= support) {
-                const auto mid = around.begin() + static_cast<long>(around.size() / 2);
-                std::nth_element(around.begin(), mid, around.end());
-                if (std::abs(z - *mid) <= 0.02f * *mid) continue;
-            }
-            depth_image.at<float>(y, x) = 0;
-            points.at<cv::Vec3f>(y, x) = {0, 0, 0};
-            temporal.at<float>(y, x) = -1;
-            ++removed;
         }
+        if (agree >= support) {
+            const auto mid = around.begin() + static_cast<long>(around.size() / 2);
+            std::nth_element(around.begin(), mid, around.end());
+            if (std::abs(z - *mid) <= 0.02f * *mid) {
+                kept_points.push_back(p);
+                continue;
+            }
+        }
+        drop(p);
+        ++removed;
     }
     // Then, among what is left: beside a surface 10% nearer (within three pixels), a pixel may see both, the far one
     // through the silhouette's edge (a "flying pixel"): drop it.
     const cv::Mat1f kept = depth_image.clone();
-    for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) {
-            const float z = kept(y, x);
-            if (!(z > 0)) continue;
-            bool edge = false;
-            for (int yy = std::max(0, y - 3); yy <= std::min(height - 1, y + 3) && !edge; ++yy) {
-                for (int xx = std::max(0, x - 3); xx <= std::min(width - 1, x + 3); ++xx) {
-                    const float n = kept(yy, xx);
-                    if (n > 0 && n < 0.9f * z) edge = true;
-                }
+    for (const cv::Point& p : kept_points) {
+        const float z = kept(p);
+        bool edge = false;
+        for (int yy = std::max(0, p.y - 3); yy <= std::min(height - 1, p.y + 3) && !edge; ++yy) {
+            const float* row = kept[yy];
+            for (int xx = std::max(0, p.x - 3); xx <= std::min(width - 1, p.x + 3); ++xx) {
+                if (row[xx] > 0 && row[xx] < 0.9f * z) edge = true;
             }
-            if (!edge) continue;
-            depth_image.at<float>(y, x) = 0;
-            points.at<cv::Vec3f>(y, x) = {0, 0, 0};
-            temporal.at<float>(y, x) = -1;
-            ++removed;
         }
+        if (!edge) continue;
+        drop(p);
+        ++removed;
     }
     return removed;
 }
