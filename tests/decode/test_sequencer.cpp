@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
+#include <random>
 
 #include "ergbd/decode/sequencer.hpp"
 
@@ -172,6 +174,58 @@ TEST(Sequencer, EdgesSharingAMicrosecondArePairedWhateverTheirOrder) {
     Sequencer s({m2});
     expect_scans(run(s, edges), m2, 0, 3);
     EXPECT_EQ(s.counts().missed + s.counts().extra, 0u);
+}
+
+TEST(Sequencer, RandomTriggerStreamsNeverBreakItsPromises) {
+    // Garbage in (random widths, random gaps, lost and doubled edges, scans cut short): no crash, and slots still come
+    // in time order, never before what was resolved, each as long as its pattern's period.
+    const auto a = seq("M3L23"), b = seq("M3L45"), c = seq("M1");
+    std::mt19937 rng(7);
+    for (int trial = 0; trial < 50; ++trial) {
+        std::vector<EventExtTrigger> edges;
+        timestamp_us t = 0;
+        while (edges.size() < 2000) {
+            const int kind = static_cast<int>(rng() % 10);
+            if (kind < 6) {  // a piece of a real scan, possibly cut short
+                const auto& s = kind < 2 ? a : kind < 4 ? b : c;
+                auto scan = edges_of(s, t, 1);
+                scan.resize(scan.size() - rng() % std::min<std::size_t>(scan.size(), 8));
+                for (auto& e : scan) {
+                    if (rng() % 50 == 0) continue;  // a lost edge
+                    edges.push_back(e);
+                    if (rng() % 80 == 0) edges.push_back(e);  // a doubled one
+                }
+                t = edges.back().t + 1 + static_cast<timestamp_us>(rng() % 300);
+            } else {  // a random pulse
+                const auto width = static_cast<timestamp_us>(rng() % 400);
+                edges.push_back({1, t, 0});
+                edges.push_back({0, t + width, 0});
+                t += width + static_cast<timestamp_us>(rng() % 500);
+            }
+        }
+        Sequencer s({a, b, c});
+        std::vector<PatternSlot> got;
+        timestamp_us resolved = std::numeric_limits<timestamp_us>::min();
+        for (const auto& e : edges) {
+            s.push(e);
+            for (const auto& slot : s.slots()) {
+                ASSERT_GE(slot.start, resolved);
+                const auto& pattern = s.candidates()[static_cast<std::size_t>(slot.sequence)]
+                                          .patterns[static_cast<std::size_t>(slot.pattern)];
+                ASSERT_EQ(slot.end - slot.start, pattern.period_us);
+                got.push_back(slot);
+            }
+            s.slots().clear();
+            resolved = s.resolved_until();
+        }
+        s.finish();
+        got.insert(got.end(), s.slots().begin(), s.slots().end());
+        for (std::size_t i = 1; i < got.size(); ++i) {
+            ASSERT_LE(got[i - 1].start, got[i].start) << "trial " << trial << " slot " << i;
+            ASSERT_GE(got[i].scan, got[i - 1].scan);
+        }
+        EXPECT_GT(s.counts().scans, 0u);
+    }
 }
 
 TEST(Sequencer, OtherChannelsAndNoCandidates) {
