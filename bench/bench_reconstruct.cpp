@@ -63,6 +63,11 @@ const Recording& recording() {
     return r;
 }
 
+void count_events(benchmark::State& state, const Recording& r) {
+    state.counters["events_per_s"] = benchmark::Counter(
+        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void BM_Tag(benchmark::State& state) {
     const Recording& r = recording();
     std::vector<tag::TaggedEvent> out;
@@ -80,8 +85,7 @@ void BM_Tag(benchmark::State& state) {
         tagger.tag(r.cd, out);
         benchmark::DoNotOptimize(out.data());
     }
-    state.counters["events_per_s"] = benchmark::Counter(
-        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    count_events(state, r);
 }
 BENCHMARK(BM_Tag)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -99,8 +103,7 @@ void BM_TagBaselineCopy(benchmark::State& state) {
         benchmark::DoNotOptimize(out.data());
         benchmark::ClobberMemory();
     }
-    state.counters["events_per_s"] = benchmark::Counter(
-        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    count_events(state, r);
 }
 BENCHMARK(BM_TagBaselineCopy)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -121,8 +124,7 @@ void BM_TagAndAccumulate(benchmark::State& state) {
         acc.finish();
         benchmark::DoNotOptimize(acc.frames().size());
     }
-    state.counters["events_per_s"] = benchmark::Counter(
-        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    count_events(state, r);
 }
 BENCHMARK(BM_TagAndAccumulate)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -139,8 +141,7 @@ void BM_ReconstructRecording(benchmark::State& state) {
         rec.finish();
         benchmark::DoNotOptimize(rec.frames().size());
     }
-    state.counters["events_per_s"] = benchmark::Counter(
-        static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    count_events(state, r);
 }
 BENCHMARK(BM_ReconstructRecording)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -6,9 +6,10 @@
 
 namespace ergbd::frames {
 
-RateFrames::RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int support)
+RateFrames::RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int depth_patterns, int support)
     : width_(width),
       height_(height),
+      depth_patterns_(depth_patterns),
       support_(support),
       period_us_(rate_hz > 0 ? static_cast<timestamp_us>(std::llround(1e6 / rate_hz)) : 0),
       window_us_(window_us),
@@ -23,7 +24,7 @@ RateFrames::RateFrames(int width, int height, double rate_hz, timestamp_us windo
     if (window_us <= 0) throw std::invalid_argument("frame window: expected more than 0 us");
 }
 
-void RateFrames::add(std::span<const tag::TaggedEvent> events, const cv::Mat& colour, int depth_patterns) {
+void RateFrames::add(std::span<const tag::TaggedEvent> events, const cv::Mat& colour) {
     for (const tag::TaggedEvent& e : events) {
         if (!started_) {
             started_ = true;
@@ -48,7 +49,7 @@ void RateFrames::add(std::span<const tag::TaggedEvent> events, const cv::Mat& co
         depth_(e.y, e.x) = e.Z;
         points_(e.y, e.x) = {e.X, e.Y, e.Z};
         temporal_(e.y, e.x) =
-            depth_patterns > 1 ? static_cast<float>(e.depth_index) / static_cast<float>(depth_patterns - 1) : 0.0f;
+            depth_patterns_ > 1 ? static_cast<float>(e.depth_index) / static_cast<float>(depth_patterns_ - 1) : 0.0f;
     }
 }
 

@@ -21,9 +21,11 @@ Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence>
     if (options_.rate_hz > 0) {
         const timestamp_us window =
             options_.rate_window_us > 0 ? options_.rate_window_us : tagger_.sequences().front().duration_us;
-        const int support = tagger_.sequences().front().lines.empty() ? 2 : 4;
+        const pattern::Sequence& seq = tagger_.sequences().front();
+        const bool lines = !seq.lines.empty();
         rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, options_.rate_hz, window,
-                                                     support);
+                                                     static_cast<int>(lines ? seq.lines.size() : seq.dots.size()),
+                                                     lines ? 4 : 2);
     }
     if (options_.latency_us) {
         latency_known_ = true;
@@ -64,10 +66,7 @@ void Reconstructor::process(timestamp_us before) {
     accumulator_.add(now);
     if (rate_) {
         accumulator_.frames().clear();  // the scans still give each pixel its colour
-        rate_->add(now, accumulator_.last_colour(),
-                   tagger_.sequences().front().lines.empty()
-                       ? static_cast<int>(tagger_.sequences().front().dots.size())
-                       : static_cast<int>(tagger_.sequences().front().lines.size()));
+        rate_->add(now, accumulator_.last_colour());
     }
     events_out_ += end - head_;
     head_ = end;

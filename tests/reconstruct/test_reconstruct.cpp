@@ -70,6 +70,14 @@ eval::GroundTruth truth_of(const sim::GroundTruth& t) {
     return gt;
 }
 
+// The floors for one scan: RMSE at most 1% of the mean depth, ESL fill rate at least 85%, completeness at
+// least 95% (less where a test says why).
+void expect_depth_floors(const eval::DepthMetrics& m, double completeness = 0.95) {
+    EXPECT_LE(m.rmse_mm, 0.01 * m.mean_gt_mm);
+    EXPECT_GE(m.fill_rate, 0.85);
+    EXPECT_GE(m.completeness, completeness);
+}
+
 // The second scan: the first one's pixels start at rest.
 template <class Frames>
 const frames::Frame& second_scan(const Frames& frames) {
@@ -96,9 +104,7 @@ TEST_F(Plane, OneScanMeetsTheDepthFloorsAtAKnownDepth) {
     const auto gt = truth_of(plane_->truth);
     const auto m = eval::compare_depth(gt, f.depth);
     EXPECT_NEAR(m.mean_gt_mm, 700.0, 1e-3);  // the plane is where the scene put it
-    EXPECT_LE(m.rmse_mm, 0.01 * 700);
-    EXPECT_GE(m.fill_rate, 0.85);
-    EXPECT_GE(m.completeness, 0.95);
+    expect_depth_floors(m);
     // Unbiased: the estimates' mean is the plane's depth.
     double sum = 0;
     std::size_t n = 0;
@@ -146,10 +152,7 @@ TEST_F(Plane, FramesAtAFixedRateComeAtThatRateWithTheRightDepth) {
 
 TEST(Reconstruct, TiltedPlaneMeetsTheDepthFloors) {
     const auto sim = simulate("tilted-plane", 600, "M3L45", 0.026);
-    const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth);
-    EXPECT_LE(m.rmse_mm, 0.01 * m.mean_gt_mm);
-    EXPECT_GE(m.fill_rate, 0.85);
-    EXPECT_GE(m.completeness, 0.95);
+    expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth));
 }
 
 TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithinADepthRange) {
@@ -158,10 +161,7 @@ TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithinADepthRange) {
     const auto sim = simulate("plane", 700, "M3D45", 0.026);
     ReconstructOptions o;
     o.range = {620, 800};
-    const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim, o)).depth);
-    EXPECT_LE(m.rmse_mm, 0.01 * 700);
-    EXPECT_GE(m.fill_rate, 0.85);
-    EXPECT_GE(m.completeness, 0.95);
+    expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim, o)).depth));
 }
 
 TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {
@@ -169,10 +169,7 @@ TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {
     // (Completeness is 91% here, short of the 95% floor: pixels at the edges of lines on the dim, grazing table
     // fire no event at all. docs/reconstruction.md.)
     const auto sim = simulate("duck", 600, "M3L45", 0.026);
-    const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth);
-    EXPECT_LE(m.rmse_mm, 0.01 * m.mean_gt_mm);
-    EXPECT_GE(m.fill_rate, 0.85);
-    EXPECT_GE(m.completeness, 0.88);
+    expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth), 0.88);
 }
 
 TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
