@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
 
 namespace ergbd::frames {
 
@@ -16,7 +19,14 @@ ScanAccumulator::ScanAccumulator(tag::Tagger& tagger, FrameOptions options)
 }
 
 void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
-    for (const tag::TaggedEvent& te : events) {
+    constexpr std::size_t kAhead = 16;  // a pixel's state is a cache miss: fetch it while the events before it go
+    for (std::size_t e = 0; e < events.size(); ++e) {
+        if (e + kAhead < events.size()) {
+            const tag::TaggedEvent& later = events[e + kAhead];
+            __builtin_prefetch(&pixels_[static_cast<std::size_t>(later.y) * static_cast<std::size_t>(width_) + later.x],
+                               1);
+        }
+        const tag::TaggedEvent& te = events[e];
         if (te.scan < scan_) continue;  // before the first scan, or between scans
         if (te.scan > scan_) {
             if (scan_ >= 0) close_scan();
@@ -32,7 +42,6 @@ void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
         if (px.scan != scan_) {
             px = PixelScan{};
             px.scan = scan_;
-            touched_.push_back(index);
         }
         if (te.reason == tag::Reason::Depth) {
             std::size_t slot = 0;
@@ -61,15 +70,16 @@ void ScanAccumulator::close_scan() {
     r.sequence = sequence_;
     // The images of the scan before are written over unless someone still holds them (fresh memory costs a page
     // fault per 4 KiB, as much as the rest of the work).
-    const auto reuse = [&](cv::Mat& m, int type, double fill) -> cv::Mat& {
+    // Every pixel of them is written below.
+    const auto reuse = [&](cv::Mat& m, int type) -> cv::Mat& {
         if (m.empty() || m.u->refcount > 1) m = cv::Mat(height_, width_, type);
-        m.setTo(cv::Scalar::all(fill));
         return m;
     };
-    r.depth = reuse(work_[0], CV_32F, 0);
-    r.points = reuse(work_[1], CV_32FC3, 0);
-    r.colour = reuse(work_[2], CV_32FC3, -1);
-    r.temporal = reuse(work_[3], CV_32F, -1);
+    r.depth = reuse(work_[0], CV_32F);
+    r.points = reuse(work_[1], CV_32FC3);
+    r.colour = reuse(work_[2], CV_32FC3);
+    r.temporal = reuse(work_[3], CV_32F);
+    auto* const colour = r.colour.ptr<cv::Vec3f>();
 
     // The winning pattern per pixel, its projector x, and how many events voted for it.
     std::vector<std::int16_t>& best = best_;
@@ -78,8 +88,12 @@ void ScanAccumulator::close_scan() {
     best.assign(n, -1);
     x.assign(n, 0);
     weight.assign(n, 0);
-    for (const std::uint32_t i : touched_) {
+    // Every pass goes through the pixels in raster order: the scan state is 32 bytes a pixel, and the neighbours a
+    // vote reads are then in cache (in event order every pixel would be a cache miss).
+    for (std::uint32_t i = 0; i < n; ++i) {
         const PixelScan& px = pixels_[i];
+        colour[i] = {-1, -1, -1};
+        if (px.scan != scan_) continue;
         std::size_t b = 0;
         for (std::size_t s = 1; s < px.k.size(); ++s) {
             if (px.count[s] > px.count[b]) b = s;
@@ -96,8 +110,7 @@ void ScanAccumulator::close_scan() {
         }
         if (px.answer.any()) {
             const auto rgb = options_.colour.rgb(px.answer);
-            r.colour.at<cv::Vec3f>(static_cast<int>(i) / width_, static_cast<int>(i) % width_) = {rgb[0], rgb[1],
-                                                                                                  rgb[2]};
+            colour[i] = {rgb[0], rgb[1], rgb[2]};
         }
     }
 
@@ -105,32 +118,33 @@ void ScanAccumulator::close_scan() {
         // A pixel's pattern by the vote of its neighbours: a line's column, three rows up and down (a line is lit
         // along the column), or a dot's 3 x 3 pixels. A late or early event (jitter, a dim pixel's slow
         // photoreceptor) names the pattern before or after, and its neighbours outvote it.
-        const auto count_of = [&](std::size_t i, int k) {
-            const PixelScan& px = pixels_[i];
-            if (px.scan != scan_) return 0;
-            for (std::size_t s = 0; s < px.k.size(); ++s) {
-                if (px.k[s] == k) return static_cast<int>(px.count[s]);
-            }
-            return 0;
-        };
         const int rx = lookup.lines() ? 0 : 1, ry = lookup.lines() ? 3 : 1;
         std::vector<std::int16_t>& voted = voted_;
         voted = best;
-        for (const std::uint32_t i : touched_) {
+        for (std::uint32_t i = 0; i < n; ++i) {
             if (best[i] < 0) continue;
             const int yy = static_cast<int>(i) / width_, xx = static_cast<int>(i) % width_;
+            // Votes for the patterns best - 1, best and best + 1; the pixel's own count twice.
+            std::array<int, 3> score{};
+            const auto add_votes = [&](const PixelScan& px) {
+                if (px.scan != scan_) return;
+                for (std::size_t s = 0; s < px.k.size(); ++s) {
+                    const int d = px.k[s] - best[i] + 1;
+                    if (px.k[s] >= 0 && d >= 0 && d <= 2) score[static_cast<std::size_t>(d)] += px.count[s];
+                }
+            };
+            add_votes(pixels_[i]);
+            for (int dy = std::max(-ry, -yy); dy <= std::min(ry, height_ - 1 - yy); ++dy) {
+                for (int dx = std::max(-rx, -xx); dx <= std::min(rx, width_ - 1 - xx); ++dx) {
+                    add_votes(pixels_[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)]);
+                }
+            }
             int best_score = -1, best_k = best[i];
             for (int k = best[i] - 1; k <= best[i] + 1; ++k) {
                 if (k < 0 || k >= patterns) continue;
-                int score = count_of(i, k);  // its own twice
-                for (int dy = -ry; dy <= ry; ++dy) {
-                    for (int dx = -rx; dx <= rx; ++dx) {
-                        if (yy + dy < 0 || yy + dy >= height_ || xx + dx < 0 || xx + dx >= width_) continue;
-                        score += count_of(static_cast<std::size_t>((yy + dy) * width_ + xx + dx), k);
-                    }
-                }
-                if (score > best_score || (score == best_score && k == best[i])) {
-                    best_score = score;
+                const int sc = score[static_cast<std::size_t>(k - best[i] + 1)];
+                if (sc > best_score || (sc == best_score && k == best[i])) {
+                    best_score = sc;
                     best_k = k;
                 }
             }
@@ -200,17 +214,21 @@ void ScanAccumulator::close_scan() {
         x.swap(refined);
     }
 
-    for (const std::uint32_t i : touched_) {
-        if (best[i] < 0) continue;
+    auto* const depth = r.depth.ptr<float>();
+    auto* const points = r.points.ptr<cv::Vec3f>();
+    auto* const temporal = r.temporal.ptr<float>();
+    for (std::uint32_t i = 0; i < n; ++i) {
         Eigen::Vector3f p;
-        if (!lookup.point(i, x[i], p)) continue;
-        const int yy = static_cast<int>(i) / width_, xx = static_cast<int>(i) % width_;
-        r.depth.at<float>(yy, xx) = p.z();
-        r.points.at<cv::Vec3f>(yy, xx) = {p.x(), p.y(), p.z()};
-        r.temporal.at<float>(yy, xx) =
-            patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
+        if (best[i] < 0 || !lookup.point(i, x[i], p)) {
+            depth[i] = 0;
+            points[i] = {0, 0, 0};
+            temporal[i] = -1;
+            continue;
+        }
+        depth[i] = p.z();
+        points[i] = {p.x(), p.y(), p.z()};
+        temporal[i] = patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
     }
-    touched_.clear();
     r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2);
     stats_.rejected += r.rejected;
     stats_.isolated += r.isolated;
@@ -226,59 +244,53 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
     // along each line.
     const cv::Mat1f depth = depth_image.clone();
     const int height = depth.rows, width = depth.cols;
-    std::vector<cv::Point> with_depth;
+    cv::Mat1f kept = depth_image;  // shares the pixels: what is dropped is written there
+    const auto drop = [&](int x, int y) {
+        kept(y, x) = 0;
+        points.at<cv::Vec3f>(y, x) = {0, 0, 0};
+        temporal.at<float>(y, x) = -1;
+    };
+    std::uint64_t removed = 0;
     for (int y = 0; y < height; ++y) {
         const float* row = depth[y];
         for (int x = 0; x < width; ++x) {
-            if (row[x] > 0) with_depth.emplace_back(x, y);
-        }
-    }
-    const auto drop = [&](const cv::Point& p) {
-        depth_image.at<float>(p) = 0;
-        points.at<cv::Vec3f>(p) = {0, 0, 0};
-        temporal.at<float>(p) = -1;
-    };
-    std::uint64_t removed = 0;
-    std::vector<float> around;
-    std::vector<cv::Point> kept_points;
-    for (const cv::Point& p : with_depth) {
-        const float z = depth(p);
-        around.clear();
-        int agree = -1;  // not itself
-        for (int yy = std::max(0, p.y - 2); yy <= std::min(height - 1, p.y + 2); ++yy) {
-            for (int xx = std::max(0, p.x - 2); xx <= std::min(width - 1, p.x + 2); ++xx) {
-                const float n = depth(yy, xx);
-                if (!(n > 0)) continue;
-                around.push_back(n);
-                agree += std::abs(n - z) <= 0.02f * z;
+            const float z = row[x];
+            if (!(z > 0)) continue;
+            // The median m of the neighbourhood is within 2% of z (z / 1.02 <= m <= z / 0.98) exactly when at most
+            // half of the depths lie below z / 1.02 and more than half at or below z / 0.98: counts, no sorting.
+            const float low = z / 1.02f, high = z / 0.98f;
+            int found = 0, agree = -1, below = 0, at_most = 0;  // agree: not itself
+            for (int yy = std::max(0, y - 2); yy <= std::min(height - 1, y + 2); ++yy) {
+                const float* near = depth[yy];
+                for (int xx = std::max(0, x - 2); xx <= std::min(width - 1, x + 2); ++xx) {
+                    const float d = near[xx];
+                    if (!(d > 0)) continue;
+                    ++found;
+                    agree += std::abs(d - z) <= 0.02f * z;
+                    below += d < low;
+                    at_most += d <= high;
+                }
             }
+            if (agree >= support && below <= found / 2 && at_most > found / 2) continue;
+            drop(x, y);
+            ++removed;
         }
-        if (agree >= support) {
-            const auto mid = around.begin() + static_cast<long>(around.size() / 2);
-            std::nth_element(around.begin(), mid, around.end());
-            if (std::abs(z - *mid) <= 0.02f * *mid) {
-                kept_points.push_back(p);
-                continue;
-            }
-        }
-        drop(p);
-        ++removed;
     }
     // Then, among what is left: beside a surface 10% nearer (within three pixels), a pixel may see both, the far one
-    // through the silhouette's edge (a "flying pixel"): drop it.
-    const cv::Mat1f kept = depth_image.clone();
-    for (const cv::Point& p : kept_points) {
-        const float z = kept(p);
-        bool edge = false;
-        for (int yy = std::max(0, p.y - 3); yy <= std::min(height - 1, p.y + 3) && !edge; ++yy) {
-            const float* row = kept[yy];
-            for (int xx = std::max(0, p.x - 3); xx <= std::min(width - 1, p.x + 3); ++xx) {
-                if (row[xx] > 0 && row[xx] < 0.9f * z) edge = true;
-            }
+    // through the silhouette's edge (a "flying pixel"): drop it. The nearest depth around each pixel is an erosion
+    // with the empty pixels counted as infinitely far.
+    cv::Mat1f nearest;
+    cv::Mat1f far = kept.clone();
+    far.setTo(std::numeric_limits<float>::max(), kept <= 0);
+    cv::erode(far, nearest, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
+    for (int y = 0; y < height; ++y) {
+        const float* row = far[y];
+        const float* around_min = nearest[y];
+        for (int x = 0; x < width; ++x) {
+            if (row[x] == std::numeric_limits<float>::max() || !(around_min[x] < 0.9f * row[x])) continue;
+            drop(x, y);
+            ++removed;
         }
-        if (!edge) continue;
-        drop(p);
-        ++removed;
     }
     return removed;
 }

@@ -88,7 +88,6 @@ private:
     FrameOptions options_;
     int width_ = 0, height_ = 0;
     std::vector<PixelScan> pixels_;
-    std::vector<std::uint32_t> touched_;  // pixels with anything this scan
     std::int32_t scan_ = -1;
     int sequence_ = 0;
     timestamp_us scan_start_ = 0, scan_end_ = 0;
