@@ -1,8 +1,10 @@
 # The ergbd library: everything the command-line tool does, usable from C++.
 add_library(ergbd_lib
   colour/response.cpp
+  compare/compare.cpp
   decode/sequencer.cpp
   depth/lookup.cpp
+  esl/esl.cpp
   eval/metrics.cpp
   frames/images.cpp
   frames/rate_frames.cpp

@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(ergbd_tests
   decode/test_sequencer.cpp
   depth/test_lookup.cpp
+  esl/test_esl.cpp
   eval/test_metrics.cpp
   reconstruct/test_reconstruct.cpp
   io/test_evt2.cpp

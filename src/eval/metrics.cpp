@@ -41,12 +41,16 @@ void same_size(const cv::Mat& a, const cv::Mat& b, const std::filesystem::path& 
 }
 }  // namespace
 
-GroundTruth load_ground_truth(const std::filesystem::path& dir) {
+GroundTruth load_ground_truth(const std::filesystem::path& dir, int scan) {
     GroundTruth gt;
-    gt.depth = depth_image(std::filesystem::exists(dir / "depth.tiff") ? dir / "depth.tiff" : dir / "depth.png");
-    if (std::filesystem::exists(dir / "depth_pattern.png")) {
-        const cv::Mat m = read_image(dir / "depth_pattern.png", cv::IMREAD_UNCHANGED);
-        same_size(gt.depth, m, dir / "depth_pattern.png");
+    // A moving scene's scan: its own depth, depth_pattern and visible; the albedo is the folder's.
+    const auto file = [&](const std::string& name) {
+        return scan < 0 ? dir / name : dir / "scans" / fmt::format("scan_{:05d}_{}", scan, name);
+    };
+    gt.depth = depth_image(std::filesystem::exists(file("depth.tiff")) ? file("depth.tiff") : file("depth.png"));
+    if (std::filesystem::exists(file("depth_pattern.png"))) {
+        const cv::Mat m = read_image(file("depth_pattern.png"), cv::IMREAD_UNCHANGED);
+        same_size(gt.depth, m, file("depth_pattern.png"));
         gt.lit = m > 0;
     } else {
         gt.lit = gt.depth > 0;  // a real recording's reference: every pixel it has
@@ -59,9 +63,9 @@ GroundTruth load_ground_truth(const std::filesystem::path& dir) {
         gt.colour = read_image(dir / "colour.png", cv::IMREAD_COLOR);
         same_size(gt.depth, gt.colour, dir / "colour.png");
     }
-    if (std::filesystem::exists(dir / "visible.png")) {
-        gt.visible = read_image(dir / "visible.png", cv::IMREAD_GRAYSCALE);
-        same_size(gt.depth, gt.visible, dir / "visible.png");
+    if (std::filesystem::exists(file("visible.png"))) {
+        gt.visible = read_image(file("visible.png"), cv::IMREAD_GRAYSCALE);
+        same_size(gt.depth, gt.visible, file("visible.png"));
     } else {
         gt.visible = gt.depth > 0;
     }

@@ -117,5 +117,14 @@ run 0 "$ergbd" reconstruct "$data/gen3_evt2_faery.raw" --rig "$work/plane/rig.ya
 has "no scan was found"
 run 1 "$ergbd" evaluate --gt "$work/none" --est "$work/rec";  has "depth.png: no such file"
 
+# The comparison with ESL on one small case, and a folder that is not a simulation.
+run 0 "$ergbd" compare --help;  has "--inputs"; has "ESL-init"
+run 0 "$ergbd" compare --scenes plane --sequences M3L45 --scans 3.3 --out "$work/cmp"
+for f in comparison.md comparison.csv comparison.png sim/plane_M3L45/recording.raw; do
+  [[ -f "$work/cmp/$f" ]] || fail "compare wrote no $f"
+done
+grep -q "^| plane | M3L45" "$work/cmp/comparison.md" || fail "comparison.md has no plane row"
+run 1 "$ergbd" compare --inputs "$work/rec" --out "$work/bad";  has "rig.yaml"
+
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

@@ -28,7 +28,8 @@ struct Estimate {
 };
 
 /// Reads a ground-truth folder; throws FileError / InputError naming the file that is missing or malformed.
-GroundTruth load_ground_truth(const std::filesystem::path& dir);
+/// With `scan` >= 0, a moving scene's ground truth of that scan (the simulator's scans/scan_NNNNN_*.png).
+GroundTruth load_ground_truth(const std::filesystem::path& dir, int scan = -1);
 Estimate load_estimate(const std::filesystem::path& dir);
 
 struct DepthMetrics {
