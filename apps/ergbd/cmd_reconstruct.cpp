@@ -153,7 +153,7 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("--end-us", o->end_us, "Ignore CD events from this time on");
     cmd->add_option("--latency-us", o->latency_us, "Pixel latency to use instead of estimating it");
     cmd->add_option("--min-depth", o->min_depth,
-                    "Nearest depth kept, mm (dot patterns need the scene's range: docs/reconstruction.md)")
+                    "Nearest depth kept, mm")
         ->capture_default_str();
     cmd->add_option("--max-depth", o->max_depth, "Farthest depth kept, mm")->capture_default_str();
     cmd->add_option("--tolerance-us", o->tolerance_us, "On trigger pulse widths and times")->capture_default_str();

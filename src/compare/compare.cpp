@@ -126,19 +126,7 @@ CaseResult compare_folder(const std::filesystem::path& dir, const std::string& s
     result.dynamic = std::filesystem::exists(dir / "scans");
 
     reconstruct::ReconstructOptions ro;
-    esl::EslOptions eo = options.esl;
-    if (sequence.lines.empty()) {
-        // Dots repeat along a row: both methods get the scene's range, as a user would give it.
-        const eval::GroundTruth top = eval::load_ground_truth(dir);
-        double lo = 0, hi = 0;
-        cv::minMaxLoc(top.depth, nullptr, &hi);
-        cv::Mat1f masked = top.depth.clone();
-        masked.setTo(hi, top.depth <= 0);
-        cv::minMaxLoc(masked, &lo, nullptr);
-        ro.range = {0.9 * lo, 1.1 * hi};
-    }
-    eo.range = ro.range;
-
+    ro.range = options.esl.range;  // both methods keep the same depths
     const auto has_truth = [&](const frames::Frame& f) {
         return !result.dynamic ||
                std::filesystem::exists(dir / "scans" / fmt::format("scan_{:05d}_depth.png", f.first_scan));
@@ -159,7 +147,7 @@ CaseResult compare_folder(const std::filesystem::path& dir, const std::string& s
 
     const std::optional<cv::Mat1f> time = time_map_of(recording, rig, candidates, ro, result.scan);
     if (!time) throw InputError(recording.string(), std::nullopt, fmt::format("scan {} has no time map", result.scan));
-    const esl::Esl esl(rig, sequence, eo);  // its tables, once per rig and sequence (not timed, as ours)
+    const esl::Esl esl(rig, sequence, options.esl);  // its tables, once per rig and sequence (not timed, as ours)
     auto start = Clock::now();
     cv::Mat1f init = esl.initial(*time);
     const double init_ms = ms_since(start);

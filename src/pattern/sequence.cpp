@@ -85,25 +85,25 @@ void layout_dots(const SequenceSpec& spec, Sequence& seq) {
     const int s = spec.dot_size;
     const Region r = spread_region(spec.spread);
     if (spec.depth_kind == PatternKind::Dots) {
-        // The n patterns shift one grid through kx x ky offsets, so that together they tile a grid kx (ky) times
-        // finer: one dot pattern is sparse enough to tell its dots apart, the scan is dense.
-        const int kx = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
-        const int ky = (n + kx - 1) / kx;
-        const int pitch = spec.dot_pitch.value_or(2 * s * std::max(kx, ky));
-        if (pitch < s || pitch > 4 * Dmd::kOrthoWidth) {
+        // Rows of dot positions 2s apart (so that a rectified camera row meets one row of dots), positions dx
+        // apart along them, and position i of row j to pattern (i + j) mod n. With dx the spread's width / n, each
+        // pattern has one dot per row, and its dots of neighbouring rows step one position along (a diagonal of
+        // slope 2s / dx): another dot of the pattern is on a nearly horizontal line only n - k positions away, k
+        // rows down, at a slope of 2s k / (dx (n - k)): epipolar lines tilted less than that meet one dot of their
+        // pattern whatever the depth (9 degrees within 810 DMD units for M3D45).
+        const double dx = spec.dot_pitch ? static_cast<double>(*spec.dot_pitch) : std::max(2.0 * s, (r.x1 - r.x0) / n);
+        if (dx < s || dx > 4 * Dmd::kOrthoWidth) {
             throw SequenceError(
-                fmt::format("dot_pitch {}: expected from the dot size ({}) to {}", pitch, s, 4 * Dmd::kOrthoWidth));
+                fmt::format("dot_pitch {}: expected from the dot size ({}) to {}", dx, s, 4 * Dmd::kOrthoWidth));
         }
-        for (int m = 0; m < n; ++m) {
-            const double ox = (m % kx) * static_cast<double>(pitch) / kx;
-            const double oy = (m / kx) * static_cast<double>(pitch) / ky;
-            std::vector<Dot> set;
-            for (double y = r.y0 + s / 2.0 + oy; y < r.y1 - s / 2.0; y += pitch) {
-                for (double x = r.x0 + s / 2.0 + ox; x < r.x1 - s / 2.0; x += pitch) {
-                    set.push_back({snap_to_mirror(x, y), s});
-                }
+        seq.dots.assign(static_cast<std::size_t>(n), {});
+        int j = 0;
+        for (double y = r.y0 + s / 2.0; y < r.y1 - s / 2.0; y += 2.0 * s, ++j) {
+            int i = 0;
+            for (double x = r.x0 + s / 2.0; x <= r.x1 - s / 2.0; x += dx, ++i) {
+                const auto m = static_cast<std::size_t>((i + j) % n);
+                seq.dots[m].push_back({snap_to_mirror(x, y), s});
             }
-            seq.dots.push_back(std::move(set));
         }
     } else {
         std::mt19937_64 rng(spec.random_seed);

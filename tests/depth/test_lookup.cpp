@@ -80,13 +80,20 @@ TEST(DepthLookup, RectifiedRowsOfCameraAndProjectorAgree) {
 
 TEST(DepthLookup, DotsOutsideTheRangeOrAmbiguousAreNotGuessed) {
     const rig::Rig r = rig::default_rig();
-    const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3D45"));
-    // A narrow range around 600 mm has one dot of a pattern on a row that sees any; a wide one has several.
-    const DepthLookup narrow(r, seq, {580, 620}), wide(r, seq, {200, 5000});
-    int unique = 0, ambiguous = 0;
+    // M3D45 has one dot of each pattern per row of dots: within the default range (300 mm to 5 m) an event's
+    // epipolar line meets at most one. Dots every 12 DMD units along a row (dot_pitch 12) put two dots of a pattern
+    // on a row, 540 units apart: within a narrow range still one fits, within the default one often both.
+    const auto m3d45 = pattern::make_sequence(pattern::parse_sequence_name("M3D45"));
+    pattern::SequenceSpec dense_spec = pattern::parse_sequence_name("M3D45");
+    dense_spec.dot_pitch = 12;
+    const auto dense = pattern::make_sequence(dense_spec);
+    const DepthLookup lookup(r, m3d45), narrow(r, dense, {580, 620}), wide(r, dense);
+    int unique = 0, unique_narrow = 0, ambiguous = 0, ambiguous_wide = 0;
     for (std::uint32_t i = 0; i < 640u * 480u; i += 97) {
-        for (int k = 0; k < 45; k += 11) {
+        for (int k = 0; k < 45; k += 4) {
             bool amb = false;
+            unique += !std::isnan(lookup.dot_x(k, i, amb));
+            ambiguous += amb;
             const float x = narrow.dot_x(k, i, amb);
             EXPECT_FALSE(amb);
             if (!std::isnan(x)) {
@@ -94,14 +101,16 @@ TEST(DepthLookup, DotsOutsideTheRangeOrAmbiguousAreNotGuessed) {
                 ASSERT_TRUE(narrow.point(i, x, p));
                 EXPECT_GE(p.z(), 580);
                 EXPECT_LE(p.z(), 620);
-                ++unique;
+                ++unique_narrow;
             }
             static_cast<void>(wide.dot_x(k, i, amb));
-            ambiguous += amb;
+            ambiguous_wide += amb;
         }
     }
-    EXPECT_GT(unique, 100);
-    EXPECT_GT(ambiguous, 100);
+    EXPECT_GT(unique, 1000);
+    EXPECT_LT(ambiguous, unique / 100);
+    EXPECT_GT(unique_narrow, 100);
+    EXPECT_GT(ambiguous_wide, 100);
 }
 
 TEST(DepthLookup, RejectsAnEmptyRange) {

@@ -1,6 +1,8 @@
 // Sequences: names, files, the geometry of lines and dots, coverage, timing, and the DLPC350's limits.
 
 #include <fstream>
+#include <map>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -127,8 +129,27 @@ TEST(SequenceDots, DotsAreCentredOnMirrorsInsideTheDmd) {
             all.insert({d.center.x, d.center.y});
         }
     }
-    // The patterns shift the grid: together they light many more distinct places than one pattern.
+    // The patterns share the positions out: together they light many more distinct places than one pattern.
     EXPECT_GT(all.size(), 30 * seq.dots.front().size());
+}
+
+TEST(SequenceDots, EachPatternHasOneDotPerRowAndItsNeighboursInADiagonal) {
+    const Sequence seq = named("M3D45");
+    for (const auto& set : seq.dots) {
+        std::map<double, std::vector<double>> rows;
+        for (const Dot& d : set) rows[d.center.y].push_back(d.center.x);
+        for (const auto& [y, xs] : rows) EXPECT_EQ(xs.size(), 1u) << "row " << y;
+        // Any two dots of the pattern on rows k apart are at least a slope of 0.15 apart or 810 units along x
+        // (more than the default range's disparities span on the default rig): epipolar lines meet one dot.
+        for (const Dot& a : set) {
+            for (const Dot& b : set) {
+                const double dx = std::abs(a.center.x - b.center.x), dy = std::abs(a.center.y - b.center.y);
+                if (dy == 0) continue;
+                EXPECT_TRUE(dy / std::max(dx, 1e-9) > 0.15 || dx > 810)
+                    << a.center.x << "," << a.center.y << " " << b.center.x << "," << b.center.y;
+            }
+        }
+    }
 }
 
 TEST(SequenceLimits, WhatTheHardwareCannotShowIsRefusedWithTheMargin) {

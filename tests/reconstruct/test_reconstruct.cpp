@@ -155,13 +155,10 @@ TEST(Reconstruct, TiltedPlaneMeetsTheDepthFloors) {
     expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth));
 }
 
-TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithinADepthRange) {
-    // One pattern's dots repeat every 84 DMD units along a row (about 31 px of disparity here): a range narrower
-    // than that leaves one dot per event. (Wider, events are left untagged rather than guessed: DepthLookup's test.)
+TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithoutADepthRange) {
+    // Each dot pattern has one dot per row of dots: with the default range an event's epipolar line meets one dot.
     const auto sim = simulate("plane", 700, "M3D45", 0.026);
-    ReconstructOptions o;
-    o.range = {620, 800};
-    expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim, o)).depth));
+    expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth));
 }
 
 TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {

@@ -37,9 +37,8 @@ struct CompareOptions {
 };
 
 /// Reconstructs the recording of `dir` (recording.raw, rig.yaml, manifest.json and the ground truth) with E-RGB-D
-/// and with ESL, and evaluates the last scan both reconstructed (for a moving scene, the last with its own ground
-/// truth). Dot sequences get the ground truth's depth range widened by 10% (for both methods alike), as a user
-/// gives --min-depth and --max-depth. Throws FileError / InputError for a folder that lacks what it needs.
+/// and with ESL (both within options.esl.range), and evaluates the last complete scan (for a moving scene, the last
+/// with its own ground truth). Throws FileError / InputError for a folder that lacks what it needs.
 CaseResult compare_folder(const std::filesystem::path& dir, const std::string& scene,
                           const CompareOptions& options = {});
 

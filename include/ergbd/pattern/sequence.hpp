@@ -61,7 +61,7 @@ struct SequenceSpec {
     /// The columns the lines cover, first to last: sets the first column and the gap (instead of both).
     std::optional<std::pair<int, int>> region;
     int dot_size = 6;              ///< dot side in orthogonal units (6: 13 mirrors, 3 wide and 5 rows)
-    std::optional<int> dot_pitch;  ///< between dots of one pattern, orthogonal units (else from count)
+    std::optional<int> dot_pitch;  ///< between dot positions along a row, orthogonal units (else width / count)
     int random_dots = 300;         ///< dots per random-dot pattern
     std::uint64_t random_seed = 1;
     /// Modes 1 and 3: Solid (the default) or DepthUnion. Modes 2 and 4 have no colour patterns of their own.
