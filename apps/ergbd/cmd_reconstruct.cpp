@@ -157,7 +157,7 @@ void add_reconstruct_command(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--max-depth", o->max_depth, "Farthest depth kept, mm")->capture_default_str();
     cmd->add_option("--tolerance-us", o->tolerance_us, "On trigger pulse widths and times")->capture_default_str();
-    cmd->add_flag("--no-subpixel", o->no_subpixel, "One depth per line instead of the sub-pixel refinement");
+    cmd->add_flag("--no-subpixel", o->no_subpixel, "One depth per line or dot instead of the sub-pixel refinement");
     cmd->add_flag("--every-frame", o->every_frame, "Write every frame into frames/");
     cmd->callback([o] { run_reconstruct(*o); });
 }

@@ -158,7 +158,7 @@ void ScanAccumulator::close_scan() {
         best.swap(voted);
     }
 
-    if (lookup.lines() && options_.subpixel) {
+    if (options_.subpixel) {
         // Runs of pixels on one line along each camera row; a run's centroid and the neighbouring runs' give each
         // pixel its own projector x.
         struct Run {

@@ -155,10 +155,16 @@ TEST(Reconstruct, TiltedPlaneMeetsTheDepthFloors) {
     expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth));
 }
 
-TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithoutADepthRange) {
+TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithoutADepthRangeAndTheirRefinementCutsTheRmse) {
     // Each dot pattern has one dot per row of dots: with the default range an event's epipolar line meets one dot.
     const auto sim = simulate("plane", 700, "M3D45", 0.026);
-    expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth));
+    const auto gt = truth_of(sim.truth);
+    const auto refined = eval::compare_depth(gt, second_scan(reconstruct(sim)).depth);
+    expect_depth_floors(refined);
+    ReconstructOptions integer;
+    integer.frames.subpixel = false;
+    const auto plain = eval::compare_depth(gt, second_scan(reconstruct(sim, integer)).depth);
+    EXPECT_LE(refined.rmse_mm, 0.7 * plain.rmse_mm) << refined.rmse_mm << " vs " << plain.rmse_mm;
 }
 
 TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {

@@ -3,10 +3,11 @@
 // a temporal map and a point cloud per completed scan (or averaged over several).
 //
 // Depth per pixel: the depth pattern most of its ON events name wins; events of other patterns that are not its
-// neighbours are rejected as outliers. Sub-pixel refinement (lines): along each camera row, the pixels lit by one
-// line form a run whose centroid is where the line's centre falls; between the centroids of neighbouring lines the
-// projector's x varies smoothly, so each pixel gets x = x_line + (u - centroid) * slope, the slope from the
-// neighbouring lines' centroids (none at a depth edge: the pixel keeps the line's x).
+// neighbours are rejected as outliers. Sub-pixel refinement: along each camera row, the pixels lit by one line (or
+// one dot) form a run whose centroid is where the line's (dot's) centre falls; between the centroids of neighbouring
+// patterns' runs the projector's x varies smoothly, so each pixel gets x = x_line + (u - centroid) * slope, the
+// slope from the neighbouring runs (none at a depth edge: the pixel keeps the line's x). Dots qualify because a
+// dot's neighbour along a row of dots is the next pattern's (pattern/sequence.hpp).
 //
 // Colour per pixel: what the pixel answered to each of the red, green and blue patterns (colour::ChannelAnswer),
 // turned into linear RGB by the colour response (colour/response.hpp).
