@@ -65,11 +65,8 @@ void TimeMapBuilder::close() {
     if (last > first + 1) {
         // Patterns are evenly spaced in time; extrapolate to the first and last order if no event saw them.
         const double period = (onsets_[last - 1] - onsets_[first]) / static_cast<double>(last - 1 - first);
-        const int n = static_cast<int>(order_[static_cast<std::size_t>(sequence_)].empty()
-                                           ? 0
-                                           : *std::max_element(order_[static_cast<std::size_t>(sequence_)].begin(),
-                                                               order_[static_cast<std::size_t>(sequence_)].end()) +
-                                                 1);
+        const std::vector<int>& order = order_[static_cast<std::size_t>(sequence_)];
+        const int n = *std::max_element(order.begin(), order.end()) + 1;
         const double onset0 = onsets_[first] - static_cast<double>(first) * period;
         // How long after the onset of its light a pixel's last event comes, typically: the median over pixels of
         // the last event's time after the onset of the pattern its first event came in (the last event often

@@ -124,6 +124,18 @@ void ScanAccumulator::close_scan() {
         for (std::uint32_t i = 0; i < n; ++i) {
             if (best[i] < 0) continue;
             const int yy = static_cast<int>(i) / width_, xx = static_cast<int>(i) % width_;
+            const int y0 = std::max(-ry, -yy), y1 = std::min(ry, height_ - 1 - yy);
+            const int x0 = std::max(-rx, -xx), x1 = std::min(rx, width_ - 1 - xx);
+            // Where every neighbour's own winner is this pixel's (or it has none), each one's count for it is its
+            // largest, so their sum is too: the pixel keeps its pattern. Most pixels; the vote is for the others.
+            bool agree = true;
+            for (int dy = y0; dy <= y1 && agree; ++dy) {
+                for (int dx = x0; dx <= x1; ++dx) {
+                    const std::int16_t k = best[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)];
+                    agree = agree && (k < 0 || k == best[i]);
+                }
+            }
+            if (agree) continue;
             // Votes for the patterns best - 1, best and best + 1; the pixel's own count twice.
             std::array<int, 3> score{};
             const auto add_votes = [&](const PixelScan& px) {
@@ -134,8 +146,8 @@ void ScanAccumulator::close_scan() {
                 }
             };
             add_votes(pixels_[i]);
-            for (int dy = std::max(-ry, -yy); dy <= std::min(ry, height_ - 1 - yy); ++dy) {
-                for (int dx = std::max(-rx, -xx); dx <= std::min(rx, width_ - 1 - xx); ++dx) {
+            for (int dy = y0; dy <= y1; ++dy) {
+                for (int dx = x0; dx <= x1; ++dx) {
                     add_votes(pixels_[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)]);
                 }
             }
@@ -242,7 +254,9 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
     // A depth that its neighbourhood (5 x 5) does not back up is noise or a pixel that took the wrong line: fewer
     // than `support` neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs
     // along each line.
-    const cv::Mat1f depth = depth_image.clone();
+    // Work images kept from call to call (a scan's frame is megabytes: fresh memory costs a page fault per 4 KiB).
+    thread_local cv::Mat1f depth, far, nearest;
+    depth_image.copyTo(depth);
     const int height = depth.rows, width = depth.cols;
     cv::Mat1f kept = depth_image;  // shares the pixels: what is dropped is written there
     const auto drop = [&](int x, int y) {
@@ -279,9 +293,13 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
     // Then, among what is left: beside a surface 10% nearer (within three pixels), a pixel may see both, the far one
     // through the silhouette's edge (a "flying pixel"): drop it. The nearest depth around each pixel is an erosion
     // with the empty pixels counted as infinitely far.
-    cv::Mat1f nearest;
-    cv::Mat1f far = kept.clone();
-    far.setTo(std::numeric_limits<float>::max(), kept <= 0);
+    kept.copyTo(far);
+    for (int y = 0; y < height; ++y) {
+        float* row = far[y];
+        for (int x = 0; x < width; ++x) {
+            if (!(row[x] > 0)) row[x] = std::numeric_limits<float>::max();
+        }
+    }
     cv::erode(far, nearest, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
     for (int y = 0; y < height; ++y) {
         const float* row = far[y];
