@@ -18,6 +18,7 @@ namespace {
 struct ReconstructCliOptions {
     std::string recording;
     std::string rig;
+    std::string camera_info;
     std::vector<std::string> sequences;
     std::string out;
     std::string events;
@@ -42,7 +43,8 @@ void run_reconstruct(const ReconstructCliOptions& o) {
                 fmt::format("--rig: not given, and there is no rig.yaml beside {}", o.recording));
         }
     }
-    const rig::Rig rig = rig::load_rig(rig_path);
+    rig::Rig rig = rig::load_rig(rig_path);
+    if (!o.camera_info.empty()) rig.camera = rig::load_camera_info(o.camera_info);
     std::vector<pattern::Sequence> candidates;
     std::string source;
     for (const auto& s : o.sequences) {
@@ -136,7 +138,10 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("recording", o->recording, "RAW, DAT or CSV recording with trigger edges")
         ->required()
         ->check(CLI::ExistingFile);
-    cmd->add_option("--rig", o->rig, "Rig YAML file (default: rig.yaml beside the recording)");
+    cmd->add_option("--rig", o->rig, "Rig file: ours, or ESL's calib.yaml (default: rig.yaml beside the recording)");
+    cmd->add_option("--camera-info", o->camera_info,
+                    "The camera's intrinsics from a ROS camera_info YAML instead of the rig file's")
+        ->check(CLI::ExistingFile);
     cmd->add_option("--sequence", o->sequences,
                     "Sequence name or YAML file the projector shows; repeat for several (default: the one in "
                     "manifest.json beside the recording, else the paper's, found from the ID pulses)");
@@ -152,9 +157,7 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("--start-us", o->start_us, "Ignore CD events before this time");
     cmd->add_option("--end-us", o->end_us, "Ignore CD events from this time on");
     cmd->add_option("--latency-us", o->latency_us, "Pixel latency to use instead of estimating it");
-    cmd->add_option("--min-depth", o->min_depth,
-                    "Nearest depth kept, mm")
-        ->capture_default_str();
+    cmd->add_option("--min-depth", o->min_depth, "Nearest depth kept, mm")->capture_default_str();
     cmd->add_option("--max-depth", o->max_depth, "Farthest depth kept, mm")->capture_default_str();
     cmd->add_option("--tolerance-us", o->tolerance_us, "On trigger pulse widths and times")->capture_default_str();
     cmd->add_flag("--no-subpixel", o->no_subpixel, "One depth per line or dot instead of the sub-pixel refinement");

@@ -40,11 +40,8 @@ ErgbdRun run_ergbd(const std::filesystem::path& recording, const rig::Rig& rig,
     std::optional<Clock::time_point> last;
     const auto take = [&] {
         if (rec.frames().empty()) return;
-        const auto now = Clock::now();
-        if (last)
-            gaps.push_back(std::chrono::duration<double, std::milli>(now - *last).count() /
-                           static_cast<double>(rec.frames().size()));
-        last = now;
+        if (last) gaps.push_back(ms_since(*last) / static_cast<double>(rec.frames().size()));
+        last = Clock::now();
         // Only the last two frames with a ground truth are kept (the last may be the recording's partial scan), so
         // that the frames' memory is reused as it would be in a stream.
         for (auto& f : rec.frames()) {
@@ -76,14 +73,17 @@ std::optional<cv::Mat1f> time_map_of(const std::filesystem::path& recording, con
     reconstruct::Reconstructor rec(rig, candidates, options);
     esl::TimeMapBuilder maps(rig.camera.width, rig.camera.height, candidates);
     std::optional<cv::Mat1f> found;
-    const auto take = [&] {
-        maps.set_latency(rec.latency().latency_us);
-        maps.add(rec.tagged());
-        rec.frames().clear();
+    const auto pick = [&] {
         for (auto& m : maps.maps()) {
             if (m.scan == scan) found = m.time;
         }
         maps.maps().clear();
+    };
+    const auto take = [&] {
+        maps.set_latency(rec.latency().latency_us);
+        maps.add(rec.tagged());
+        rec.frames().clear();
+        pick();
     };
     EventBatch batch;
     while (!found && reader->read(batch)) {
@@ -94,9 +94,7 @@ std::optional<cv::Mat1f> time_map_of(const std::filesystem::path& recording, con
         rec.finish();
         take();
         maps.finish();
-        for (auto& m : maps.maps()) {
-            if (m.scan == scan) found = m.time;
-        }
+        pick();
     }
     return found;
 }
@@ -160,10 +158,6 @@ CaseResult compare_folder(const std::filesystem::path& dir, const std::string& s
 }
 
 namespace {
-
-struct Row {
-    std::vector<std::string> cells;
-};
 
 std::vector<std::string> header() {
     return {"scene",

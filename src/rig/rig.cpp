@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
@@ -94,21 +95,23 @@ std::vector<double> numbers(const cv::FileNode& node) {
     return {m.begin<double>(), m.end<double>()};
 }
 
+// `rows_first`: the size is [height, width], as ESL's img_shape and proj_shape are (numpy's shape).
 void read_intrinsics(const cv::FileStorage& fs, const char* K_key, const char* kc_key, const char* size_key,
-                     Intrinsics& k, const std::string& file) {
+                     bool rows_first, Intrinsics& k, const std::string& file) {
     const std::vector<double> K = numbers(fs[K_key]);
     const std::vector<double> size = numbers(fs[size_key]);
     const std::vector<double> kc = numbers(fs[kc_key]);
     if (K.size() != 9) throw std::runtime_error(fmt::format("{}: '{}' is missing or not 3x3", file, K_key));
     if (size.size() != 2) {
-        throw std::runtime_error(fmt::format("{}: '{}' is missing (expected [width, height])", file, size_key));
+        throw std::runtime_error(fmt::format("{}: '{}' is missing (expected [{}])", file, size_key,
+                                             rows_first ? "height, width" : "width, height"));
     }
     k.fx = K[0];
     k.fy = K[4];
     k.cx = K[2];
     k.cy = K[5];
-    k.width = static_cast<int>(size[0]);
-    k.height = static_cast<int>(size[1]);
+    k.width = static_cast<int>(size[rows_first ? 1 : 0]);
+    k.height = static_cast<int>(size[rows_first ? 0 : 1]);
     k.dist = {};
     for (std::size_t i = 0; i < std::min<std::size_t>(5, kc.size()); ++i) k.dist[i] = kc[i];
 }
@@ -150,8 +153,11 @@ Rig load_rig(const std::filesystem::path& path) {
     }
     if (!fs.isOpened()) throw FileError(fmt::format("{}: cannot open the rig file", file));
     Rig rig;
-    read_intrinsics(fs, "cam_K", "cam_kc", "cam_size", rig.camera, file);
-    read_intrinsics(fs, "proj_K", "proj_kc", "proj_size", rig.projector, file);
+    // ESL's calib.yaml has the same keys but the sizes as img_shape and proj_shape, [rows, cols], and T in
+    // centimetres with no units key.
+    const bool esl = fs["cam_size"].empty() && !fs["img_shape"].empty();
+    read_intrinsics(fs, "cam_K", "cam_kc", esl ? "img_shape" : "cam_size", esl, rig.camera, file);
+    read_intrinsics(fs, "proj_K", "proj_kc", esl ? "proj_shape" : "proj_size", esl, rig.projector, file);
     const std::vector<double> R = numbers(fs["R"]);
     const std::vector<double> T = numbers(fs["T"]);
     if (R.size() != 9 || T.size() != 3)
@@ -162,11 +168,77 @@ Rig load_rig(const std::filesystem::path& path) {
     }
     std::string units;
     fs["units"] >> units;
-    if (units == "cm") rig.T *= 10.0;  // ESL writes centimetres
+    if (units == "cm" || (units.empty() && esl)) {
+        rig.T *= 10.0;
+    } else if (!units.empty() && units != "mm") {
+        throw std::runtime_error(fmt::format("{}: units '{}': expected mm or cm", file, units));
+    }
     if (!fs["cam_pixel_pitch_um"].empty()) fs["cam_pixel_pitch_um"] >> rig.camera_pixel_pitch_um;
     if (const auto v = numbers(fs["led_power_rgb"]); v.size() == 3) rig.led_power = {v[0], v[1], v[2]};
     if (const auto v = numbers(fs["sensor_response_rgb"]); v.size() == 3) rig.sensor_response = {v[0], v[1], v[2]};
     return rig;
+}
+
+}  // namespace ergbd::rig
+
+namespace ergbd::rig {
+
+Intrinsics load_camera_info(const std::filesystem::path& path) {
+    const std::string file = path.string();
+    YAML::Node doc;
+    try {
+        doc = YAML::LoadFile(file);
+    } catch (const YAML::BadFile&) {
+        throw FileError(fmt::format("{}: cannot open the camera_info file", file));
+    } catch (const YAML::Exception& e) {
+        throw std::runtime_error(fmt::format("{}: line {}: not YAML: {}", file, e.mark.line + 1, e.msg));
+    }
+    const auto numbers_of = [&](const char* key, std::size_t n) {
+        const YAML::Node node = doc[key] ? doc[key]["data"] : YAML::Node();
+        std::vector<double> v;
+        try {
+            if (node && node.IsSequence()) v = node.as<std::vector<double>>();
+        } catch (const YAML::Exception&) {
+            v.clear();
+        }
+        if (v.size() < n) {
+            throw std::runtime_error(fmt::format("{}: '{}' needs a data list of {} numbers", file, key, n));
+        }
+        return v;
+    };
+    const auto integer = [&](const char* key) {
+        try {
+            if (doc[key]) return doc[key].as<int>();
+        } catch (const YAML::Exception&) {
+        }
+        throw std::runtime_error(fmt::format("{}: '{}' is missing or not an integer", file, key));
+    };
+    Intrinsics k;
+    k.width = integer("image_width");
+    k.height = integer("image_height");
+    const std::vector<double> K = numbers_of("camera_matrix", 9);
+    k.fx = K[0];
+    k.fy = K[4];
+    k.cx = K[2];
+    k.cy = K[5];
+    const std::string model = doc["distortion_model"] ? doc["distortion_model"].as<std::string>() : "plumb_bob";
+    if (model != "plumb_bob") {
+        throw std::runtime_error(
+            fmt::format("{}: distortion_model '{}': expected plumb_bob (OpenCV's k1, k2, p1, p2, k3)", file, model));
+    }
+    if (doc["distortion_coefficients"]) {
+        const YAML::Node d = doc["distortion_coefficients"]["data"];
+        const std::vector<double> kc = d && d.IsSequence() ? d.as<std::vector<double>>() : std::vector<double>{};
+        if (kc.size() != 5 && !kc.empty()) {
+            throw std::runtime_error(
+                fmt::format("{}: 'distortion_coefficients' has {} numbers: expected 5 (plumb_bob)", file, kc.size()));
+        }
+        for (std::size_t i = 0; i < kc.size(); ++i) k.dist[i] = kc[i];
+    }
+    if (k.width <= 0 || k.height <= 0 || !(k.fx > 0) || !(k.fy > 0)) {
+        throw std::runtime_error(fmt::format("{}: expected a positive image size and focal lengths", file));
+    }
+    return k;
 }
 
 }  // namespace ergbd::rig

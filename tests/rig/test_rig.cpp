@@ -2,8 +2,10 @@
 
 #include <fstream>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "ergbd/io/errors.hpp"
 #include "ergbd/rig/rig.hpp"
 #include "test_support.hpp"
 
@@ -93,6 +95,95 @@ T: !!opencv-matrix
     EXPECT_DOUBLE_EQ(rig.T.x(), -120.0);
     EXPECT_DOUBLE_EQ(rig.camera.cx, 320.0);
     EXPECT_EQ(rig.camera.dist, (std::array<double, 5>{}));
+}
+
+TEST_F(RigFiles, AnEslCalibrationFileGivesTheSameRigInMillimetres) {
+    // ESL's calib.yaml layout: OpenCV matrices under the same keys, the sizes as numpy shapes ([rows, cols]), T in
+    // centimetres without a units key, and the reprojection error written twice under one key.
+    const Rig truth = default_rig();
+    const auto matrix = [](int rows, int cols, const std::vector<double>& v) {
+        std::string s = fmt::format("!!opencv-matrix\n   rows: {}\n   cols: {}\n   dt: d\n   data: [ ", rows, cols);
+        for (std::size_t i = 0; i < v.size(); ++i) s += fmt::format("{}{:.17g}", i ? ", " : "", v[i]);
+        return s + " ]\n";
+    };
+    const auto K = [](const Intrinsics& k) { return std::vector<double>{k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1}; };
+    std::vector<double> R, T;
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) R.push_back(truth.R(r, c));
+        T.push_back(truth.T(r) / 10.0);  // cm
+    }
+    std::ofstream(path("calib.yaml"))
+        << "%YAML:1.0\n---\n"
+        << "img_shape: " << matrix(2, 1, {double(truth.camera.height), double(truth.camera.width)}) << "rms: 2.5e-01\n"
+        << "cam_K: " << matrix(3, 3, K(truth.camera))
+        << "cam_kc: " << matrix(1, 5, {truth.camera.dist.begin(), truth.camera.dist.end()})
+        << "proj_shape: " << matrix(2, 1, {double(truth.projector.height), double(truth.projector.width)})
+        << "rms: 2.5e-01\n"
+        << "proj_K: " << matrix(3, 3, K(truth.projector))
+        << "proj_kc: " << matrix(1, 5, {truth.projector.dist.begin(), truth.projector.dist.end()})
+        << "R: " << matrix(3, 3, R) << "T: " << matrix(3, 1, T) << "alpha: 5.0e-01\n";
+    const Rig rig = load_rig(path("calib.yaml"));
+    EXPECT_EQ(rig.camera.width, 640);
+    EXPECT_EQ(rig.camera.height, 480);
+    EXPECT_EQ(rig.projector.width, truth.projector.width);
+    EXPECT_EQ(rig.projector.height, truth.projector.height);
+    EXPECT_DOUBLE_EQ(rig.camera.fx, truth.camera.fx);
+    EXPECT_DOUBLE_EQ(rig.projector.cy, truth.projector.cy);
+    EXPECT_EQ(rig.camera.dist, truth.camera.dist);
+    EXPECT_NEAR((rig.R - truth.R).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((rig.T - truth.T).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(rig.baseline_mm(), truth.baseline_mm(), 1e-9);
+}
+
+TEST_F(RigFiles, RosCameraInfoGivesTheCameraAndBadOnesAreNamed) {
+    std::ofstream(path("camera.yaml")) << R"(image_width: 640
+image_height: 480
+camera_name: event_camera
+camera_matrix:
+  rows: 3
+  cols: 3
+  data: [801.5, 0, 318.25, 0, 799.75, 241.5, 0, 0, 1]
+distortion_model: plumb_bob
+distortion_coefficients:
+  rows: 1
+  cols: 5
+  data: [-0.08, 0.02, 0.001, -0.002, 0]
+rectification_matrix:
+  rows: 3
+  cols: 3
+  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]
+projection_matrix:
+  rows: 3
+  cols: 4
+  data: [801.5, 0, 318.25, 0, 0, 799.75, 241.5, 0, 0, 0, 1, 0]
+)";
+    const Intrinsics k = load_camera_info(path("camera.yaml"));
+    EXPECT_EQ(k.width, 640);
+    EXPECT_EQ(k.height, 480);
+    EXPECT_DOUBLE_EQ(k.fx, 801.5);
+    EXPECT_DOUBLE_EQ(k.fy, 799.75);
+    EXPECT_DOUBLE_EQ(k.cx, 318.25);
+    EXPECT_DOUBLE_EQ(k.cy, 241.5);
+    EXPECT_EQ(k.dist, (std::array<double, 5>{-0.08, 0.02, 0.001, -0.002, 0}));
+
+    const auto message_of = [&](const std::string& text) -> std::string {
+        std::ofstream(path("bad.yaml")) << text;
+        try {
+            static_cast<void>(load_camera_info(path("bad.yaml")));
+        } catch (const std::exception& e) {
+            return e.what();
+        }
+        return "";
+    };
+    EXPECT_NE(message_of("image_width: 640\nimage_height: 480\ncamera_matrix: {data: [1, 0]}\n").find("camera_matrix"),
+              std::string::npos);
+    EXPECT_NE(message_of("image_height: 480\n").find("image_width"), std::string::npos);
+    EXPECT_NE(message_of("image_width: 640\nimage_height: 480\ncamera_matrix: {data: [800, 0, 320, 0, 800, 240, 0, "
+                         "0, 1]}\ndistortion_model: equidistant\n")
+                  .find("equidistant"),
+              std::string::npos);
+    EXPECT_NE(message_of("image_width: [\n").find("bad.yaml"), std::string::npos);
+    EXPECT_THROW(static_cast<void>(load_camera_info(path("none.yaml"))), FileError);
 }
 
 TEST_F(RigFiles, MissingKeysAreNamed) {

@@ -52,7 +52,11 @@ Rig default_rig();
 /// Writes OpenCV FileStorage YAML with the keys other structured-light tools use: cam_K, cam_kc, proj_K, proj_kc,
 /// R, T, cam_size, proj_size, units (mm), plus the LED and sensor figures.
 void save_rig(const Rig& rig, const std::filesystem::path& path);
-/// Reads what save_rig() writes. Throws FileError / std::runtime_error naming the file and the missing key.
+/// Reads what save_rig() writes, and ESL's calib.yaml (the same keys; sizes as img_shape and proj_shape in
+/// [rows, cols]; T in centimetres). Throws FileError / std::runtime_error naming the file and the missing key.
 Rig load_rig(const std::filesystem::path& path);
+/// A camera's intrinsics from a ROS camera_info YAML (image_width, image_height, camera_matrix, distortion_model
+/// plumb_bob, distortion_coefficients), as camera_calibration writes it. Throws naming the file and the key.
+Intrinsics load_camera_info(const std::filesystem::path& path);
 
 }  // namespace ergbd::rig
