@@ -19,12 +19,17 @@ ExternalProject_Add(ergbd_fuzzers
 
 if(ERGBD_BUILD_TESTS)
   set(ERGBD_FUZZ_SECONDS 8 CACHE STRING "Seconds each fuzz target runs in the test suite")
-  foreach(target fuzz_evt2 fuzz_evt21 fuzz_evt3 fuzz_raw_file fuzz_dat fuzz_csv)
-    # The first corpus folder is scratch (libFuzzer writes what it finds there); the real recordings seed it.
+  foreach(target fuzz_evt2 fuzz_evt21 fuzz_evt3 fuzz_raw_file fuzz_dat fuzz_csv fuzz_config)
+    # The first corpus folder is scratch (libFuzzer writes what it finds there); the real recordings seed the
+    # decoders, fuzz/seeds/config the text parsers.
+    set(seeds ${ERGBD_SHARED_DIR}/data/real)
+    if(target STREQUAL fuzz_config)
+      set(seeds ${CMAKE_SOURCE_DIR}/fuzz/seeds/config)
+    endif()
     add_test(NAME ${target}
              COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
                      ${CMAKE_SOURCE_DIR}/scripts/run-fuzzer ${ERGBD_FUZZ_BIN}/${target}
-                     ${CMAKE_BINARY_DIR}/fuzz-corpus/${target} ${ERGBD_SHARED_DIR}/data/real ${ERGBD_FUZZ_SECONDS})
+                     ${CMAKE_BINARY_DIR}/fuzz-corpus/${target} ${seeds} ${ERGBD_FUZZ_SECONDS})
     set_tests_properties(${target} PROPERTIES LABELS fuzz TIMEOUT 120)
   endforeach()
 endif()

@@ -23,3 +23,11 @@ foreach(target fuzz_evt2 fuzz_evt21 fuzz_evt3 fuzz_raw_file fuzz_dat fuzz_csv)
   target_link_libraries(${target} PRIVATE ergbd_fuzz_lib)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The text parsers: sequence files, rig files, ROS camera_info (yaml-cpp and OpenCV's FileStorage underneath).
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core)
+find_package(Eigen3 REQUIRED NO_MODULE)
+add_executable(fuzz_config fuzz_config.cpp ${ERGBD_ROOT}/src/pattern/sequence.cpp ${ERGBD_ROOT}/src/rig/rig.cpp)
+target_link_libraries(fuzz_config PRIVATE ergbd_fuzz_lib yaml-cpp opencv_core Eigen3::Eigen)
+target_link_options(fuzz_config PRIVATE -fsanitize=fuzzer)

@@ -185,7 +185,9 @@ void build_patterns(const SequenceSpec& spec, Sequence& seq) {
         throw SequenceError(
             fmt::format("mode {} has no colour patterns of its own: 'colour' applies to modes 1 and 3", spec.mode));
     }
-    for (const auto& [label, o] : spec.overrides) {
+    for (const auto& override_entry : spec.overrides) {
+        const std::string& label = override_entry.first;  // not a structured binding: clang 14 cannot capture one
+        const auto& o = override_entry.second;
         auto it =
             std::find_if(seq.patterns.begin(), seq.patterns.end(), [&](const Pattern& p) { return p.label == label; });
         if (it == seq.patterns.end()) {

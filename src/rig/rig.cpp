@@ -1,5 +1,6 @@
 #include "ergbd/rig/rig.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -81,13 +82,20 @@ cv::Mat to_cv(const Intrinsics& k) {
     return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
 }
 
-// The numbers of a node written either as an OpenCV matrix or as a plain sequence.
-std::vector<double> numbers(const cv::FileNode& node) {
+// The numbers of a node written either as an OpenCV matrix or as a plain sequence (a rig's are a few: a matrix
+// that declares more is refused before OpenCV allocates what it declares).
+std::vector<double> numbers(const cv::FileNode& node, const std::string& file) {
     std::vector<double> v;
     if (node.empty()) return v;
     if (node.isSeq()) {
         node >> v;
         return v;
+    }
+    if (!node.isMap()) return v;
+    const double rows = node["rows"].real(), cols = node["cols"].real();
+    if (!(rows >= 0 && cols >= 0 && rows * cols <= 64)) {
+        throw std::runtime_error(
+            fmt::format("{}: '{}': a matrix of {} x {}: expected at most 64 numbers", file, node.name(), rows, cols));
     }
     cv::Mat m;
     node >> m;
@@ -98,9 +106,9 @@ std::vector<double> numbers(const cv::FileNode& node) {
 // `rows_first`: the size is [height, width], as ESL's img_shape and proj_shape are (numpy's shape).
 void read_intrinsics(const cv::FileStorage& fs, const char* K_key, const char* kc_key, const char* size_key,
                      bool rows_first, Intrinsics& k, const std::string& file) {
-    const std::vector<double> K = numbers(fs[K_key]);
-    const std::vector<double> size = numbers(fs[size_key]);
-    const std::vector<double> kc = numbers(fs[kc_key]);
+    const std::vector<double> K = numbers(fs[K_key], file);
+    const std::vector<double> size = numbers(fs[size_key], file);
+    const std::vector<double> kc = numbers(fs[kc_key], file);
     if (K.size() != 9) throw std::runtime_error(fmt::format("{}: '{}' is missing or not 3x3", file, K_key));
     if (size.size() != 2) {
         throw std::runtime_error(fmt::format("{}: '{}' is missing (expected [{}])", file, size_key,
@@ -114,6 +122,36 @@ void read_intrinsics(const cv::FileStorage& fs, const char* K_key, const char* k
     k.height = static_cast<int>(size[rows_first ? 0 : 1]);
     k.dist = {};
     for (std::size_t i = 0; i < std::min<std::size_t>(5, kc.size()); ++i) k.dist[i] = kc[i];
+}
+
+void check_intrinsics(const Intrinsics& k, const char* which, const std::string& file) {
+    const bool finite = std::isfinite(k.cx) && std::isfinite(k.cy) &&
+                        std::all_of(k.dist.begin(), k.dist.end(), [](double d) { return std::isfinite(d); });
+    if (k.width < 1 || k.height < 1 || k.width > 100'000 || k.height > 100'000) {
+        throw std::runtime_error(fmt::format("{}: the {}'s size {} x {}: expected 1 to 100000 pixels a side", file,
+                                             which, k.width, k.height));
+    }
+    if (!(k.fx > 0 && k.fy > 0 && std::isfinite(k.fx) && std::isfinite(k.fy)) || !finite) {
+        throw std::runtime_error(
+            fmt::format("{}: the {}'s intrinsics: expected positive focal lengths and finite numbers (fx {}, fy {})",
+                        file, which, k.fx, k.fy));
+    }
+}
+
+// What the rest of the library assumes of a rig: sizes and focal lengths that make sense, a rotation, a baseline.
+void check_rig(const Rig& rig, const std::string& file) {
+    check_intrinsics(rig.camera, "camera", file);
+    check_intrinsics(rig.projector, "projector", file);
+    const double orthogonality = (rig.R.transpose() * rig.R - Eigen::Matrix3d::Identity()).norm();
+    if (!(orthogonality < 1e-6) || !(rig.R.determinant() > 0)) {
+        throw std::runtime_error(fmt::format("{}: 'R' is not a rotation (|R^T R - I| = {:.3g})", file, orthogonality));
+    }
+    if (!rig.T.allFinite() || !(rig.T.norm() > 0)) {
+        throw std::runtime_error(
+            fmt::format("{}: 'T' must be finite and not zero (the camera and the projector "
+                        "cannot be at one place)",
+                        file));
+    }
 }
 
 }  // namespace
@@ -158,8 +196,8 @@ Rig load_rig(const std::filesystem::path& path) {
     const bool esl = fs["cam_size"].empty() && !fs["img_shape"].empty();
     read_intrinsics(fs, "cam_K", "cam_kc", esl ? "img_shape" : "cam_size", esl, rig.camera, file);
     read_intrinsics(fs, "proj_K", "proj_kc", esl ? "proj_shape" : "proj_size", esl, rig.projector, file);
-    const std::vector<double> R = numbers(fs["R"]);
-    const std::vector<double> T = numbers(fs["T"]);
+    const std::vector<double> R = numbers(fs["R"], file);
+    const std::vector<double> T = numbers(fs["T"], file);
     if (R.size() != 9 || T.size() != 3)
         throw std::runtime_error(fmt::format("{}: 'R' (3x3) and 'T' (3) are needed", file));
     for (int r = 0; r < 3; ++r) {
@@ -174,8 +212,10 @@ Rig load_rig(const std::filesystem::path& path) {
         throw std::runtime_error(fmt::format("{}: units '{}': expected mm or cm", file, units));
     }
     if (!fs["cam_pixel_pitch_um"].empty()) fs["cam_pixel_pitch_um"] >> rig.camera_pixel_pitch_um;
-    if (const auto v = numbers(fs["led_power_rgb"]); v.size() == 3) rig.led_power = {v[0], v[1], v[2]};
-    if (const auto v = numbers(fs["sensor_response_rgb"]); v.size() == 3) rig.sensor_response = {v[0], v[1], v[2]};
+    if (const auto v = numbers(fs["led_power_rgb"], file); v.size() == 3) rig.led_power = {v[0], v[1], v[2]};
+    if (const auto v = numbers(fs["sensor_response_rgb"], file); v.size() == 3)
+        rig.sensor_response = {v[0], v[1], v[2]};
+    check_rig(rig, file);
     return rig;
 }
 

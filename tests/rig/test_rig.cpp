@@ -1,6 +1,7 @@
 // The rig model: lenses, pose, and the rig file.
 
 #include <fstream>
+#include <functional>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -184,6 +185,42 @@ projection_matrix:
               std::string::npos);
     EXPECT_NE(message_of("image_width: [\n").find("bad.yaml"), std::string::npos);
     EXPECT_THROW(static_cast<void>(load_camera_info(path("none.yaml"))), FileError);
+}
+
+TEST_F(RigFiles, RigsThatCannotBeAreRefusedByName) {
+    // Each one number away from the default rig: a zero focal length, a size of 0, a reflection, no baseline.
+    const auto message_of = [&](const std::function<void(Rig&)>& spoil) -> std::string {
+        Rig rig = default_rig();
+        spoil(rig);
+        save_rig(rig, path("spoilt.yaml"));
+        try {
+            static_cast<void>(load_rig(path("spoilt.yaml")));
+        } catch (const std::runtime_error& e) {
+            return e.what();
+        }
+        return "";
+    };
+    EXPECT_NE(message_of([](Rig& r) { r.camera.fx = 0; }).find("camera's intrinsics"), std::string::npos);
+    EXPECT_NE(message_of([](Rig& r) { r.projector.width = 0; }).find("projector's size"), std::string::npos);
+    EXPECT_NE(message_of([](Rig& r) {
+                  r.R(0, 0) = -r.R(0, 0);
+                  r.R(1, 0) = -r.R(1, 0);
+                  r.R(2, 0) = -r.R(2, 0);
+              }).find("not a rotation"),
+              std::string::npos);
+    EXPECT_NE(message_of([](Rig& r) { r.T.setZero(); }).find("'T'"), std::string::npos);
+    EXPECT_EQ(message_of([](Rig&) {}), "");
+    // A matrix that declares more numbers than a rig has is refused before anything is allocated for it (the
+    // fuzz target found 48 GB asked for).
+    std::ofstream(path("huge.yaml")) << "%YAML:1.0\n---\ncam_size: [640, 480]\ncam_K: !!opencv-matrix\n   rows: "
+                                        "200000\n   cols: 200000\n   dt: d\n   data: [ 1. ]\n";
+    try {
+        static_cast<void>(load_rig(path("huge.yaml")));
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("at most 64 numbers"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("huge.yaml"), std::string::npos) << e.what();
+    }
 }
 
 TEST_F(RigFiles, MissingKeysAreNamed) {

@@ -1,0 +1,45 @@
+// libFuzzer target: the text files users write or other tools export, from arbitrary bytes: a sequence file, a rig
+// file (ours or ESL's calib.yaml) and a ROS camera_info file. Each must end in a rig or sequence that passed its
+// checks, or in an exception that says what is wrong: never a crash, a hang or a rig the library cannot use.
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <unistd.h>
+
+#include "ergbd/pattern/sequence.hpp"
+#include "ergbd/rig/rig.hpp"
+
+namespace {
+
+template <class F>
+void refused_or_fine(F&& f) {
+    try {
+        f();
+    } catch (const std::exception&) {  // a named refusal: what these parsers are for
+    }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    using namespace ergbd;
+    // The parsers read files (OpenCV's FileStorage and yaml-cpp take paths): one per process, rewritten each time.
+    static const std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("ergbd_fuzz_config_" + std::to_string(getpid()) + ".yaml");
+    {
+        std::ofstream f(path, std::ios::binary | std::ios::trunc);
+        f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+    }
+    refused_or_fine([] { static_cast<void>(pattern::make_sequence(pattern::load_sequence_file(path))); });
+    refused_or_fine([] {
+        const rig::Rig rig = rig::load_rig(path);
+        if (!(rig.camera.fx > 0) || rig.camera.width < 1 || !(rig.T.norm() > 0)) __builtin_trap();  // checked
+    });
+    refused_or_fine([] {
+        const rig::Intrinsics k = rig::load_camera_info(path);
+        if (!(k.fx > 0) || k.width < 1) __builtin_trap();
+    });
+    return 0;
+}
