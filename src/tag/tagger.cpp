@@ -29,6 +29,8 @@ std::string_view reason_name(Reason r) {
             return "several dots fit";
         case Reason::NearFlash:
             return "late in a depth pattern just before a colour one";
+        case Reason::Backlog:
+            return "a colour flash's backlog, read out during a depth pattern";
     }
     return "?";
 }
@@ -174,6 +176,7 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
         if (pat->role == pattern::Role::Depth) table = &lookup(slot->sequence);
     };
     if (!slots_.empty()) take_slot();
+    const double burst_span_us = static_cast<double>(kBurst) / options_.backlog_ev_per_us;
     // The camera table is read in the events' order, which is no order in space: ask for the entry a few events
     // ahead, so that its cache miss overlaps the work on this one.
     constexpr std::size_t kAhead = 16;
@@ -188,6 +191,11 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
         te->x = e.x;
         te->y = e.y;
         te->p = e.p;
+        // The event kBurst events ago: if it is that recent, the bus is reading at its limit.
+        timestamp_us& ring = recent_[seen_ % kBurst];
+        const bool backlog = seen_ >= kBurst && static_cast<double>(e.t - ring) < burst_span_us;
+        ring = e.t;
+        ++seen_;
         const timestamp_us s = e.t - offset_;
         if (s >= next_start) {
             while (slots_.size() > 1 && slots_[1].start <= s) slots_.pop_front();
@@ -215,6 +223,8 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
                     te->reason = Reason::Off;
                 } else if (s >= guard_from) {
                     te->reason = Reason::NearFlash;
+                } else if (backlog) {
+                    te->reason = Reason::Backlog;
                 } else {
                     const auto index = static_cast<std::uint32_t>(e.y * width + e.x);
                     bool ambiguous = false;

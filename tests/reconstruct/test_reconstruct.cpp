@@ -167,6 +167,15 @@ TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithoutADepthRangeAndTheirRefinem
     EXPECT_LE(refined.rmse_mm, 0.7 * plain.rmse_mm) << refined.rmse_mm << " vs " << plain.rmse_mm;
 }
 
+TEST(Reconstruct, DotsOnDarkSpheresIgnoreTheColourFlashesBacklog) {
+    // The blue sphere is dark to the camera, bright under the blue pattern: that flash's backlog drains into the
+    // next scan's first dot pattern, which has a dot on every row. Those events get no depth (Reason::Backlog).
+    const auto sim = simulate("spheres", 600, "M3D45", 0.026);
+    const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth);
+    EXPECT_LE(m.rmse_mm, 0.01 * m.mean_gt_mm);
+    EXPECT_GE(m.fill_rate, 0.85);
+}
+
 TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {
     // The bunny, a box and a colour chart before a wall on a table, 0.5 to 0.9 m: edges, slopes, dark patches.
     // (Completeness is 91% here, short of the 95% floor: pixels at the edges of lines on the dim, grazing table

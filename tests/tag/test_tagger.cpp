@@ -1,5 +1,7 @@
 // The tagger on hand-made events and slots: which pattern, which reason.
 
+#include <span>
+
 #include <gtest/gtest.h>
 
 #include "ergbd/tag/tagger.hpp"
@@ -44,6 +46,45 @@ TEST(Tagger, EventsBeforeAnySlotAreUntaggedAndLaterOnesFindTheirPattern) {
     EXPECT_EQ(out[4].reason, Reason::Colour);
     EXPECT_EQ(out[4].channel, 0);
     EXPECT_EQ(seq.patterns[static_cast<std::size_t>(out[4].pattern)].label, "R");
+}
+
+TEST(Tagger, EventsReadOutAtTheBusLimitDuringADepthPatternAreABacklogNotDepth) {
+    // D1 of M3L23 from t = 100 ms + 270 us, its window shifted by the 83 us offset. 3,000 ON events in it: first
+    // at 60 a microsecond (a colour flash's backlog draining at a saturated bus's pace), then 3,000 at 10 a
+    // microsecond (what a line's burst gives) on the same pixels.
+    const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3L23"));
+    Tagger tagger(rig::default_rig(), {seq}, {.range = {}, .latency_us = 200});
+    decode::Sequencer s({seq});
+    for (const auto& e : seq.trigger_edges(100'000, 1)) s.push({static_cast<std::int16_t>(e.rising), e.t, 0});
+    s.finish();
+    for (const auto& slot : s.slots()) tagger.add_slot(slot);
+    const timestamp_us d1 = 100'000 + seq.patterns[0].period_us + tagger.offset_us();
+    std::vector<EventCD> events;
+    for (int i = 0; i < 3000; ++i) {
+        events.push_back({static_cast<std::uint16_t>(i % 640), 200, 1, d1 + i / 60});
+    }
+    for (int i = 0; i < 1500; ++i) {
+        events.push_back({static_cast<std::uint16_t>(i % 640), 201, 1, d1 + 60 + i / 10});
+    }
+    std::vector<TaggedEvent> out;
+    // In two calls, cut in the middle of the burst: the rate is measured across them.
+    tagger.tag(std::span(events).first(1500), out);
+    tagger.tag(std::span(events).subspan(1500), out);
+    ASSERT_EQ(out.size(), events.size());
+    int backlog_fast = 0, backlog_slow = 0, backlog_late = 0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        ASSERT_EQ(out[i].pattern, 1) << i;  // D1 for all: the window is 235 us
+        const bool b = out[i].reason == Reason::Backlog;
+        (i < 3000 ? backlog_fast : backlog_slow) += b;
+        backlog_late += b && i >= 3500;
+    }
+    // The first 1,000 events of the burst cannot be told yet (the rate is over the last 1,000), the rest can; the
+    // slow part is told apart once the last 1,000 events are mostly its own (after about 100 of them).
+    EXPECT_EQ(backlog_fast, 2000);
+    EXPECT_LT(backlog_slow, 150);
+    EXPECT_EQ(backlog_late, 0);
+    EXPECT_EQ(tagger.reasons()[static_cast<int>(Reason::Backlog)],
+              static_cast<std::uint64_t>(backlog_fast + backlog_slow));
 }
 
 }  // namespace

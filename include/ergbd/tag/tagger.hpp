@@ -33,8 +33,9 @@ enum class Reason : std::uint8_t {
     OutOfRange,    ///< the depth is outside the range (or behind the rig)
     AmbiguousDot,  ///< several dots of the pattern fit within the range
     NearFlash,     ///< in the late half of a depth pattern followed by a colour one, whose early events it would take
+    Backlog,       ///< read out in a burst at the bus's limit: a colour flash's backlog, late, during a depth pattern
 };
-inline constexpr int kReasons = 9;
+inline constexpr int kReasons = 10;
 std::string_view reason_name(Reason r);
 
 /// Colour channel of a pattern's LED: 0 red, 1 green, 2 blue; -1 white or off.
@@ -70,6 +71,10 @@ LatencyEstimate estimate_latency(std::span<const EventCD> events, std::span<cons
 struct TaggerOptions {
     depth::DepthRange range;
     double latency_us = 200;
+    /// Events of a depth pattern arriving faster than this (over the last 1,000 events) are a colour flash's
+    /// backlog draining from a saturated bus (a Gen3 reads 50 a microsecond), not the pattern's light: no depth.
+    /// A line or dot pattern gives a tenth of it.
+    double backlog_ev_per_us = 40;
 };
 
 class Tagger {
@@ -100,6 +105,9 @@ private:
     std::vector<std::vector<timestamp_us>> guard_;  // per sequence and pattern: the late part not tagged with depth
     std::deque<decode::PatternSlot> slots_;
     std::array<std::uint64_t, kReasons> reasons_{};
+    static constexpr std::size_t kBurst = 1000;
+    std::array<timestamp_us, kBurst> recent_{};  // the last kBurst events' times, a ring (kept across calls)
+    std::uint64_t seen_ = 0;
 };
 
 }  // namespace ergbd::tag
