@@ -223,7 +223,10 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
                     te->reason = Reason::Off;
                 } else if (s >= guard_from) {
                     te->reason = Reason::NearFlash;
-                } else if (backlog) {
+                } else if (backlog && !table->lines()) {
+                    // Dot patterns only: a dot on every row gives any pixel a depth, so the backlog would light the
+                    // flashed area with the first dot pattern's. A line's events in a drain still name their line,
+                    // and the wrong lines' depths are out of range or outvoted (taking them away costs fill rate).
                     te->reason = Reason::Backlog;
                 } else {
                     const auto index = static_cast<std::uint32_t>(e.y * width + e.x);

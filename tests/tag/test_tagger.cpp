@@ -48,11 +48,11 @@ TEST(Tagger, EventsBeforeAnySlotAreUntaggedAndLaterOnesFindTheirPattern) {
     EXPECT_EQ(seq.patterns[static_cast<std::size_t>(out[4].pattern)].label, "R");
 }
 
-TEST(Tagger, EventsReadOutAtTheBusLimitDuringADepthPatternAreABacklogNotDepth) {
-    // D1 of M3L23 from t = 100 ms + 270 us, its window shifted by the 83 us offset. 3,000 ON events in it: first
+TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
+    // D1 of M3D45 from t = 100 ms + 270 us, its window shifted by the 83 us offset. 3,000 ON events in it: first
     // at 60 a microsecond (a colour flash's backlog draining at a saturated bus's pace), then 3,000 at 10 a
     // microsecond (what a line's burst gives) on the same pixels.
-    const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3L23"));
+    const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3D45"));
     Tagger tagger(rig::default_rig(), {seq}, {.range = {}, .latency_us = 200});
     decode::Sequencer s({seq});
     for (const auto& e : seq.trigger_edges(100'000, 1)) s.push({static_cast<std::int16_t>(e.rising), e.t, 0});

@@ -33,7 +33,7 @@ enum class Reason : std::uint8_t {
     OutOfRange,    ///< the depth is outside the range (or behind the rig)
     AmbiguousDot,  ///< several dots of the pattern fit within the range
     NearFlash,     ///< in the late half of a depth pattern followed by a colour one, whose early events it would take
-    Backlog,       ///< read out in a burst at the bus's limit: a colour flash's backlog, late, during a depth pattern
+    Backlog,       ///< read out in a burst at the bus's limit during a dot pattern: a colour flash's backlog, late
 };
 inline constexpr int kReasons = 10;
 std::string_view reason_name(Reason r);
@@ -71,9 +71,9 @@ LatencyEstimate estimate_latency(std::span<const EventCD> events, std::span<cons
 struct TaggerOptions {
     depth::DepthRange range;
     double latency_us = 200;
-    /// Events of a depth pattern arriving faster than this (over the last 1,000 events) are a colour flash's
-    /// backlog draining from a saturated bus (a Gen3 reads 50 a microsecond), not the pattern's light: no depth.
-    /// A line or dot pattern gives a tenth of it.
+    /// Events of a dot pattern arriving faster than this (over the last 1,000 events) are a colour flash's backlog
+    /// draining from a saturated bus (a Gen3 reads 50 a microsecond), not the pattern's light: no depth. A line or
+    /// dot pattern gives a tenth of it.
     double backlog_ev_per_us = 40;
 };
 
