@@ -13,6 +13,21 @@
 namespace ergbd::rig {
 namespace {
 
+// Both devices' sizes, intrinsics and distortion, and the pose (T to `t_tolerance` mm).
+void expect_same_geometry(const Rig& a, const Rig& b, double t_tolerance) {
+    for (const auto& [x, y] : {std::pair{&a.camera, &b.camera}, std::pair{&a.projector, &b.projector}}) {
+        EXPECT_EQ(x->width, y->width);
+        EXPECT_EQ(x->height, y->height);
+        EXPECT_DOUBLE_EQ(x->fx, y->fx);
+        EXPECT_DOUBLE_EQ(x->fy, y->fy);
+        EXPECT_DOUBLE_EQ(x->cx, y->cx);
+        EXPECT_DOUBLE_EQ(x->cy, y->cy);
+        EXPECT_EQ(x->dist, y->dist);
+    }
+    EXPECT_NEAR((a.R - b.R).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((a.T - b.T).norm(), 0.0, t_tolerance);
+}
+
 TEST(Intrinsics, RayThenProjectReturnsThePixel) {
     const Rig rig = default_rig();
     for (const Intrinsics* k : {&rig.camera, &rig.projector}) {
@@ -55,13 +70,7 @@ TEST_F(RigFiles, SaveThenLoadGivesTheSameRig) {
     const Rig rig = default_rig();
     save_rig(rig, path("rig.yaml"));
     const Rig back = load_rig(path("rig.yaml"));
-    EXPECT_EQ(back.camera.width, rig.camera.width);
-    EXPECT_DOUBLE_EQ(back.camera.fx, rig.camera.fx);
-    EXPECT_DOUBLE_EQ(back.projector.cy, rig.projector.cy);
-    EXPECT_EQ(back.camera.dist, rig.camera.dist);
-    EXPECT_EQ(back.projector.dist, rig.projector.dist);
-    EXPECT_NEAR((back.R - rig.R).norm(), 0.0, 1e-12);
-    EXPECT_NEAR((back.T - rig.T).norm(), 0.0, 1e-12);
+    expect_same_geometry(back, rig, 1e-12);
     EXPECT_EQ(back.led_power, rig.led_power);
 }
 
@@ -126,13 +135,7 @@ TEST_F(RigFiles, AnEslCalibrationFileGivesTheSameRigInMillimetres) {
     const Rig rig = load_rig(path("calib.yaml"));
     EXPECT_EQ(rig.camera.width, 640);
     EXPECT_EQ(rig.camera.height, 480);
-    EXPECT_EQ(rig.projector.width, truth.projector.width);
-    EXPECT_EQ(rig.projector.height, truth.projector.height);
-    EXPECT_DOUBLE_EQ(rig.camera.fx, truth.camera.fx);
-    EXPECT_DOUBLE_EQ(rig.projector.cy, truth.projector.cy);
-    EXPECT_EQ(rig.camera.dist, truth.camera.dist);
-    EXPECT_NEAR((rig.R - truth.R).norm(), 0.0, 1e-12);
-    EXPECT_NEAR((rig.T - truth.T).norm(), 0.0, 1e-9);
+    expect_same_geometry(rig, truth, 1e-9);  // T through centimetres
     EXPECT_NEAR(rig.baseline_mm(), truth.baseline_mm(), 1e-9);
 }
 
