@@ -204,7 +204,7 @@ TEST_F(RigFiles, RigsThatCannotBeAreRefusedByName) {
         return "";
     };
     EXPECT_NE(message_of([](Rig& r) { r.camera.fx = 0; }).find("camera's intrinsics"), std::string::npos);
-    EXPECT_NE(message_of([](Rig& r) { r.projector.width = 0; }).find("projector's size"), std::string::npos);
+    EXPECT_NE(message_of([](Rig& r) { r.projector.width = 0; }).find("'proj_size' holds 0"), std::string::npos);
     EXPECT_NE(message_of([](Rig& r) {
                   r.R(0, 0) = -r.R(0, 0);
                   r.R(1, 0) = -r.R(1, 0);
@@ -223,6 +223,14 @@ TEST_F(RigFiles, RigsThatCannotBeAreRefusedByName) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("at most 64 numbers"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("huge.yaml"), std::string::npos) << e.what();
+    }
+    // A size beyond int's range is refused before it is converted (the fuzz target, under UBSan).
+    std::ofstream(path("wide.yaml")) << "%YAML:1.0\n---\nimg_shape: [ 1.3e21, 640. ]\ncam_K: [800, 0, 320, 0, 800, 240, 0, 0, 1]\n";
+    try {
+        static_cast<void>(load_rig(path("wide.yaml")));
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("'img_shape' holds 1.3e+21"), std::string::npos) << e.what();
     }
 }
 
