@@ -1,5 +1,7 @@
 # The ergbd library: everything the command-line tool does, usable from C++.
 add_library(ergbd_lib
+  calib/calibrate.cpp
+  calib/target.cpp
   colour/response.cpp
   compare/compare.cpp
   decode/sequencer.cpp
@@ -34,6 +36,7 @@ add_library(ergbd_lib
   reconstruct/reconstructor.cpp
   reconstruct/run.cpp
   rig/rig.cpp
+  sim/calibration.cpp
   sim/output.cpp
   sim/scene.cpp
   sim/sensor.cpp
@@ -47,6 +50,6 @@ set_target_properties(ergbd_lib PROPERTIES OUTPUT_NAME ergbd)
 target_include_directories(ergbd_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ergbd_lib PUBLIC fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs Eigen3::Eigen PRIVATE yaml-cpp PkgConfig::HIDAPI nlohmann_json::nlohmann_json embree assimp::assimp)
+target_link_libraries(ergbd_lib PUBLIC fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_features2d Eigen3::Eigen PRIVATE yaml-cpp PkgConfig::HIDAPI nlohmann_json::nlohmann_json embree assimp::assimp)
 target_compile_options(ergbd_lib PRIVATE ${ERGBD_WARNINGS})
 set_source_files_properties(sim/scene.cpp PROPERTIES COMPILE_DEFINITIONS "ERGBD_BUNNY_PATH=\"${ERGBD_BUNNY_PATH}\"")

@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(ergbd_tests
+  calib/test_calibration.cpp
   decode/test_sequencer.cpp
   depth/test_lookup.cpp
   esl/test_esl.cpp

@@ -10,6 +10,7 @@
 #include "ergbd/io/formats.hpp"
 #include "ergbd/pattern/sequence.hpp"
 #include "ergbd/rig/rig.hpp"
+#include "ergbd/sim/calibration.hpp"
 #include "ergbd/sim/output.hpp"
 #include "progress.hpp"
 #include "report.hpp"
@@ -31,9 +32,37 @@ struct SimulateOptions {
     double render_step_us = 1000;
     bool off_events = false;
     bool no_off_events = false;
+    int poses = 12;
 };
 
+// A calibration set: the blinking target in N poses, one recording each, and the true rig.
+void run_simulate_calibration(const SimulateOptions& o, const sim::SimulationOptions& options, const rig::Rig& rig) {
+    ProgressLine bar(std::chrono::milliseconds(500));
+    const auto start = std::chrono::steady_clock::now();
+    const sim::CalibrationSet set =
+        sim::simulate_calibration_set(calib::Target{}, rig, o.poses, options, o.out, [&bar](double f) {
+            if (bar.due()) bar.show(bar.bar("simulating", f));
+        });
+    bar.finish(bar.bar("simulating", 1.0));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    fmt::print("simulated a calibration set: {} poses of the target, {} s each (seed {}, sensor '{}'), in {:.1f} s\n",
+               set.recordings.size(), o.duration_s, o.seed, o.preset, seconds);
+    fmt::print("  wrote {} to {}, {}, {}\n", set.recordings.size() > 1 ? "view_01.raw .. " + set.recordings.back().filename().string() : "view_01.raw",
+               o.out, set.rig.filename().string(), set.truth.filename().string());
+    fmt::print("  next: ergbd calibrate {} --out {}/calibrated.yaml --truth {}\n", o.out, o.out, set.rig.string());
+}
+
 void run_simulate(const SimulateOptions& o) {
+    if (o.scene == "calibration") {
+        sim::SimulationOptions options;
+        options.duration_s = o.duration_s;
+        options.seed = o.seed;
+        options.sensor = sim::SensorModel::preset(o.preset);
+        if (o.off_events) options.sensor.off_events = true;
+        if (o.no_off_events) options.sensor.off_events = false;
+        run_simulate_calibration(o, options, o.rig.empty() ? rig::default_rig() : rig::load_rig(o.rig));
+        return;
+    }
     const sim::Scene scene = sim::scene_from_argument(o.scene, o.depth_mm);
     const rig::Rig rig = o.rig.empty() ? rig::default_rig() : rig::load_rig(o.rig);
     const pattern::Sequence seq = pattern::make_sequence(pattern::sequence_spec_from_argument(o.sequence));
@@ -99,7 +128,9 @@ void add_simulate_command(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand(
         "simulate", "Simulate the rig (projector, scene, event camera) into a recording with ground truth");
     cmd->footer(
-        fmt::format("SCENE is a built-in name ({}) or a YAML file; SEQUENCE a sequence name or YAML file as for "
+        fmt::format("SCENE is a built-in name ({}), a YAML file, or 'calibration': a calibration set (--poses recordings "
+                    "of the blinking target, view_NN.raw, with the true rig.yaml and truth.yaml, for 'ergbd "
+                    "calibrate'); SEQUENCE a sequence name or YAML file as for "
                     "'ergbd patterns'. Writes to DIR: recording.raw (EVT 2.0 or 3.0, triggers on channel 0), rig.yaml, "
                     "ground truth (depth.png in mm and depth.tiff in float mm, albedo.png, projector_x/y.tiff, "
                     "projector_column.png, depth_pattern.png, visible.png; for moving scenes also per scan in scans/), "
@@ -107,7 +138,8 @@ void add_simulate_command(CLI::App& app) {
                     "every parameter and the files.\n\n"
                     "Examples:\n  ergbd simulate --out out/sim\n"
                     "  ergbd simulate --scene plane --depth 800 --sequence M3D45 --duration 0.5 --out out/plane\n"
-                    "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal",
+                    "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal\n"
+                    "  ergbd simulate --scene calibration --poses 12 --out out/calib",
                     fmt::join(sim::builtin_scene_names(), ", ")));
     cmd->add_option("--scene", o->scene, "Built-in scene name or scene YAML file")->capture_default_str();
     cmd->add_option("--sequence", o->sequence, "Sequence name or YAML file")->capture_default_str();
@@ -127,6 +159,9 @@ void add_simulate_command(CLI::App& app) {
     cmd->add_flag("--no-off-events", o->no_off_events,
                   "No OFF events, as with OFF sensitivity at its minimum (default)")
         ->excludes(off);
+    cmd->add_option("--poses", o->poses, "--scene calibration: board poses, one recording each")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 1000));
     cmd->add_option("--out", o->out, "The folder to write (created if needed)")->required();
     cmd->callback([o] { run_simulate(*o); });
 }

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     ergbd::cli::add_reconstruct_command(app);
     ergbd::cli::add_evaluate_command(app);
     ergbd::cli::add_compare_command(app);
+    ergbd::cli::add_calibrate_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
