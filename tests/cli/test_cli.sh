@@ -132,5 +132,23 @@ done
 grep -q "^| plane | M3L45" "$work/cmp/comparison.md" || fail "comparison.md has no plane row"
 run 1 "$ergbd" compare --inputs "$work/rec" --out "$work/bad";  has "rig.yaml"
 
+# Calibration: a small simulated set calibrated back; a wrong board size and too few views write nothing.
+run 0 "$ergbd" calibrate --help;  has "--board"; has "--pitch"; has "simulate --scene calibration"
+run 0 "$ergbd" simulate --scene calibration --poses 5 --duration 0.02 --out "$work/cal"
+has "5 poses"; has "view_01.raw .. view_05.raw"
+for f in view_01.raw view_05.raw rig.yaml truth.yaml; do [[ -f "$work/cal/$f" ]] || fail "simulate wrote no $f"; done
+run 0 "$ergbd" calibrate "$work/cal" --out "$work/cal/calibrated.yaml" --truth "$work/cal/rig.yaml"
+has "view_05.raw                 60       40"; has "against the true rig"; has "calibrated_residuals.png"
+for f in calibrated.yaml calibrated_detections.png calibrated_residuals.png; do
+  [[ -f "$work/cal/$f" ]] || fail "calibrate wrote no $f"
+done
+run 0 "$ergbd" info "$work/cal/view_01.raw";  has "640x480"
+run 1 "$ergbd" calibrate "$work/cal" --board 7x10 --out "$work/cal/wrong.yaml"
+has "calibration not written"; has "view_01.raw: LED grid 7x10 not found"
+[[ ! -e "$work/cal/wrong.yaml" ]] || fail "a failed calibration wrote its file"
+run 1 "$ergbd" calibrate "$work/cal/view_01.raw" "$work/cal/view_02.raw" --out "$work/cal/few.yaml"
+has "2 of 2 views have both grids"; has "at least 4"
+run 1 "$ergbd" calibrate "$work/cal" --board 6by10 --out "$work/cal/x.yaml";  has "--board 6by10: expected ROWSxCOLS"
+
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"
