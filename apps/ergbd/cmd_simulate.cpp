@@ -32,7 +32,7 @@ struct SimulateOptions {
     double render_step_us = 1000;
     bool off_events = false;
     bool no_off_events = false;
-    int poses = 12;
+    int poses = 16;
 };
 
 // A calibration set: the blinking target in N poses, one recording each, and the true rig.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
@@ -116,6 +117,73 @@ rig::Intrinsics intrinsics(const cv::Mat& K, const cv::Mat& D, cv::Size size) {
     k.cy = K.at<double>(1, 2);
     for (int i = 0; i < std::min(5, static_cast<int>(D.total())); ++i) k.dist[static_cast<std::size_t>(i)] = D.at<double>(i);
     return k;
+}
+
+cv::Point2f to_cv(const Eigen::Vector2d& p) {
+    return {static_cast<float>(p.x()), static_cast<float>(p.y())};
+}
+
+// One fit of the rig to the views' centres.
+struct RigFit {
+    rig::Rig rig;
+    std::vector<Eigen::Isometry3d> board_to_camera;             // per view, from the LEDs
+    std::vector<std::vector<Eigen::Vector3d>> circle_camera;  // per view, the circles' points on the board
+    double camera_rms = 0, projector_rms = 0, stereo_rms = 0;
+};
+
+RigFit fit_rig(const std::vector<std::vector<cv::Point2f>>& leds, const std::vector<std::vector<cv::Point2f>>& circles,
+               const Target& target, cv::Size image_size) {
+    RigFit fit;
+    const std::size_t views = leds.size();
+    const int flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K3;
+    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12);
+
+    // The camera, from the LEDs.
+    const std::vector<std::vector<cv::Point3f>> led_objects(views, target.led_points());
+    cv::Mat Kc, Dc;
+    std::vector<cv::Mat> rvecs, tvecs;
+    fit.camera_rms = cv::calibrateCamera(led_objects, leds, image_size, Kc, Dc, rvecs, tvecs, flags, criteria);
+    fit.rig.camera = intrinsics(Kc, Dc, image_size);
+
+    // The circles on the board: camera rays through their centres meet each view's board plane.
+    std::vector<std::vector<cv::Point3f>> circle_board(views);
+    fit.circle_camera.resize(views);
+    for (std::size_t u = 0; u < views; ++u) {
+        cv::Mat R;
+        cv::Rodrigues(rvecs[u], R);
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) pose.linear()(r, c) = R.at<double>(r, c);
+            pose.translation()(r) = tvecs[u].at<double>(r);
+        }
+        fit.board_to_camera.push_back(pose);
+        const Eigen::Vector3d n = pose.linear().col(2);
+        const Eigen::Vector3d t = pose.translation();
+        for (const cv::Point2f& q : circles[u]) {
+            const Eigen::Vector3d ray = fit.rig.camera.ray(q.x, q.y);
+            const Eigen::Vector3d X = ray * (n.dot(t) / n.dot(ray));
+            const Eigen::Vector3d b = pose.inverse() * X;
+            fit.circle_camera[u].push_back(X);
+            circle_board[u].emplace_back(static_cast<float>(b.x()), static_cast<float>(b.y()), 0.0f);
+        }
+    }
+
+    // The projector, an inverse camera, on those board points; then the pose between the two.
+    const cv::Size projector_size(pattern::Dmd::kOrthoWidth, pattern::Dmd::kOrthoHeight);
+    const std::vector<std::vector<cv::Point2f>> projector_points(views, target.circle_points());
+    cv::Mat Kp, Dp;
+    std::vector<cv::Mat> prvecs, ptvecs;
+    fit.projector_rms =
+        cv::calibrateCamera(circle_board, projector_points, projector_size, Kp, Dp, prvecs, ptvecs, flags, criteria);
+    fit.rig.projector = intrinsics(Kp, Dp, projector_size);
+    cv::Mat R, T, E, F;
+    fit.stereo_rms = cv::stereoCalibrate(circle_board, circles, projector_points, Kc, Dc, Kp, Dp, image_size, R, T, E,
+                                         F, cv::CALIB_FIX_INTRINSIC, criteria);
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) fit.rig.R(r, c) = R.at<double>(r, c);
+        fit.rig.T(r) = T.at<double>(r);
+    }
+    return fit;
 }
 
 }  // namespace
@@ -258,7 +326,6 @@ Calibration calibrate(std::vector<View> views, const Target& target, const Calib
     }
     const cv::Size image_size = views[used.front()].image_size;
     const std::vector<cv::Point3f> led_board = target.led_points();
-    const std::vector<cv::Point2f> projector_points = target.circle_points();
 
     // Fronto-parallel views do not fix the focal length: the board's image scale must change across it.
     int tilted = 0;
@@ -280,71 +347,32 @@ Calibration calibrate(std::vector<View> views, const Target& target, const Calib
             tilted, used.size(), 100 * options.min_perspective));
     }
 
-    // The camera, from the LEDs.
-    std::vector<std::vector<cv::Point3f>> led_objects(used.size(), led_board);
-    std::vector<std::vector<cv::Point2f>> led_images;
-    for (const std::size_t i : used) led_images.push_back(views[i].leds);
-    cv::Mat Kc, Dc;
-    std::vector<cv::Mat> rvecs, tvecs;
-    const int flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K3;
-    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12);
-    result.camera_rms =
-        cv::calibrateCamera(led_objects, led_images, image_size, Kc, Dc, rvecs, tvecs, flags, criteria);
-
-    // The circles on the board: camera rays through their centres meet each view's board plane.
-    std::vector<std::vector<cv::Point3f>> circle_board(used.size()), circle_camera(used.size());
-    std::vector<std::vector<cv::Point2f>> circle_images, circle_projector(used.size(), projector_points);
-    for (std::size_t u = 0; u < used.size(); ++u) {
-        const View& v = views[used[u]];
-        circle_images.push_back(v.circles);
-        cv::Mat R;
-        cv::Rodrigues(rvecs[u], R);
-        const cv::Vec3d n(R.at<double>(0, 2), R.at<double>(1, 2), R.at<double>(2, 2));
-        const cv::Vec3d t(tvecs[u].at<double>(0), tvecs[u].at<double>(1), tvecs[u].at<double>(2));
-        std::vector<cv::Point2f> normalised;
-        cv::undistortPoints(v.circles, normalised, Kc, Dc, cv::noArray(), cv::noArray(),
-                            cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-10));
-        for (const cv::Point2f& q : normalised) {
-            const cv::Vec3d ray(q.x, q.y, 1.0);
-            const cv::Vec3d X = ray * (n.dot(t) / n.dot(ray));
-            const cv::Mat b = R.t() * cv::Mat(X - t);
-            circle_camera[u].emplace_back(static_cast<float>(X[0]), static_cast<float>(X[1]), static_cast<float>(X[2]));
-            circle_board[u].emplace_back(static_cast<float>(b.at<double>(0)), static_cast<float>(b.at<double>(1)), 0.0f);
-        }
+    std::vector<std::vector<cv::Point2f>> leds, circles;
+    for (const std::size_t i : used) {
+        leds.push_back(views[i].leds);
+        circles.push_back(views[i].circles);
     }
-
-    // The projector, an inverse camera, on those board points; then the pose between the two.
-    const cv::Size projector_size(pattern::Dmd::kOrthoWidth, pattern::Dmd::kOrthoHeight);
-    cv::Mat Kp, Dp;
-    std::vector<cv::Mat> prvecs, ptvecs;
-    result.projector_rms =
-        cv::calibrateCamera(circle_board, circle_projector, projector_size, Kp, Dp, prvecs, ptvecs, flags, criteria);
-    cv::Mat R, T, E, F;
-    result.stereo_rms = cv::stereoCalibrate(circle_board, circle_images, circle_projector, Kc, Dc, Kp, Dp, image_size,
-                                            R, T, E, F, cv::CALIB_FIX_INTRINSIC, criteria);
-
-    rig::Rig& rig = result.rig;
-    rig.camera = intrinsics(Kc, Dc, image_size);
-    rig.projector = intrinsics(Kp, Dp, projector_size);
-    for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) rig.R(r, c) = R.at<double>(r, c);
-        rig.T(r) = T.at<double>(r);
-    }
+    const RigFit fit = fit_rig(leds, circles, target, image_size);
+    result.rig = fit.rig;
+    result.camera_rms = fit.camera_rms;
+    result.projector_rms = fit.projector_rms;
+    result.stereo_rms = fit.stereo_rms;
 
     // Residuals and per-view errors: the LEDs in the camera, the circles' board points in the projector.
+    const std::vector<cv::Point2f> projector_points = target.circle_points();
     for (std::size_t u = 0; u < used.size(); ++u) {
         View& v = views[used[u]];
-        std::vector<cv::Point2f> reprojected;
-        cv::projectPoints(led_board, rvecs[u], tvecs[u], Kc, Dc, reprojected);
         const std::size_t first = result.camera_residuals.size();
-        for (std::size_t k = 0; k < reprojected.size(); ++k) result.camera_residuals.push_back(v.leds[k] - reprojected[k]);
+        for (std::size_t k = 0; k < leds[u].size(); ++k) {
+            const Eigen::Vector3d X = fit.board_to_camera[u] * Eigen::Vector3d(led_board[k].x, led_board[k].y, 0);
+            result.camera_residuals.push_back(leds[u][k] - to_cv(fit.rig.camera.project(X)));
+        }
         v.camera_rms = rms(result.camera_residuals, first, result.camera_residuals.size());
         const std::size_t pfirst = result.projector_residuals.size();
-        for (std::size_t k = 0; k < circle_camera[u].size(); ++k) {
-            const cv::Point3f& X = circle_camera[u][k];
-            const Eigen::Vector2d p = rig.projector.project(rig.R * Eigen::Vector3d(X.x, X.y, X.z) + rig.T);
+        for (std::size_t k = 0; k < circles[u].size(); ++k) {
+            const Eigen::Vector3d X = fit.circle_camera[u][k];
             result.projector_residuals.push_back(projector_points[k] -
-                                                 cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())));
+                                                 to_cv(fit.rig.projector.project(fit.rig.R * X + fit.rig.T)));
         }
         v.projector_rms = rms(result.projector_residuals, pfirst, result.projector_residuals.size());
     }

@@ -19,8 +19,12 @@ std::vector<cv::Point2f> Target::circle_points() const {
     const double cx = pattern::Dmd::kOrthoWidth / 2.0, cy = pattern::Dmd::kOrthoHeight / 2.0 + circle_offset_y;
     for (int r = 0; r < circle_rows; ++r) {
         for (int c = 0; c < circle_cols; ++c) {
-            points.emplace_back(static_cast<float>(cx + (c - 0.5 * (circle_cols - 1)) * circle_pitch),
-                                static_cast<float>(cy + (r - 0.5 * (circle_rows - 1)) * circle_pitch));
+            // On a mirror's centre: the diamond lattice is symmetric about each of its points, so the lit
+            // mirrors' centroid is the circle's centre (about any other point it is not: up to 0.15 units off).
+            const auto [column, row] = pattern::Dmd::mirror_at(cx + (c - 0.5 * (circle_cols - 1)) * circle_pitch,
+                                                               cy + (r - 0.5 * (circle_rows - 1)) * circle_pitch);
+            const pattern::OrthoPoint m = pattern::Dmd::mirror_center(column, row);
+            points.emplace_back(static_cast<float>(m.x), static_cast<float>(m.y));
         }
     }
     return points;

@@ -37,7 +37,7 @@ struct Target {
 
     /// The LED centres on the board (z = 0), row by row from the top left, mm.
     [[nodiscard]] std::vector<cv::Point3f> led_points() const;
-    /// The circle centres in projector coordinates, row by row from the top left.
+    /// The circle centres in projector coordinates, row by row from the top left, each on a mirror's centre.
     [[nodiscard]] std::vector<cv::Point2f> circle_points() const;
 };
 
