@@ -148,7 +148,7 @@ void add_calibrate_command(CLI::App& app) {
         "target.hpp; `ergbd simulate --scene calibration` makes a set). Writes the rig YAML with the reprojection "
         "errors per view, OUT_detections.png (one view's blink frames and centres) and OUT_residuals.png. Nothing is "
         "written when there are too few usable views or the poses cannot fix the focal length.\n\n"
-        "Examples:\n  ergbd simulate --scene calibration --poses 12 --out out/calib\n"
+        "Examples:\n  ergbd simulate --scene calibration --out out/calib\n"
         "  ergbd calibrate out/calib --out out/calib/calibrated.yaml --truth out/calib/rig.yaml");
     cmd->add_option("recordings", o->recordings, "Recordings, one pose each (a folder: its .raw files)")
         ->required()

@@ -139,7 +139,7 @@ void add_simulate_command(CLI::App& app) {
                     "Examples:\n  ergbd simulate --out out/sim\n"
                     "  ergbd simulate --scene plane --depth 800 --sequence M3D45 --duration 0.5 --out out/plane\n"
                     "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal\n"
-                    "  ergbd simulate --scene calibration --poses 12 --out out/calib",
+                    "  ergbd simulate --scene calibration --out out/calib",
                     fmt::join(sim::builtin_scene_names(), ", ")));
     cmd->add_option("--scene", o->scene, "Built-in scene name or scene YAML file")->capture_default_str();
     cmd->add_option("--sequence", o->sequence, "Sequence name or YAML file")->capture_default_str();
