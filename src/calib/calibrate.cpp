@@ -347,34 +347,69 @@ Calibration calibrate(std::vector<View> views, const Target& target, const Calib
             tilted, used.size(), 100 * options.min_perspective));
     }
 
-    std::vector<std::vector<cv::Point2f>> leds, circles;
-    for (const std::size_t i : used) {
-        leds.push_back(views[i].leds);
-        circles.push_back(views[i].circles);
-    }
-    const RigFit fit = fit_rig(leds, circles, target, image_size);
-    result.rig = fit.rig;
-    result.camera_rms = fit.camera_rms;
-    result.projector_rms = fit.projector_rms;
-    result.stereo_rms = fit.stereo_rms;
-
-    // Residuals and per-view errors: the LEDs in the camera, the circles' board points in the projector.
+    // Fit; a view whose errors are far above the others' (a detection gone wrong) is set aside and the rest fitted
+    // again.
     const std::vector<cv::Point2f> projector_points = target.circle_points();
-    for (std::size_t u = 0; u < used.size(); ++u) {
-        View& v = views[used[u]];
-        const std::size_t first = result.camera_residuals.size();
-        for (std::size_t k = 0; k < leds[u].size(); ++k) {
-            const Eigen::Vector3d X = fit.board_to_camera[u] * Eigen::Vector3d(led_board[k].x, led_board[k].y, 0);
-            result.camera_residuals.push_back(leds[u][k] - to_cv(fit.rig.camera.project(X)));
+    for (;;) {
+        std::vector<std::vector<cv::Point2f>> leds, circles;
+        for (const std::size_t i : used) {
+            leds.push_back(views[i].leds);
+            circles.push_back(views[i].circles);
         }
-        v.camera_rms = rms(result.camera_residuals, first, result.camera_residuals.size());
-        const std::size_t pfirst = result.projector_residuals.size();
-        for (std::size_t k = 0; k < circles[u].size(); ++k) {
-            const Eigen::Vector3d X = fit.circle_camera[u][k];
-            result.projector_residuals.push_back(projector_points[k] -
-                                                 to_cv(fit.rig.projector.project(fit.rig.R * X + fit.rig.T)));
+        const RigFit fit = fit_rig(leds, circles, target, image_size);
+        result.rig = fit.rig;
+        result.camera_rms = fit.camera_rms;
+        result.projector_rms = fit.projector_rms;
+        result.stereo_rms = fit.stereo_rms;
+        // Residuals and per-view errors: the LEDs in the camera, the circles' board points in the projector.
+        result.camera_residuals.clear();
+        result.projector_residuals.clear();
+        std::vector<double> camera_errors, projector_errors;
+        for (std::size_t u = 0; u < used.size(); ++u) {
+            View& v = views[used[u]];
+            const std::size_t first = result.camera_residuals.size();
+            for (std::size_t k = 0; k < leds[u].size(); ++k) {
+                const Eigen::Vector3d X = fit.board_to_camera[u] * Eigen::Vector3d(led_board[k].x, led_board[k].y, 0);
+                result.camera_residuals.push_back(leds[u][k] - to_cv(fit.rig.camera.project(X)));
+            }
+            v.camera_rms = rms(result.camera_residuals, first, result.camera_residuals.size());
+            const std::size_t pfirst = result.projector_residuals.size();
+            for (std::size_t k = 0; k < circles[u].size(); ++k) {
+                const Eigen::Vector3d X = fit.circle_camera[u][k];
+                result.projector_residuals.push_back(projector_points[k] -
+                                                     to_cv(fit.rig.projector.project(fit.rig.R * X + fit.rig.T)));
+            }
+            v.projector_rms = rms(result.projector_residuals, pfirst, result.projector_residuals.size());
+            camera_errors.push_back(v.camera_rms);
+            projector_errors.push_back(v.projector_rms);
         }
-        v.projector_rms = rms(result.projector_residuals, pfirst, result.projector_residuals.size());
+        const auto median = [](std::vector<double> e) {
+            std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+            return e[e.size() / 2];
+        };
+        const double camera_limit = std::max(options.outlier_floor_px, options.outlier_factor * median(camera_errors));
+        const double projector_limit =
+            std::max(options.outlier_floor_px, options.outlier_factor * median(projector_errors));
+        std::vector<std::size_t> kept;
+        for (const std::size_t i : used) {
+            View& v = views[i];
+            if (v.camera_rms > camera_limit || v.projector_rms > projector_limit) {
+                v.rejected = fmt::format(
+                    "reprojection error {:.2f} px (camera) and {:.2f} px (projector), more than {:.0f} times the "
+                    "views' median: a detection gone wrong",
+                    v.camera_rms, v.projector_rms, options.outlier_factor);
+                reasons += fmt::format("\n  {}: {}", v.name, v.rejected);
+            } else {
+                kept.push_back(i);
+            }
+        }
+        if (kept.size() == used.size()) break;
+        if (static_cast<int>(kept.size()) < options.min_views) {
+            throw CalibrationError(fmt::format("{} of {} views left after setting aside those with outlying errors; "
+                                               "at least {} are needed{}",
+                                               kept.size(), views.size(), options.min_views, reasons));
+        }
+        used = kept;
     }
     result.views = std::move(views);
     return result;

@@ -141,6 +141,23 @@ TEST_F(CalibrationSet, TheFileHoldsTheRigAndTheErrorsPerView) {
     EXPECT_NEAR(block["views"][0]["camera_rms_px"].real(), c.views[0].camera_rms, 1e-9);
 }
 
+TEST_F(CalibrationSet, AViewWithAWrongDetectionIsSetAsideWithTheReason) {
+    // Two LEDs of view 4 swapped (a grid read in the wrong order there): that view's error is far above the
+    // others', it is set aside, and the rest still give the rig within the floors.
+    std::vector<View> views = *views_;
+    std::swap(views[3].leds[0], views[3].leds[11]);
+    const Calibration c = calibrate(views, Target{});
+    EXPECT_NE(c.views[3].rejected.find("reprojection error"), std::string::npos) << c.views[3].rejected;
+    for (std::size_t i = 0; i < c.views.size(); ++i) {
+        if (i != 3) {
+            EXPECT_TRUE(c.views[i].rejected.empty()) << c.views[i].name << ": " << c.views[i].rejected;
+        }
+    }
+    EXPECT_LE(c.camera_rms, 0.2);
+    EXPECT_LE(c.projector_rms, 0.3);
+    EXPECT_NEAR(c.rig.baseline_mm(), rig::default_rig().baseline_mm(), 0.005 * rig::default_rig().baseline_mm());
+}
+
 TEST_F(CalibrationSet, TooFewViewsOrAWrongGridAreRefusedWithTheReason) {
     // Three views: one short of the minimum.
     const std::vector<View> three(views_->begin(), views_->begin() + 3);

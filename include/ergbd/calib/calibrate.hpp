@@ -16,7 +16,8 @@
 // 3. Camera: calibrateCamera on the LEDs (k1, k2; no tangential terms or k3). Projector: each view's board plane
 //    from the LEDs, camera rays through the circle centres meet it, and the projector, an inverse camera, is
 //    calibrated on those board points against the circles' known projector coordinates; then stereoCalibrate with
-//    both intrinsics fixed gives R and T (X_p = R X_c + T).
+//    both intrinsics fixed gives R and T (X_p = R X_c + T). A view whose errors stand far above the others' is set
+//    aside (with the reason) and the rest fitted again.
 
 #include <filesystem>
 #include <stdexcept>
@@ -90,6 +91,10 @@ struct CalibrationOptions {
     /// A view counts as tilted when the board's image scale changes by at least this share across the LED grid
     /// (about 5 degrees at 1 m); calibration needs two such views, or the focal length is not determined.
     double min_perspective = 0.03;
+    /// A view is set aside when its RMS error (camera or projector) exceeds this many times the views' median and
+    /// this many pixels.
+    double outlier_factor = 4;
+    double outlier_floor_px = 0.5;
 };
 
 struct Calibration {
