@@ -60,7 +60,8 @@ void add_patterns_command(CLI::App& app) {
     CLI::App* cmd =
         app.add_subcommand("patterns", "Write a sequence's patterns, contact sheet and LightCrafter export");
     cmd->footer(
-        "SEQUENCE is a name (M1, M2L1, M3L23, M3L45, M3D45, M4L23, ... with -wide, -normal or -dense) or a YAML "
+        "SEQUENCE is a name (M1, M2L1, M3L23, M3L45, M3D45, M4L23, ... with -wide, -normal or -dense, and -gap for "
+        "a dark gap after each pattern) or a YAML "
         "file (docs/sequences.md). Writes to DIR: native/ (912x1140 DMD images), preview/ (orthogonal 1824x1140), "
         "contact_sheet.png, sequence.json (patterns, columns or dots, coverage, timing, trigger edges), and "
         "lightcrafter/ (24-bit BMPs with the patterns as bit planes, lut.json, the USB command stream).\n\n"

@@ -433,13 +433,13 @@ Sequence make_sequence(const SequenceSpec& spec) {
 }
 
 SequenceSpec parse_sequence_name(std::string_view name) {
-    static const std::regex re(R"(M([1-4])(?:([LDR])([0-9]{1,3}))?(?:-(wide|normal|dense))?)", std::regex::icase);
+    static const std::regex re(R"(M([1-4])(?:([LDR])([0-9]{1,3}))?(?:-(wide|normal|dense))?(-gap)?)", std::regex::icase);
     std::cmatch m;
     const std::string text(name);
     if (!std::regex_match(text.c_str(), m, re)) {
         throw SequenceError(fmt::format(
             "'{}' is not a sequence name: expected M1, or M2..M4 with L (lines), D (dots) or R (random dots) and a "
-            "count, such as M3L45 or M4L23-dense",
+            "count, such as M3L45 or M4L23-dense, optionally ending in -gap (M3L45-gap)",
             name));
     }
     SequenceSpec spec;
@@ -459,6 +459,9 @@ SequenceSpec parse_sequence_name(std::string_view name) {
         std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
         spec.spread = s == "wide" ? Spread::Wide : s == "dense" ? Spread::Dense : Spread::Normal;
     }
+    // The shortest dark gap after each pattern: dim pixels, which answer a pattern up to a pattern's length late,
+    // then answer within their own pattern's window (docs/sequences.md).
+    if (m[5].matched) spec.gap_us = Dlpc350Limits::kMinDarkGapUs;
     return spec;
 }
 

@@ -23,7 +23,9 @@ std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& r
             auto spec = pattern::parse_sequence_name(name);
             if (j.at("sequence").contains("spread")) {
                 const std::string spread = j["sequence"]["spread"].get<std::string>();
-                spec = pattern::parse_sequence_name(name + "-" + spread);
+                for (const auto s : {pattern::Spread::Wide, pattern::Spread::Normal, pattern::Spread::Dense}) {
+                    if (spread == pattern::spread_name(s)) spec.spread = s;
+                }
             }
             if (source) *source = fmt::format("{} (from {})", name, manifest.string());
             return {pattern::make_sequence(spec)};
@@ -32,10 +34,11 @@ std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& r
         }
     }
     std::vector<pattern::Sequence> out;
-    for (const char* name : {"M1", "M2L1", "M3L23", "M3L45", "M3D45", "M4L23"}) {
+    for (const char* name : {"M1", "M2L1", "M3L23", "M3L45", "M3D45", "M4L23", "M3L23-gap", "M3L45-gap", "M3D45-gap",
+                             "M4L23-gap"}) {
         out.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
     }
-    if (source) *source = "the paper's sequences, found from the ID pulses";
+    if (source) *source = "the paper's sequences and their -gap variants, found from the trigger pulses";
     return out;
 }
 

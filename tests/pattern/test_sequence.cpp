@@ -27,7 +27,14 @@ TEST(SequenceNames, ThePapersNamesParse) {
     EXPECT_EQ(parse_sequence_name("M4L23-wide").spread, Spread::Wide);
     EXPECT_EQ(parse_sequence_name("m3l45-DENSE").spread, Spread::Dense);
     EXPECT_EQ(parse_sequence_name("M3R30").depth_kind, PatternKind::RandomDots);
-    for (const char* bad : {"M5L3", "M3", "M1L4", "M3X4", "m3l45-huge", "L45", ""}) {
+    // -gap: the DLPC350's shortest dark gap after every pattern; each pattern's period grows by it.
+    EXPECT_EQ(parse_sequence_name("M3L45").gap_us, 0);
+    const SequenceSpec gap = parse_sequence_name("M3D45-dense-gap");
+    EXPECT_EQ(gap.gap_us, Dlpc350Limits::kMinDarkGapUs);
+    EXPECT_EQ(gap.spread, Spread::Dense);
+    EXPECT_EQ(make_sequence(gap).duration_us,
+              make_sequence(parse_sequence_name("M3D45-dense")).duration_us + 49 * Dlpc350Limits::kMinDarkGapUs);
+    for (const char* bad : {"M5L3", "M3", "M1L4", "M3X4", "m3l45-huge", "L45", "", "M3L45-gap-dense", "M3L45-gaps"}) {
         EXPECT_THROW(parse_sequence_name(bad), SequenceError) << bad;
     }
 }

@@ -178,10 +178,30 @@ TEST(Reconstruct, DotsOnDarkSpheresIgnoreTheColourFlashesBacklog) {
 
 TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {
     // The bunny, a box and a colour chart before a wall on a table, 0.5 to 0.9 m: edges, slopes, dark patches.
-    // (Completeness is 91% here, short of the 95% floor: pixels at the edges of lines on the dim, grazing table
-    // fire no event at all. docs/reconstruction.md.)
+    // (Completeness is 91% here, short of the 95% floor: dim pixels, on the grazing table and the dark patches,
+    // answer their line up to a pattern late, in the next line's window; with a dark gap they do not, below.)
     const auto sim = simulate("duck", 600, "M3L45", 0.026);
     expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth), 0.88);
+}
+
+TEST(Reconstruct, WithADarkGapTheDefaultSceneMeetsEveryDepthFloorWithLinesAndWithDots) {
+    // 230 us dark after each pattern (the -gap variants): a dim pixel's late answer lands in its own pattern's
+    // window and gap, not in the next pattern's.
+    for (const char* name : {"M3L45-gap", "M3D45-gap"}) {
+        const auto sim = simulate("duck", 600, name, 0.048);
+        SCOPED_TRACE(name);
+        expect_depth_floors(eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth));
+    }
+}
+
+TEST(Reconstruct, OnAThreePercentBoardOnlyADarkGapKeepsTheLinesApart) {
+    // The colour checker's board reflects 3%: its pixels answer 200-450 us after their line's onset against ~200 us
+    // for bright ones, one line late without a gap (+33 mm at 600 mm), in their line's gap with one.
+    const auto plain = simulate("colorchecker", 600, "M3L45", 0.026);
+    const auto late = eval::compare_depth(truth_of(plain.truth), second_scan(reconstruct(plain)).depth);
+    EXPECT_GT(late.rmse_mm, 0.05 * late.mean_gt_mm);
+    const auto gap = simulate("colorchecker", 600, "M3L45-gap", 0.048);
+    expect_depth_floors(eval::compare_depth(truth_of(gap.truth), second_scan(reconstruct(gap)).depth));
 }
 
 TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {

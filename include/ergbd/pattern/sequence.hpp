@@ -136,7 +136,8 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-/// "M1", "M2L1", "M3L45", "M3D45", "M4L23", "M3R30" (random dots), optionally "-wide", "-normal" or "-dense".
+/// "M1", "M2L1", "M3L45", "M3D45", "M4L23", "M3R30" (random dots), optionally "-wide", "-normal" or "-dense", then
+/// optionally "-gap": the shortest dark gap (230 us) after every pattern, for dark scenes (docs/sequences.md).
 SequenceSpec parse_sequence_name(std::string_view name);
 /// A YAML description (see docs/sequences.md). Throws SequenceError naming the file and the key.
 SequenceSpec load_sequence_file(const std::filesystem::path& path);

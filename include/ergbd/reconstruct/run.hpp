@@ -49,7 +49,8 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
                                            const std::filesystem::path& dir, const OutputOptions& output);
 
 /// The sequences to try when the user names none: the one a simulator's manifest.json beside the recording names,
-/// else the paper's (M1, M2L1, M3L23, M3L45, M3D45, M4L23; M3L45 and M3D45 cannot be told apart by their triggers).
+/// else the paper's (M1, M2L1, M3L23, M3L45, M3D45, M4L23; M3L45 and M3D45 cannot be told apart by their triggers)
+/// and the -gap variants of those with depth lines or dots in modes 3 and 4.
 std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& recording, std::string* source);
 
 }  // namespace ergbd::reconstruct
