@@ -7,6 +7,8 @@
 
 #include <opencv2/core/persistence.hpp>
 
+#include <unistd.h>
+
 #include "ergbd/calib/calibrate.hpp"
 #include "ergbd/eval/metrics.hpp"
 #include "ergbd/io/writer.hpp"
@@ -17,18 +19,26 @@
 namespace ergbd::calib {
 namespace {
 
-// One simulated set of the size (10 poses, default conditions), detected once for every test.
+// One simulated set of the size (10 poses, default conditions), detected once for the suite (ctest runs
+// each test in a process of its own, hence the process id in the folder's name, and few tests).
 class CalibrationSet : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
-        dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() / "ergbd_test_calibration_set");
+        dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
+                                         ("ergbd_test_calibration_set_" + std::to_string(getpid())));
         std::filesystem::remove_all(*dir_);
-        sim::SimulationOptions o;
-        o.duration_s = 0.03;  // 15 blink cycles
-        set_ = new sim::CalibrationSet(sim::simulate_calibration_set(Target{}, rig::default_rig(), 10, o, *dir_));
         views_ = new std::vector<View>;
-        for (const auto& file : set_->recordings) views_->push_back(detect_view(file, Target{}));
+        try {
+            sim::SimulationOptions o;
+            o.duration_s = 0.03;  // 15 blink cycles
+            set_ = new sim::CalibrationSet(sim::simulate_calibration_set(Target{}, rig::default_rig(), 10, o, *dir_));
+            for (const auto& file : set_->recordings) views_->push_back(detect_view(file, Target{}));
+        } catch (const std::exception& e) {
+            setup_error_ = e.what();
+        }
     }
+    // A set that could not be made fails every test (gtest would skip them).
+    void SetUp() override { ASSERT_EQ(views_->size(), 10u) << setup_error_; }
     static void TearDownTestSuite() {
         std::filesystem::remove_all(*dir_);
         delete views_;
@@ -38,7 +48,9 @@ protected:
     static std::filesystem::path* dir_;
     static sim::CalibrationSet* set_;
     static std::vector<View>* views_;
+    static std::string setup_error_;
 };
+std::string CalibrationSet::setup_error_;
 std::filesystem::path* CalibrationSet::dir_ = nullptr;
 sim::CalibrationSet* CalibrationSet::set_ = nullptr;
 std::vector<View>* CalibrationSet::views_ = nullptr;
@@ -71,7 +83,7 @@ TEST_F(CalibrationSet, DetectionFindsTheCentresTheSimulatorProjectedInOrder) {
     }
 }
 
-TEST_F(CalibrationSet, RecoversTheTrueRigWithinTheFloors) {
+TEST_F(CalibrationSet, RecoversTheTrueRigWithinTheFloorsAndWritesItWithTheErrorsPerView) {
     const Calibration c = calibrate(*views_, Target{});
     const rig::Rig truth = rig::default_rig();
     EXPECT_LE(c.camera_rms, 0.2);
@@ -91,6 +103,19 @@ TEST_F(CalibrationSet, RecoversTheTrueRigWithinTheFloors) {
         EXPECT_LE(v.camera_rms, 0.2) << v.name;
         EXPECT_LE(v.projector_rms, 0.45) << v.name;
     }
+    // The file: the rig as calibrated, and the errors per view.
+    const auto path = *dir_ / "calibrated.yaml";
+    save_calibration(c, path);
+    const rig::Rig loaded = rig::load_rig(path);
+    EXPECT_NEAR(loaded.camera.fx, c.rig.camera.fx, 1e-9);
+    EXPECT_NEAR(loaded.projector.cy, c.rig.projector.cy, 1e-9);
+    EXPECT_NEAR((loaded.T - c.rig.T).norm(), 0, 1e-9);
+    cv::FileStorage fs(path.string(), cv::FileStorage::READ);
+    const cv::FileNode block = fs["calibration"];
+    EXPECT_NEAR(block["camera_rms_px"].real(), c.camera_rms, 1e-9);
+    ASSERT_EQ(block["views"].size(), views_->size());
+    EXPECT_EQ(block["views"][0]["name"].string(), "view_01.raw");
+    EXPECT_NEAR(block["views"][0]["camera_rms_px"].real(), c.views[0].camera_rms, 1e-9);
 }
 
 TEST_F(CalibrationSet, DepthWithTheCalibratedRigIsWithinTwentyPercentOfTheTrueRigs) {
@@ -125,23 +150,7 @@ TEST_F(CalibrationSet, DepthWithTheCalibratedRigIsWithinTwentyPercentOfTheTrueRi
     EXPECT_LE(calibrated_rmse, 1.2 * true_rmse) << calibrated_rmse << " mm against " << true_rmse << " mm";
 }
 
-TEST_F(CalibrationSet, TheFileHoldsTheRigAndTheErrorsPerView) {
-    const Calibration c = calibrate(*views_, Target{});
-    const auto path = *dir_ / "calibrated.yaml";
-    save_calibration(c, path);
-    const rig::Rig loaded = rig::load_rig(path);
-    EXPECT_NEAR(loaded.camera.fx, c.rig.camera.fx, 1e-9);
-    EXPECT_NEAR(loaded.projector.cy, c.rig.projector.cy, 1e-9);
-    EXPECT_NEAR((loaded.T - c.rig.T).norm(), 0, 1e-9);
-    cv::FileStorage fs(path.string(), cv::FileStorage::READ);
-    const cv::FileNode block = fs["calibration"];
-    EXPECT_NEAR(block["camera_rms_px"].real(), c.camera_rms, 1e-9);
-    ASSERT_EQ(block["views"].size(), views_->size());
-    EXPECT_EQ(block["views"][0]["name"].string(), "view_01.raw");
-    EXPECT_NEAR(block["views"][0]["camera_rms_px"].real(), c.views[0].camera_rms, 1e-9);
-}
-
-TEST_F(CalibrationSet, AViewWithAWrongDetectionIsSetAsideWithTheReason) {
+TEST_F(CalibrationSet, BadViewsAreSetAsideOrRefusedWithTheReason) {
     // Two LEDs of view 4 swapped (a grid read in the wrong order there): that view's error is far above the
     // others', it is set aside, and the rest still give the rig within the floors.
     std::vector<View> views = *views_;
@@ -156,9 +165,7 @@ TEST_F(CalibrationSet, AViewWithAWrongDetectionIsSetAsideWithTheReason) {
     EXPECT_LE(c.camera_rms, 0.2);
     EXPECT_LE(c.projector_rms, 0.3);
     EXPECT_NEAR(c.rig.baseline_mm(), rig::default_rig().baseline_mm(), 0.005 * rig::default_rig().baseline_mm());
-}
 
-TEST_F(CalibrationSet, TooFewViewsOrAWrongGridAreRefusedWithTheReason) {
     // Three views: one short of the minimum.
     const std::vector<View> three(views_->begin(), views_->begin() + 3);
     try {

@@ -110,6 +110,9 @@ run 0 "$ergbd" evaluate --gt "$work/plane" --est "$work/rec" --json
 python3 -c "import json,sys; d=json.loads(sys.argv[1])['depth']; assert d['fill_rate'] >= 0.85 and abs(d['mean_gt_mm'] - 800) < 0.01 and d['rmse_percent_of_mean'] <= 1, d" "$out" \
   || fail "evaluate: the plane at 800 mm misses the depth floors: $out"
 [[ -f "$work/rec/evaluation.png" ]] || fail "no evaluation.png"
+# The wrong sequence named: most pulses do not fit, and the report says so.
+run 0 "$ergbd" reconstruct "$work/plane/recording.raw" --sequence M3L45-gap --out "$work/rec_wrong"
+has "WARNING"; has "do not fit the sequence"; has "--sequence"
 # The same camera from a ROS camera_info file: the same depth.
 printf 'image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [800, 0, 319.5, 0, 800, 239.5, 0, 0, 1]\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [-0.08, 0.02, 0, 0, 0]\n' > "$work/camera_info.yaml"
 run 0 "$ergbd" reconstruct "$work/plane/recording.raw" --camera-info "$work/camera_info.yaml" --out "$work/rec_ci"
