@@ -5,8 +5,8 @@
 #include <memory>
 #include <numbers>
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
@@ -60,11 +60,11 @@ std::vector<std::filesystem::path> expand(const std::vector<std::string>& args) 
 
 void compare_with_truth(const rig::Rig& rig, const rig::Rig& truth) {
     const auto pct = [](double a, double b) { return 100.0 * (a - b) / b; };
-    const double rotation_deg =
-        Eigen::AngleAxisd(rig.R * truth.R.transpose()).angle() * 180.0 / std::numbers::pi;
+    const double rotation_deg = Eigen::AngleAxisd(rig.R * truth.R.transpose()).angle() * 180.0 / std::numbers::pi;
     fmt::print("against the true rig:\n");
-    fmt::print("  camera     fx {:+.3f}%  fy {:+.3f}%  cx {:+.2f} px  cy {:+.2f} px\n", pct(rig.camera.fx, truth.camera.fx),
-               pct(rig.camera.fy, truth.camera.fy), rig.camera.cx - truth.camera.cx, rig.camera.cy - truth.camera.cy);
+    fmt::print("  camera     fx {:+.3f}%  fy {:+.3f}%  cx {:+.2f} px  cy {:+.2f} px\n",
+               pct(rig.camera.fx, truth.camera.fx), pct(rig.camera.fy, truth.camera.fy),
+               rig.camera.cx - truth.camera.cx, rig.camera.cy - truth.camera.cy);
     fmt::print("  projector  fx {:+.3f}%  fy {:+.3f}%  cx {:+.2f} px  cy {:+.2f} px\n",
                pct(rig.projector.fx, truth.projector.fx), pct(rig.projector.fy, truth.projector.fy),
                rig.projector.cx - truth.projector.cx, rig.projector.cy - truth.projector.cy);
@@ -76,7 +76,8 @@ void run_calibrate(const CalibrateOptions& o) {
     calib::Target target;
     std::tie(target.led_rows, target.led_cols) = parse_grid(o.board, "--board");
     std::tie(target.circle_rows, target.circle_cols) = parse_grid(o.circles, "--circles");
-    if (!(o.pitch_mm > 0) || !(o.circle_pitch > 0)) throw std::invalid_argument("--pitch and --circle-pitch: expected > 0");
+    if (!(o.pitch_mm > 0) || !(o.circle_pitch > 0))
+        throw std::invalid_argument("--pitch and --circle-pitch: expected > 0");
     target.led_pitch_mm = o.pitch_mm;
     target.circle_pitch = o.circle_pitch;
     target.circle_offset_y = o.circle_offset;
@@ -84,7 +85,8 @@ void run_calibrate(const CalibrateOptions& o) {
     std::vector<calib::View> views;
     for (const auto& file : expand(o.recordings)) {
         views.push_back(calib::detect_view(file, target));
-        fmt::print("read {}: {}\n", file.string(), views.back().rejected.empty() ? "both grids found" : views.back().rejected);
+        fmt::print("read {}: {}\n", file.string(),
+                   views.back().rejected.empty() ? "both grids found" : views.back().rejected);
         std::fflush(stdout);
     }
     calib::CalibrationOptions options;
@@ -110,9 +112,10 @@ void run_calibrate(const CalibrateOptions& o) {
         }
     }
     const rig::Rig& r = c.rig;
-    fmt::print("\nRMS reprojection error: camera {:.3f} px (LEDs), projector {:.3f} px (circles), both in the pose fit "
-               "{:.3f} px\n",
-               c.camera_rms, c.projector_rms, c.stereo_rms);
+    fmt::print(
+        "\nRMS reprojection error: camera {:.3f} px (LEDs), projector {:.3f} px (circles), both in the pose fit "
+        "{:.3f} px\n",
+        c.camera_rms, c.projector_rms, c.stereo_rms);
     fmt::print("camera     {}x{}  fx {:.2f}  fy {:.2f}  cx {:.2f}  cy {:.2f}  k1 {:.4f}  k2 {:.4f}\n", r.camera.width,
                r.camera.height, r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy, r.camera.dist[0], r.camera.dist[1]);
     fmt::print("projector  {}x{}  fx {:.2f}  fy {:.2f}  cx {:.2f}  cy {:.2f}  k1 {:.4f}  k2 {:.4f}\n",
@@ -124,9 +127,8 @@ void run_calibrate(const CalibrateOptions& o) {
 
     const std::filesystem::path out = o.out;
     const auto stem = (out.parent_path() / out.stem()).string();
-    const auto first_used = std::find_if(c.views.begin(), c.views.end(), [](const calib::View& v) {
-        return v.rejected.empty();
-    });
+    const auto first_used =
+        std::find_if(c.views.begin(), c.views.end(), [](const calib::View& v) { return v.rejected.empty(); });
     const std::string detections = stem + "_detections.png", residuals = stem + "_residuals.png";
     if (!cv::imwrite(detections, calib::detection_picture(*first_used, target)) ||
         !cv::imwrite(residuals, calib::residual_picture(c))) {
@@ -139,9 +141,9 @@ void run_calibrate(const CalibrateOptions& o) {
 
 void add_calibrate_command(CLI::App& app) {
     auto o = std::make_shared<CalibrateOptions>();
-    CLI::App* cmd =
-        app.add_subcommand("calibrate", "Calibrate the rig (camera, projector, their pose) from recordings of the "
-                                        "blinking LED board and the projected circle grid");
+    CLI::App* cmd = app.add_subcommand("calibrate",
+                                       "Calibrate the rig (camera, projector, their pose) from recordings of the "
+                                       "blinking LED board and the projected circle grid");
     cmd->footer(
         "Each recording shows the target in one pose: a board of blinking LEDs and, below them, the projector's "
         "blinking circle grid, one after the other in each cycle of the projector's trigger (include/ergbd/calib/"

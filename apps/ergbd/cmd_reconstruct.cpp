@@ -91,11 +91,11 @@ void run_reconstruct(const ReconstructCliOptions& o) {
                                 s.rejected, s.changes));
     if (s.pulses > 0 && 10 * (s.missed + s.extra + s.unknown_widths) > s.pulses) {
         // Most likely the recording's sequence is none of the candidates: its patterns would be misnamed.
-        row("WARNING", fmt::format("{} of the {} trigger pulses do not fit the sequence and {} that it expects are "
-                                   "missing: name the sequence the projector ran with --sequence (a name or a YAML "
-                                   "file)",
-                                   with_commas(s.extra + s.unknown_widths), with_commas(s.pulses),
-                                   with_commas(s.missed)));
+        row("WARNING",
+            fmt::format("{} of the {} trigger pulses do not fit the sequence and {} that it expects are "
+                        "missing: name the sequence the projector ran with --sequence (a name or a YAML "
+                        "file)",
+                        with_commas(s.extra + s.unknown_widths), with_commas(s.pulses), with_commas(s.missed)));
     }
     row("latency", run.latency.estimated
                        ? fmt::format("{:.1f} us estimated from {} events (spread {:.1f} us)", run.latency.latency_us,

@@ -47,8 +47,10 @@ void run_simulate_calibration(const SimulateOptions& o, const sim::SimulationOpt
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     fmt::print("simulated a calibration set: {} poses of the target, {} s each (seed {}, sensor '{}'), in {:.1f} s\n",
                set.recordings.size(), o.duration_s, o.seed, o.preset, seconds);
-    fmt::print("  wrote {} to {}, {}, {}\n", set.recordings.size() > 1 ? "view_01.raw .. " + set.recordings.back().filename().string() : "view_01.raw",
-               o.out, set.rig.filename().string(), set.truth.filename().string());
+    fmt::print(
+        "  wrote {} to {}, {}, {}\n",
+        set.recordings.size() > 1 ? "view_01.raw .. " + set.recordings.back().filename().string() : "view_01.raw",
+        o.out, set.rig.filename().string(), set.truth.filename().string());
     fmt::print("  next: ergbd calibrate {} --out {}/calibrated.yaml --truth {}\n", o.out, o.out, set.rig.string());
 }
 
@@ -127,20 +129,20 @@ void add_simulate_command(CLI::App& app) {
     auto o = std::make_shared<SimulateOptions>();
     CLI::App* cmd = app.add_subcommand(
         "simulate", "Simulate the rig (projector, scene, event camera) into a recording with ground truth");
-    cmd->footer(
-        fmt::format("SCENE is a built-in name ({}), a YAML file, or 'calibration': a calibration set (--poses recordings "
-                    "of the blinking target, view_NN.raw, with the true rig.yaml and truth.yaml, for 'ergbd "
-                    "calibrate'); SEQUENCE a sequence name or YAML file as for "
-                    "'ergbd patterns'. Writes to DIR: recording.raw (EVT 2.0 or 3.0, triggers on channel 0), rig.yaml, "
-                    "ground truth (depth.png in mm and depth.tiff in float mm, albedo.png, projector_x/y.tiff, "
-                    "projector_column.png, depth_pattern.png, visible.png; for moving scenes also per scan in scans/), "
-                    "preview_scene.png, preview_events.png and manifest.json. docs/simulator.md describes the models, "
-                    "every parameter and the files.\n\n"
-                    "Examples:\n  ergbd simulate --out out/sim\n"
-                    "  ergbd simulate --scene plane --depth 800 --sequence M3D45 --duration 0.5 --out out/plane\n"
-                    "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal\n"
-                    "  ergbd simulate --scene calibration --out out/calib",
-                    fmt::join(sim::builtin_scene_names(), ", ")));
+    cmd->footer(fmt::format(
+        "SCENE is a built-in name ({}), a YAML file, or 'calibration': a calibration set (--poses recordings "
+        "of the blinking target, view_NN.raw, with the true rig.yaml and truth.yaml, for 'ergbd "
+        "calibrate'); SEQUENCE a sequence name or YAML file as for "
+        "'ergbd patterns'. Writes to DIR: recording.raw (EVT 2.0 or 3.0, triggers on channel 0), rig.yaml, "
+        "ground truth (depth.png in mm and depth.tiff in float mm, albedo.png, projector_x/y.tiff, "
+        "projector_column.png, depth_pattern.png, visible.png; for moving scenes also per scan in scans/), "
+        "preview_scene.png, preview_events.png and manifest.json. docs/simulator.md describes the models, "
+        "every parameter and the files.\n\n"
+        "Examples:\n  ergbd simulate --out out/sim\n"
+        "  ergbd simulate --scene plane --depth 800 --sequence M3D45 --duration 0.5 --out out/plane\n"
+        "  ergbd simulate --preset ideal --format evt3 --seed 7 --out out/ideal\n"
+        "  ergbd simulate --scene calibration --out out/calib",
+        fmt::join(sim::builtin_scene_names(), ", ")));
     cmd->add_option("--scene", o->scene, "Built-in scene name or scene YAML file")->capture_default_str();
     cmd->add_option("--sequence", o->sequence, "Sequence name or YAML file")->capture_default_str();
     cmd->add_option("--rig", o->rig, "Rig YAML file (default: the built-in rig)");

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -115,7 +115,8 @@ rig::Intrinsics intrinsics(const cv::Mat& K, const cv::Mat& D, cv::Size size) {
     k.fy = K.at<double>(1, 1);
     k.cx = K.at<double>(0, 2);
     k.cy = K.at<double>(1, 2);
-    for (int i = 0; i < std::min(5, static_cast<int>(D.total())); ++i) k.dist[static_cast<std::size_t>(i)] = D.at<double>(i);
+    for (int i = 0; i < std::min(5, static_cast<int>(D.total())); ++i)
+        k.dist[static_cast<std::size_t>(i)] = D.at<double>(i);
     return k;
 }
 
@@ -126,7 +127,7 @@ cv::Point2f to_cv(const Eigen::Vector2d& p) {
 // One fit of the rig to the views' centres.
 struct RigFit {
     rig::Rig rig;
-    std::vector<Eigen::Isometry3d> board_to_camera;             // per view, from the LEDs
+    std::vector<Eigen::Isometry3d> board_to_camera;           // per view, from the LEDs
     std::vector<std::vector<Eigen::Vector3d>> circle_camera;  // per view, the circles' points on the board
     double camera_rms = 0, projector_rms = 0, stereo_rms = 0;
 };
@@ -308,9 +309,9 @@ Calibration calibrate(std::vector<View> views, const Target& target, const Calib
     for (std::size_t i = 0; i < views.size(); ++i) {
         View& v = views[i];
         if (v.rejected.empty() && !used.empty() && v.image_size != views[used.front()].image_size) {
-            v.rejected = fmt::format("image size {}x{}, the first view's {}x{}", v.image_size.width,
-                                     v.image_size.height, views[used.front()].image_size.width,
-                                     views[used.front()].image_size.height);
+            v.rejected =
+                fmt::format("image size {}x{}, the first view's {}x{}", v.image_size.width, v.image_size.height,
+                            views[used.front()].image_size.width, views[used.front()].image_size.height);
         }
         if (v.rejected.empty()) {
             used.push_back(i);
@@ -319,10 +320,11 @@ Calibration calibrate(std::vector<View> views, const Target& target, const Calib
         }
     }
     if (static_cast<int>(used.size()) < options.min_views) {
-        throw CalibrationError(fmt::format("{} of {} views have both grids ({}x{} LEDs, {}x{} circles); at least {} "
-                                           "are needed{}",
-                                           used.size(), views.size(), target.led_rows, target.led_cols,
-                                           target.circle_rows, target.circle_cols, options.min_views, reasons));
+        throw CalibrationError(
+            fmt::format("{} of {} views have both grids ({}x{} LEDs, {}x{} circles); at least {} "
+                        "are needed{}",
+                        used.size(), views.size(), target.led_rows, target.led_cols, target.circle_rows,
+                        target.circle_cols, options.min_views, reasons));
     }
     const cv::Size image_size = views[used.front()].image_size;
     const std::vector<cv::Point3f> led_board = target.led_points();
@@ -405,9 +407,10 @@ Calibration calibrate(std::vector<View> views, const Target& target, const Calib
         }
         if (kept.size() == used.size()) break;
         if (static_cast<int>(kept.size()) < options.min_views) {
-            throw CalibrationError(fmt::format("{} of {} views left after setting aside those with outlying errors; "
-                                               "at least {} are needed{}",
-                                               kept.size(), views.size(), options.min_views, reasons));
+            throw CalibrationError(
+                fmt::format("{} of {} views left after setting aside those with outlying errors; "
+                            "at least {} are needed{}",
+                            kept.size(), views.size(), options.min_views, reasons));
         }
         used = kept;
     }
@@ -469,7 +472,8 @@ cv::Mat3b residual_picture(const Calibration& c) {
         const double scale = (kPanel / 2) / half_range;
         cv::rectangle(picture, {x0, 30}, {x0 + kPanel - 1, 30 + kPanel - 1}, {0, 0, 0});
         for (int k = 1; k <= static_cast<int>(std::lround(half_range / 0.1)); ++k) {
-            cv::circle(picture, centre, static_cast<int>(std::lround(0.1 * k * scale)), {200, 200, 200}, 1, cv::LINE_AA);
+            cv::circle(picture, centre, static_cast<int>(std::lround(0.1 * k * scale)), {200, 200, 200}, 1,
+                       cv::LINE_AA);
         }
         cv::line(picture, {x0, centre.y}, {x0 + kPanel - 1, centre.y}, {200, 200, 200});
         cv::line(picture, {centre.x, 30}, {centre.x, 30 + kPanel - 1}, {200, 200, 200});

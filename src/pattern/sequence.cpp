@@ -433,7 +433,8 @@ Sequence make_sequence(const SequenceSpec& spec) {
 }
 
 SequenceSpec parse_sequence_name(std::string_view name) {
-    static const std::regex re(R"(M([1-4])(?:([LDR])([0-9]{1,3}))?(?:-(wide|normal|dense))?(-gap)?)", std::regex::icase);
+    static const std::regex re(R"(M([1-4])(?:([LDR])([0-9]{1,3}))?(?:-(wide|normal|dense))?(-gap)?)",
+                               std::regex::icase);
     std::cmatch m;
     const std::string text(name);
     if (!std::regex_match(text.c_str(), m, re)) {

@@ -34,8 +34,8 @@ std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& r
         }
     }
     std::vector<pattern::Sequence> out;
-    for (const char* name : {"M1", "M2L1", "M3L23", "M3L45", "M3D45", "M4L23", "M3L23-gap", "M3L45-gap", "M3D45-gap",
-                             "M4L23-gap"}) {
+    for (const char* name :
+         {"M1", "M2L1", "M3L23", "M3L45", "M3D45", "M4L23", "M3L23-gap", "M3L45-gap", "M3D45-gap", "M4L23-gap"}) {
         out.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
     }
     if (source) *source = "the paper's sequences and their -gap variants, found from the trigger pulses";

@@ -121,8 +121,8 @@ void read_intrinsics(const cv::FileStorage& fs, const char* K_key, const char* k
     // Checked before the conversion: a double out of int's range does not convert.
     for (const double side : size) {
         if (!(side >= 1 && side <= 100'000 && side == std::floor(side))) {
-            throw std::runtime_error(fmt::format("{}: '{}' holds {}: expected whole numbers of pixels, 1 to 100000",
-                                                 file, size_key, side));
+            throw std::runtime_error(
+                fmt::format("{}: '{}' holds {}: expected whole numbers of pixels, 1 to 100000", file, size_key, side));
         }
     }
     k.width = static_cast<int>(size[rows_first ? 1 : 0]);

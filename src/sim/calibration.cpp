@@ -18,10 +18,10 @@
 namespace ergbd::sim {
 namespace {
 
-constexpr double kMarginPx = 12;         // every centre this far inside the camera's image
-constexpr double kBoardMarginMm = 15;    // every circle this far inside the board
-constexpr float kLedRadiance = 2.0f;     // an LED's diffuser: twice the projector's white at 600 mm
-constexpr float kBoardAlbedo = 0.5f;     // matte grey
+constexpr double kMarginPx = 12;       // every centre this far inside the camera's image
+constexpr double kBoardMarginMm = 15;  // every circle this far inside the board
+constexpr float kLedRadiance = 2.0f;   // an LED's diffuser: twice the projector's white at 600 mm
+constexpr float kBoardAlbedo = 0.5f;   // matte grey
 constexpr timestamp_us kFirstCycleUs = 1000;
 
 constexpr double kGapMm = 20;  // between the LEDs' bottom row and the circles
@@ -113,8 +113,8 @@ Scene board_scene(const calib::Target& t, const BoardPose& pose) {
     Object board;
     board.name = "calibration board";
     board.albedo = Eigen::Vector3f::Constant(kBoardAlbedo);
-    for (const auto& [x, y] : {std::pair{r.x, r.y}, {r.x + r.width, r.y}, {r.x + r.width, r.y + r.height},
-                               {r.x, r.y + r.height}}) {
+    for (const auto& [x, y] :
+         {std::pair{r.x, r.y}, {r.x + r.width, r.y}, {r.x + r.width, r.y + r.height}, {r.x, r.y + r.height}}) {
         board.vertices.push_back((pose.board_to_camera * Eigen::Vector3d(x, y, 0)).cast<float>());
     }
     board.triangles = {{0, 1, 2}, {0, 2, 3}};
@@ -171,9 +171,10 @@ std::vector<BoardPose> calibration_poses(const calib::Target& target, const rig:
     constexpr double kDeg = std::numbers::pi / 180;
     for (int attempt = 0; static_cast<int>(poses.size()) < n; ++attempt) {
         if (attempt > 200 * n) {
-            throw std::runtime_error(fmt::format("found {} of {} board poses that show the whole target to the camera "
-                                                 "and the projector: the rig cannot see this target",
-                                                 poses.size(), n));
+            throw std::runtime_error(
+                fmt::format("found {} of {} board poses that show the whole target to the camera "
+                            "and the projector: the rig cannot see this target",
+                            poses.size(), n));
         }
         // The middle of the board's circle area on the projector's ray through the grid's centre.
         const int k = static_cast<int>(poses.size());
@@ -217,12 +218,12 @@ std::vector<BoardPose> calibration_poses(const calib::Target& target, const rig:
     return poses;
 }
 
-CalibrationViewTruth simulate_calibration_view(const calib::Target& target, const rig::Rig& rig,
-                                               const BoardPose& pose, const SimulationOptions& options,
-                                               const std::filesystem::path& path) {
+CalibrationViewTruth simulate_calibration_view(const calib::Target& target, const rig::Rig& rig, const BoardPose& pose,
+                                               const SimulationOptions& options, const std::filesystem::path& path) {
     options.sensor.check();
     if (!(options.duration_s > 0) || options.duration_s > 60) {
-        throw std::invalid_argument(fmt::format("duration {} s: expected more than 0 and at most 60", options.duration_s));
+        throw std::invalid_argument(
+            fmt::format("duration {} s: expected more than 0 and at most 60", options.duration_s));
     }
     if (options.samples_per_side < 1 || options.samples_per_side > 8) {
         throw std::invalid_argument(fmt::format("samples per side {}: expected 1 to 8", options.samples_per_side));

@@ -225,7 +225,8 @@ TEST_F(RigFiles, RigsThatCannotBeAreRefusedByName) {
         EXPECT_NE(std::string(e.what()).find("huge.yaml"), std::string::npos) << e.what();
     }
     // A size beyond int's range is refused before it is converted (the fuzz target, under UBSan).
-    std::ofstream(path("wide.yaml")) << "%YAML:1.0\n---\nimg_shape: [ 1.3e21, 640. ]\ncam_K: [800, 0, 320, 0, 800, 240, 0, 0, 1]\n";
+    std::ofstream(path("wide.yaml"))
+        << "%YAML:1.0\n---\nimg_shape: [ 1.3e21, 640. ]\ncam_K: [800, 0, 320, 0, 800, 240, 0, 0, 1]\n";
     try {
         static_cast<void>(load_rig(path("wide.yaml")));
         FAIL();

@@ -1,8 +1,9 @@
 #pragma once
 // The calibration target, as the paper's authors built it: a flat board with a symmetric grid of LEDs, and beside
 // them (below, on a blank part of the board) the projector's own grid of circles. Beside, not among: a pixel that saw
-// a bright LED is still bright-adapted when the circles come, and fires no event for them. Both blink, one after the other, locked to the projector's trigger, so
-// that a recording tells the two grids apart by time alone and static texture and noise drop out:
+// a bright LED is still bright-adapted when the circles come, and fires no event for them. Both blink, one after the
+// other, locked to the projector's trigger, so that a recording tells the two grids apart by time alone and static
+// texture and noise drop out:
 //
 //     0          projector_on_us        led_start_us     led_start_us + led_on_us          cycle_us
 //     |-- circles --|-------- dark --------|------- LEDs -------|------------ dark ------------|
@@ -26,9 +27,9 @@ struct Target {
     // below its middle, so that it lands below the LEDs.
     int circle_rows = 5;
     int circle_cols = 8;
-    double circle_pitch = 90;     ///< orthogonal units between circle centres
-    double circle_radius = 20;    ///< orthogonal units
-    double circle_offset_y = 230; ///< of the grid's centre below the DMD's centre, orthogonal units
+    double circle_pitch = 90;      ///< orthogonal units between circle centres
+    double circle_radius = 20;     ///< orthogonal units
+    double circle_offset_y = 230;  ///< of the grid's centre below the DMD's centre, orthogonal units
     // The blink cycle.
     int cycle_us = 2000;
     int projector_on_us = 500;

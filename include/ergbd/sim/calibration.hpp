@@ -56,9 +56,8 @@ CalibrationViewTruth calibration_truth(const calib::Target& target, const rig::R
 
 /// One recording of the target at `pose` (options.duration_s long, events and the projector's trigger edges) in
 /// EVT 2.0 at `path`. Returns the truth.
-CalibrationViewTruth simulate_calibration_view(const calib::Target& target, const rig::Rig& rig,
-                                               const BoardPose& pose, const SimulationOptions& options,
-                                               const std::filesystem::path& path);
+CalibrationViewTruth simulate_calibration_view(const calib::Target& target, const rig::Rig& rig, const BoardPose& pose,
+                                               const SimulationOptions& options, const std::filesystem::path& path);
 
 /// What simulate_calibration_set() wrote.
 struct CalibrationSet {
