@@ -57,11 +57,14 @@ cv::Point2f project(const rig::Intrinsics& k, const Eigen::Vector3d& p) {
 // The circle grid on the DMD: a mirror is on when its centre lies within a circle.
 cv::Mat1b circle_image(const calib::Target& t) {
     cv::Mat1b native(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
-    const std::vector<cv::Point2f> centres = t.circle_points();
-    for (int row = 0; row < pattern::Dmd::kRows; ++row) {
-        for (int col = 0; col < pattern::Dmd::kColumns; ++col) {
-            const pattern::OrthoPoint m = pattern::Dmd::mirror_center(col, row);
-            for (const cv::Point2f& c : centres) {
+    for (const cv::Point2f& c : t.circle_points()) {
+        // Rows are one unit apart, columns two (dmd.hpp): the mirrors around the circle.
+        const int r = static_cast<int>(std::ceil(t.circle_radius)) + 1;
+        for (int row = std::max(0, static_cast<int>(c.y) - r);
+             row <= std::min(pattern::Dmd::kRows - 1, static_cast<int>(c.y) + r); ++row) {
+            for (int col = std::max(0, static_cast<int>(c.x / 2) - r);
+                 col <= std::min(pattern::Dmd::kColumns - 1, static_cast<int>(c.x / 2) + r); ++col) {
+                const pattern::OrthoPoint m = pattern::Dmd::mirror_center(col, row);
                 if (std::hypot(m.x - c.x, m.y - c.y) <= t.circle_radius) native(row, col) = 255;
             }
         }
