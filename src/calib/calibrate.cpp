@@ -466,28 +466,30 @@ cv::Mat3b residual_picture(const Calibration& c) {
     const double worst = std::max(rms(c.camera_residuals, 0, c.camera_residuals.size()),
                                   rms(c.projector_residuals, 0, c.projector_residuals.size()));
     const double half_range = std::max(0.5, std::ceil(3 * worst / 0.25) * 0.25);
-    cv::Mat3b picture(kPanel + 40, 2 * kPanel + 30, cv::Vec3b(255, 255, 255));
+    cv::Mat3b picture(kPanel + 52, 2 * kPanel + 30, cv::Vec3b(255, 255, 255));
     const auto panel = [&](int x0, const std::vector<cv::Point2f>& residuals, const std::string& title, double rms) {
-        const cv::Point centre(x0 + kPanel / 2, 30 + kPanel / 2);
+        cv::Mat3b area = picture(cv::Rect(x0, 30, kPanel, kPanel));  // drawing stops at the panel's edge
+        const cv::Point centre(kPanel / 2, kPanel / 2);
         const double scale = (kPanel / 2) / half_range;
-        cv::rectangle(picture, {x0, 30}, {x0 + kPanel - 1, 30 + kPanel - 1}, {0, 0, 0});
         for (int k = 1; k <= static_cast<int>(std::lround(half_range / 0.1)); ++k) {
-            cv::circle(picture, centre, static_cast<int>(std::lround(0.1 * k * scale)), {200, 200, 200}, 1,
-                       cv::LINE_AA);
+            cv::circle(area, centre, static_cast<int>(std::lround(0.1 * k * scale)), {200, 200, 200}, 1, cv::LINE_AA);
         }
-        cv::line(picture, {x0, centre.y}, {x0 + kPanel - 1, centre.y}, {200, 200, 200});
-        cv::line(picture, {centre.x, 30}, {centre.x, 30 + kPanel - 1}, {200, 200, 200});
+        cv::line(area, {0, centre.y}, {kPanel - 1, centre.y}, {200, 200, 200});
+        cv::line(area, {centre.x, 0}, {centre.x, kPanel - 1}, {200, 200, 200});
         for (const cv::Point2f& r : residuals) {
             const cv::Point p(centre.x + static_cast<int>(std::lround(r.x * scale)),
                               centre.y + static_cast<int>(std::lround(r.y * scale)));
-            cv::circle(picture, p, 1, {180, 60, 20}, cv::FILLED);
+            cv::circle(area, p, 1, {180, 60, 20}, cv::FILLED);
         }
-        cv::putText(picture, fmt::format("{}: RMS {:.3f} px (rings 0.1 px)", title, rms), {x0, 20},
-                    cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+        cv::rectangle(area, {0, 0}, {kPanel - 1, kPanel - 1}, {0, 0, 0});
+        cv::putText(picture, fmt::format("{}: RMS {:.3f} px", title, rms), {x0, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                    {0, 0, 0}, 1, cv::LINE_AA);
     };
-    panel(10, c.camera_residuals, "camera, LEDs", rms(c.camera_residuals, 0, c.camera_residuals.size()));
-    panel(kPanel + 20, c.projector_residuals, "projector, circles through R, T",
+    panel(10, c.camera_residuals, "camera (LEDs)", rms(c.camera_residuals, 0, c.camera_residuals.size()));
+    panel(kPanel + 20, c.projector_residuals, "projector (circles, via R and T)",
           rms(c.projector_residuals, 0, c.projector_residuals.size()));
+    cv::putText(picture, "residuals, measured minus reprojected; rings every 0.1 px", {10, kPanel + 46},
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, {90, 90, 90}, 1, cv::LINE_AA);
     return picture;
 }
 
