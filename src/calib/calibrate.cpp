@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 #include <Eigen/Geometry>
@@ -20,6 +21,7 @@ namespace {
 // and an LED switched on then gives it no ON event at all, so blob pixels fire in a third to all of the cycles;
 // noise fires in a few, a hot pixel in about a tenth.
 constexpr float kFiring = 0.2f;
+constexpr std::size_t kPeriodsKept = 10'000;
 
 cv::Ptr<cv::SimpleBlobDetector> bright_blobs() {
     // On the binary blob mask; the default detector looks for dark blobs (reference/sensing-models.md).
@@ -213,7 +215,8 @@ void BlinkFrames::add(const EventBatch& batch) {
         for (; k < batch.triggers.size() && batch.triggers[k].t <= t; ++k) {
             const EventExtTrigger& e = batch.triggers[k];
             if (e.p != 1) continue;
-            if (last_rise_ >= 0) periods_.push_back(e.t - last_rise_);
+            // The period's median from the first cycles: memory stays bounded however long the recording.
+            if (last_rise_ >= 0 && periods_.size() < kPeriodsKept) periods_.push_back(e.t - last_rise_);
             last_rise_ = e.t;
             ++cycles_;
         }

@@ -43,7 +43,7 @@ public:
     /// The same while the projector's circles were lit.
     [[nodiscard]] cv::Mat1f circles() const { return share(circle_count_); }
     [[nodiscard]] int cycles() const { return cycles_; }
-    /// Median time between rising trigger edges, us (0 with fewer than two).
+    /// Median time between rising trigger edges (over the first 10,000), us; 0 with fewer than two.
     [[nodiscard]] double median_cycle_us() const;
 
 private:
