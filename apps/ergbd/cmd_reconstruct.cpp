@@ -57,6 +57,7 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     }
     reconstruct::ReconstructOptions options;
     if (o.latency_us >= 0) options.latency_us = o.latency_us;
+    options.latency_prior_us = reconstruct::latency_prior_us(recording);
     options.range = {o.min_depth, o.max_depth};
     options.start_us = o.start_us;
     options.end_us = o.end_us;

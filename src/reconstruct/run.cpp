@@ -42,6 +42,19 @@ std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& r
     return out;
 }
 
+double latency_prior_us(const std::filesystem::path& recording) {
+    const auto manifest = recording.parent_path() / "manifest.json";
+    try {
+        if (std::filesystem::exists(manifest)) {
+            std::ifstream in(manifest);
+            return nlohmann::json::parse(in).at("sensor").at("latency_us").get<double>();
+        }
+    } catch (const std::exception&) {
+        // Not a manifest this version understands.
+    }
+    return ReconstructOptions{}.latency_prior_us;
+}
+
 ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recording, const rig::Rig& rig,
                                            std::vector<pattern::Sequence> candidates, const ReconstructOptions& options,
                                            const std::filesystem::path& dir, const OutputOptions& output) {

@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <limits>
 
 #include "ergbd/eval/metrics.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
+#include "ergbd/reconstruct/run.hpp"
 #include "ergbd/sim/simulate.hpp"
+#include "test_support.hpp"
 
 namespace ergbd::reconstruct {
 namespace {
@@ -225,6 +228,24 @@ TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
         EXPECT_GE(m.fill_rate, 0.85) << "latency " << latency;
     }
     EXPECT_NEAR(estimates[1] - estimates[0], 100, 5);
+}
+
+}  // namespace
+}  // namespace ergbd::reconstruct
+
+namespace ergbd::reconstruct {
+namespace {
+
+class LatencyPrior : public test::ScratchDir {};
+
+TEST_F(LatencyPrior, ComesFromTheSimulatorsManifestElseIsAGen3s) {
+    // The ideal preset has no latency: a prior of 200 us is most of a pattern off, and the estimate (which keeps the
+    // prior's whole number of patterns) would put every event one pattern late.
+    EXPECT_DOUBLE_EQ(latency_prior_us(path("recording.raw")), 200.0);
+    std::ofstream(path("manifest.json")) << R"({"sensor": {"latency_us": 0.0}})";
+    EXPECT_DOUBLE_EQ(latency_prior_us(path("recording.raw")), 0.0);
+    std::ofstream(path("manifest.json")) << "not json";
+    EXPECT_DOUBLE_EQ(latency_prior_us(path("recording.raw")), 200.0);
 }
 
 }  // namespace
