@@ -28,3 +28,17 @@ if(ERGBD_BUILD_TESTS)
   set_tests_properties(example_simulate PROPERTIES FIXTURES_SETUP simulated_raw)
   set_tests_properties(example_reconstruct PROPERTIES FIXTURES_REQUIRED simulated_raw)
 endif()
+
+add_executable(calibrate calibrate.cpp)
+target_link_libraries(calibrate PRIVATE ergbd::ergbd)
+target_compile_options(calibrate PRIVATE ${ERGBD_WARNINGS})
+if(ERGBD_BUILD_TESTS)
+  # A small calibration set from the tool, then the example on it: the default rig's 120 mm baseline comes back.
+  add_test(NAME example_calibrate_set COMMAND ergbd simulate --scene calibration --poses 6 --duration 0.02
+                                              --out ${CMAKE_CURRENT_BINARY_DIR}/calibration)
+  add_test(NAME example_calibrate COMMAND calibrate ${CMAKE_CURRENT_BINARY_DIR}/calibration)
+  set_tests_properties(example_calibrate PROPERTIES
+    PASS_REGULAR_EXPRESSION "6 views, RMS camera 0\\.[01][0-9]+ px, projector 0\\.[0-2][0-9]+ px; baseline 1(19\\.[4-9]|20\\.[0-5])[0-9]* mm")
+  set_tests_properties(example_calibrate_set PROPERTIES FIXTURES_SETUP calibration_set)
+  set_tests_properties(example_calibrate PROPERTIES FIXTURES_REQUIRED calibration_set)
+endif()
