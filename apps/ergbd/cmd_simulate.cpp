@@ -45,8 +45,8 @@ void run_simulate_calibration(const SimulateOptions& o, const sim::SimulationOpt
         });
     bar.finish(bar.bar("simulating", 1.0));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    fmt::print("simulated a calibration set: {} poses of the target, {} s each (seed {}, sensor '{}'), in {:.1f} s\n",
-               set.recordings.size(), o.duration_s, o.seed, o.preset, seconds);
+    fmt::print("simulated a calibration set: {} pose{} of the target, {} s each (seed {}, sensor '{}'), in {:.1f} s\n",
+               set.recordings.size(), set.recordings.size() == 1 ? "" : "s", o.duration_s, o.seed, o.preset, seconds);
     fmt::print(
         "  wrote {} to {}, {}, {}\n",
         set.recordings.size() > 1 ? "view_01.raw .. " + set.recordings.back().filename().string() : "view_01.raw",
@@ -55,25 +55,19 @@ void run_simulate_calibration(const SimulateOptions& o, const sim::SimulationOpt
 }
 
 void run_simulate(const SimulateOptions& o) {
-    if (o.scene == "calibration") {
-        sim::SimulationOptions options;
-        options.duration_s = o.duration_s;
-        options.seed = o.seed;
-        options.sensor = sim::SensorModel::preset(o.preset);
-        if (o.off_events) options.sensor.off_events = true;
-        if (o.no_off_events) options.sensor.off_events = false;
-        run_simulate_calibration(o, options, o.rig.empty() ? rig::default_rig() : rig::load_rig(o.rig));
-        return;
-    }
-    const sim::Scene scene = sim::scene_from_argument(o.scene, o.depth_mm);
     const rig::Rig rig = o.rig.empty() ? rig::default_rig() : rig::load_rig(o.rig);
-    const pattern::Sequence seq = pattern::make_sequence(pattern::sequence_spec_from_argument(o.sequence));
     sim::SimulationOptions options;
     options.duration_s = o.duration_s;
     options.seed = o.seed;
     options.sensor = sim::SensorModel::preset(o.preset);
     if (o.off_events) options.sensor.off_events = true;
     if (o.no_off_events) options.sensor.off_events = false;
+    if (o.scene == "calibration") {
+        run_simulate_calibration(o, options, rig);
+        return;
+    }
+    const sim::Scene scene = sim::scene_from_argument(o.scene, o.depth_mm);
+    const pattern::Sequence seq = pattern::make_sequence(pattern::sequence_spec_from_argument(o.sequence));
     options.trigger_jitter_us = o.trigger_jitter_us;
     options.render_step_us = o.render_step_us;
     sim::OutputOptions output;
