@@ -24,6 +24,8 @@ struct CalibrateOptions {
     std::string circles = "5x8";
     double circle_pitch = 90;
     double circle_offset = 230;
+    int cycle_us = 2000;
+    int led_start_us = 1000;
     int min_views = 4;
     std::string truth;
 };
@@ -81,6 +83,12 @@ void run_calibrate(const CalibrateOptions& o) {
     target.led_pitch_mm = o.pitch_mm;
     target.circle_pitch = o.circle_pitch;
     target.circle_offset_y = o.circle_offset;
+    if (o.cycle_us < 2 || o.led_start_us <= 0 || o.led_start_us >= o.cycle_us) {
+        throw std::invalid_argument(fmt::format("--cycle-us {} and --led-start-us {}: expected 0 < LED start < cycle",
+                                                o.cycle_us, o.led_start_us));
+    }
+    target.cycle_us = o.cycle_us;
+    target.led_start_us = o.led_start_us;
 
     std::vector<calib::View> views;
     for (const auto& file : expand(o.recordings)) {
@@ -162,6 +170,11 @@ void add_calibrate_command(CLI::App& app) {
     cmd->add_option("--circle-pitch", o->circle_pitch, "Projected circle pitch, projector units")
         ->capture_default_str();
     cmd->add_option("--circle-offset", o->circle_offset, "The circle grid's centre below the DMD's, projector units")
+        ->capture_default_str();
+    cmd->add_option("--cycle-us", o->cycle_us, "The blink cycle: from one rising trigger edge to the next, us")
+        ->capture_default_str();
+    cmd->add_option("--led-start-us", o->led_start_us,
+                    "Where in the cycle the LEDs' phase begins (before it: the circles'), us")
         ->capture_default_str();
     cmd->add_option("--min-views", o->min_views, "Views with both grids needed")->capture_default_str();
     cmd->add_option("--truth", o->truth, "A rig to compare the result with (a simulated set's rig.yaml)");

@@ -152,6 +152,8 @@ has "calibration not written"; has "view_01.raw: LED grid 7x10 not found"
 run 1 "$ergbd" calibrate "$work/cal/view_01.raw" "$work/cal/view_02.raw" --out "$work/cal/few.yaml"
 has "2 of 2 views have both grids"; has "at least 4"
 run 1 "$ergbd" calibrate "$work/cal" --board 6by10 --out "$work/cal/x.yaml";  has "--board 6by10: expected ROWSxCOLS"
+run 1 "$ergbd" calibrate "$work/cal" --cycle-us 4000 --out "$work/cal/x.yaml"
+has "the trigger's period is 2000 us, the target's cycle 4000 us"
 
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"
