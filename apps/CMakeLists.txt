@@ -9,6 +9,7 @@ add_executable(ergbd
   ergbd/cmd_reconstruct.cpp
   ergbd/cmd_compare.cpp
   ergbd/cmd_calibrate.cpp
+  ergbd/cmd_calibrate_colour.cpp
   ergbd/cmd_evaluate.cpp
 )
 target_link_libraries(ergbd PRIVATE ergbd::ergbd CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 # The ergbd library: everything the command-line tool does, usable from C++.
 add_library(ergbd_lib
   calib/calibrate.cpp
+  calib/colour.cpp
   calib/target.cpp
   colour/response.cpp
   compare/compare.cpp

@@ -16,6 +16,7 @@ void add_reconstruct_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
+void add_calibrate_colour_command(CLI::App& app);
 
 /// Thrown by a subcommand that has printed its own report and must end the program with this code.
 struct ExitCode {

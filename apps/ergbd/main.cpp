@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
     ergbd::cli::add_evaluate_command(app);
     ergbd::cli::add_compare_command(app);
     ergbd::cli::add_calibrate_command(app);
+    ergbd::cli::add_calibrate_colour_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

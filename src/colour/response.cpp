@@ -1,8 +1,45 @@
 #include "ergbd/colour/response.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace ergbd::colour {
+
+Features features(const PixelAnswer& p) {
+    Features f{};
+    for (std::size_t c = 0; c < 3; ++c) {
+        const ChannelAnswer& a = p.channel[c];
+        double* const out = f.data() + c * kFeaturesPerChannel;
+        out[0] = a.on == 1 ? 1 : 0;
+        out[1] = a.on == 2 ? 1 : 0;
+        out[2] = a.on >= 3 ? 1 : 0;
+        if (a.on > 0) {
+            const double delay = std::min(1000.0, static_cast<double>(a.first_on_us)) / 500.0;
+            out[3] = delay;
+            out[4] = delay * delay;
+        }
+        out[5] = a.off > 0 ? 1 : 0;
+    }
+    f[kFeatures - 1] = 1;
+    return f;
+}
+
+std::array<float, 3> Response::rgb(const PixelAnswer& p) const {
+    std::array<float, 3> out{};
+    if (matrix) {
+        const Features f = features(p);
+        for (std::size_t c = 0; c < 3; ++c) {
+            double s = 0;
+            for (std::size_t j = 0; j < f.size(); ++j) s += (*matrix)[c][j] * f[j];
+            out[c] = static_cast<float>(srgb_to_linear(std::clamp(s, 0.0, 1.0)));
+        }
+        return out;
+    }
+    for (std::size_t c = 0; c < 3; ++c) {
+        out[c] = static_cast<float>(std::min(1.0, gain[c] * strength(p.channel[c])));
+    }
+    return out;
+}
 
 Response Response::white_reference(const std::vector<PixelAnswer>& white) {
     Response r;
@@ -13,6 +50,25 @@ Response Response::white_reference(const std::vector<PixelAnswer>& white) {
         r.gain[c] = static_cast<double>(white.size()) / sum;
     }
     return r;
+}
+
+double srgb_to_linear(double v) {
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
+
+double linear_to_srgb(double v) {
+    v = std::clamp(v, 0.0, 1.0);
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+}
+
+const std::array<std::array<int, 3>, 24>& colorchecker_srgb() {
+    static const std::array<std::array<int, 3>, 24> kPatches{{
+        {115, 82, 68},   {194, 150, 130}, {98, 122, 157},  {87, 108, 67},   {133, 128, 177}, {103, 189, 170},
+        {214, 126, 44},  {80, 91, 166},   {193, 90, 99},   {94, 60, 108},   {157, 188, 64},  {224, 163, 46},
+        {56, 61, 150},   {70, 148, 73},   {175, 54, 60},   {231, 199, 31},  {187, 86, 149},  {8, 133, 161},
+        {243, 243, 242}, {200, 200, 200}, {160, 160, 160}, {122, 122, 121}, {85, 85, 85},    {52, 52, 52},
+    }};
+    return kPatches;
 }
 
 }  // namespace ergbd::colour

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "ergbd/colour/response.hpp"
 #include "ergbd/frames/images.hpp"
 #include "ergbd/io/errors.hpp"
 
@@ -135,10 +136,7 @@ DepthMetrics compare_depth(const GroundTruth& gt, const cv::Mat1f& estimate) {
 }
 
 cv::Vec3d srgb_to_lab(const cv::Vec3d& rgb255) {
-    const auto linear = [](double c) {
-        c /= 255.0;
-        return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
-    };
+    const auto linear = [](double c) { return colour::srgb_to_linear(c / 255.0); };
     const double r = linear(rgb255[0]), g = linear(rgb255[1]), b = linear(rgb255[2]);
     // sRGB to XYZ (D65), then to L*a*b* with the D65 white.
     const double X = 0.4124564 * r + 0.3575761 * g + 0.1804375 * b;

@@ -11,6 +11,7 @@ namespace ergbd::frames {
 ScanAccumulator::ScanAccumulator(tag::Tagger& tagger, FrameOptions options)
     : tagger_(tagger),
       options_(options),
+      response_(options.colour.value_or(tagger.rig().colour)),
       width_(tagger.rig().camera.width),
       height_(tagger.rig().camera.height),
       pixels_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_)) {
@@ -90,9 +91,12 @@ void ScanAccumulator::close_scan() {
     weight.assign(n, 0);
     // Every pass goes through the pixels in raster order: the scan state is 32 bytes a pixel, and the neighbours a
     // vote reads are then in cache (in event order every pixel would be a cache miss).
+    const bool give_answers = static_cast<bool>(options_.on_scan_answers);
+    if (give_answers) answers_.resize(n);
     for (std::uint32_t i = 0; i < n; ++i) {
         const PixelScan& px = pixels_[i];
         colour[i] = {-1, -1, -1};
+        if (give_answers) answers_[i] = px.scan == scan_ ? px.answer : colour::PixelAnswer{};
         if (px.scan != scan_) continue;
         std::size_t b = 0;
         for (std::size_t s = 1; s < px.k.size(); ++s) {
@@ -109,10 +113,11 @@ void ScanAccumulator::close_scan() {
             }
         }
         if (px.answer.any()) {
-            const auto rgb = options_.colour.rgb(px.answer);
+            const auto rgb = response_.rgb(px.answer);
             colour[i] = {rgb[0], rgb[1], rgb[2]};
         }
     }
+    if (give_answers) options_.on_scan_answers(scan_, answers_);
 
     {
         // A pixel's pattern by the vote of its neighbours: a line's column, three rows up and down (a line is lit

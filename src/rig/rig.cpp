@@ -186,6 +186,16 @@ void save_rig(const Rig& rig, const std::filesystem::path& path) {
     fs << "R" << R << "T" << T;
     fs << "led_power_rgb" << std::vector<double>(rig.led_power.begin(), rig.led_power.end());
     fs << "sensor_response_rgb" << std::vector<double>(rig.sensor_response.begin(), rig.sensor_response.end());
+    fs << "colour_gain_rgb" << std::vector<double>(rig.colour.gain.begin(), rig.colour.gain.end());
+    if (rig.colour.matrix) {
+        cv::Mat m(3, colour::kFeatures, CV_64F);
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < colour::kFeatures; ++c) {
+                m.at<double>(r, c) = (*rig.colour.matrix)[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+            }
+        }
+        fs << "colour_matrix" << m;
+    }
 }
 
 Rig load_rig(const std::filesystem::path& path) {
@@ -222,6 +232,20 @@ Rig load_rig(const std::filesystem::path& path) {
     if (const auto v = numbers(fs["led_power_rgb"], file); v.size() == 3) rig.led_power = {v[0], v[1], v[2]};
     if (const auto v = numbers(fs["sensor_response_rgb"], file); v.size() == 3)
         rig.sensor_response = {v[0], v[1], v[2]};
+    if (const auto v = numbers(fs["colour_gain_rgb"], file); v.size() == 3) rig.colour.gain = {v[0], v[1], v[2]};
+    if (!fs["colour_matrix"].empty()) {
+        const auto v = numbers(fs["colour_matrix"], file);
+        if (v.size() != 3 * colour::kFeatures ||
+            !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); })) {
+            throw std::runtime_error(
+                fmt::format("{}: 'colour_matrix' holds {} numbers: expected 3 x {} finite ones "
+                            "(as ergbd calibrate-color writes)",
+                            file, v.size(), colour::kFeatures));
+        }
+        std::array<colour::Features, 3> m{};
+        for (std::size_t i = 0; i < v.size(); ++i) m[i / colour::kFeatures][i % colour::kFeatures] = v[i];
+        rig.colour.matrix = m;
+    }
     check_rig(rig, file);
     return rig;
 }

@@ -13,6 +13,8 @@
 #include <assimp/Importer.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ergbd/colour/response.hpp"
+
 namespace ergbd::sim {
 namespace {
 
@@ -187,21 +189,10 @@ Object make_cylinder(const std::string& name, const Eigen::Vector3d& base, const
     return o;
 }
 
-const std::array<std::array<int, 3>, 24>& colorchecker_srgb() {
-    static const std::array<std::array<int, 3>, 24> kPatches{{
-        {115, 82, 68},   {194, 150, 130}, {98, 122, 157},  {87, 108, 67},   {133, 128, 177}, {103, 189, 170},
-        {214, 126, 44},  {80, 91, 166},   {193, 90, 99},   {94, 60, 108},   {157, 188, 64},  {224, 163, 46},
-        {56, 61, 150},   {70, 148, 73},   {175, 54, 60},   {231, 199, 31},  {187, 86, 149},  {8, 133, 161},
-        {243, 243, 242}, {200, 200, 200}, {160, 160, 160}, {122, 122, 121}, {85, 85, 85},    {52, 52, 52},
-    }};
-    return kPatches;
-}
-
 Eigen::Vector3f srgb_to_linear(const std::array<int, 3>& srgb) {
     Eigen::Vector3f out;
     for (int c = 0; c < 3; ++c) {
-        const double v = srgb[static_cast<std::size_t>(c)] / 255.0;
-        out[c] = static_cast<float>(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
+        out[c] = static_cast<float>(colour::srgb_to_linear(srgb[static_cast<std::size_t>(c)] / 255.0));
     }
     return out;
 }
@@ -209,8 +200,7 @@ Eigen::Vector3f srgb_to_linear(const std::array<int, 3>& srgb) {
 std::array<int, 3> linear_to_srgb(const Eigen::Vector3f& linear) {
     std::array<int, 3> out{};
     for (int c = 0; c < 3; ++c) {
-        const double v = std::clamp(static_cast<double>(linear[c]), 0.0, 1.0);
-        const double s = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+        const double s = colour::linear_to_srgb(static_cast<double>(linear[c]));
         out[static_cast<std::size_t>(c)] = static_cast<int>(std::lround(255 * s));
     }
     return out;
@@ -289,7 +279,7 @@ Scene builtin_scene(const std::string& name, double depth_mm) {
         // The chart: 4 rows of 6 patches, 40 mm pitch, on a dark board.
         scene.objects.push_back(
             make_plane("board", {0, 0, depth_mm + 1}, toward_camera, 300, 210, {0.03f, 0.03f, 0.03f}));
-        const auto& patches = colorchecker_srgb();
+        const auto& patches = colour::colorchecker_srgb();
         for (int i = 0; i < 24; ++i) {
             const double x = (i % 6 - 2.5) * 40.0;
             const double y = (i / 6 - 1.5) * 40.0;
@@ -322,7 +312,7 @@ Scene builtin_scene(const std::string& name, double depth_mm) {
         const double chart_bottom = table_y - 5;
         scene.objects.push_back(make_plane("chart", {120, chart_bottom - 45, depth_mm - 20}, toward_camera, 140, 96,
                                            {0.03f, 0.03f, 0.03f}));
-        const auto& patches = colorchecker_srgb();
+        const auto& patches = colour::colorchecker_srgb();
         for (int i = 0; i < 24; ++i) {
             const double x = 120 + (i % 6 - 2.5) * 22.0;
             const double y = chart_bottom - 45 + (i / 6 - 1.5) * 22.0;

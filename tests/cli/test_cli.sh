@@ -155,5 +155,22 @@ run 1 "$ergbd" calibrate "$work/cal" --board 6by10 --out "$work/cal/x.yaml";  ha
 run 1 "$ergbd" calibrate "$work/cal" --cycle-us 4000 --out "$work/cal/x.yaml"
 has "the trigger's period is 2000 us, the target's cycle 4000 us"
 
+# Colour calibration: a simulated chart fitted and checked; the calibrated rig reconstructs; bad input writes nothing.
+run 0 "$ergbd" calibrate-color --help;  has "--chart"; has "--truth"; has "simulate --scene colorchecker"
+run 0 "$ergbd" simulate --scene colorchecker --sequence M4L23 --duration 0.06 --out "$work/chart"
+run 0 "$ergbd" calibrate-color "$work/chart/recording.raw" --rig "$work/chart/rig.yaml" --out "$work/chart/colour.yaml"
+has "dark skin"; has "dE before"; has "mean CIEDE2000"; has "colour_chart.png"
+grep -q "colour_matrix" "$work/chart/colour.yaml" || fail "calibrate-color wrote no colour_matrix"
+[[ -f "$work/chart/colour_chart.png" ]] || fail "calibrate-color wrote no chart picture"
+run 0 "$ergbd" reconstruct "$work/chart/recording.raw" --rig "$work/chart/colour.yaml" --out "$work/chart/rec"
+run 1 "$ergbd" calibrate-color "$work/chart/recording.raw" --rig "$work/chart/rig.yaml" --out "$work/x.yaml" \
+  --chart 1,2,3;  has "--chart 1,2,3: expected eight numbers"
+run 1 "$ergbd" calibrate-color "$work/faery.csv" --rig "$work/chart/rig.yaml" --out "$work/x.yaml"
+has "where is the chart?"
+run 0 "$ergbd" simulate --scene colorchecker --sequence M2L23 --duration 0.03 --out "$work/nocolour"
+run 1 "$ergbd" calibrate-color "$work/nocolour/recording.raw" --rig "$work/nocolour/rig.yaml" --out "$work/x.yaml"
+has "colour calibration not written: patch 1 (dark skin) answered the colour patterns 0 times"
+[[ ! -e "$work/x.yaml" ]] || fail "a failed colour calibration wrote its file"
+
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

@@ -72,6 +72,46 @@ TEST_F(RigFiles, SaveThenLoadGivesTheSameRig) {
     const Rig back = load_rig(path("rig.yaml"));
     expect_same_geometry(back, rig, 1e-12);
     EXPECT_EQ(back.led_power, rig.led_power);
+    EXPECT_FALSE(back.colour.matrix.has_value());
+}
+
+TEST_F(RigFiles, AFittedColourResponseComesBackAndGivesTheColourItEncodes) {
+    Rig rig = default_rig();
+    rig.colour.gain = {0.4, 0.5, 0.6};
+    // sRGB red = 0.1 + 0.5 x (one ON event to red); green = 0.3 x (red's first delay, in 500 us); blue = 0.2 constant.
+    std::array<colour::Features, 3> m{};
+    m[0][0] = 0.5;
+    m[0][colour::kFeatures - 1] = 0.1;
+    m[1][3] = 0.3;
+    m[2][colour::kFeatures - 1] = 0.2;
+    rig.colour.matrix = m;
+    save_rig(rig, path("rig.yaml"));
+    const Rig back = load_rig(path("rig.yaml"));
+    EXPECT_EQ(back.colour.gain, rig.colour.gain);
+    ASSERT_TRUE(back.colour.matrix.has_value());
+    EXPECT_EQ(*back.colour.matrix, m);
+    colour::PixelAnswer a;
+    a.add(0, true, 250);  // one ON event to red, 250 us after the onset
+    const auto rgb = back.colour.rgb(a);
+    EXPECT_NEAR(rgb[0], colour::srgb_to_linear(0.6), 1e-6);
+    EXPECT_NEAR(rgb[1], colour::srgb_to_linear(0.15), 1e-6);
+    EXPECT_NEAR(rgb[2], colour::srgb_to_linear(0.2), 1e-6);
+
+    std::string text;
+    {
+        std::ifstream in(path("rig.yaml"));
+        text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    std::ofstream(path("spoilt.yaml")) << text.substr(0, text.find("colour_matrix"))
+                                       << "colour_matrix: !!opencv-matrix\n"
+                                          "   rows: 1\n   cols: 2\n   dt: d\n   data: [ 1., 2. ]\n";
+    try {
+        static_cast<void>(load_rig(path("spoilt.yaml")));
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("'colour_matrix' holds 2 numbers: expected 3 x 19"), std::string::npos)
+            << e.what();
+    }
 }
 
 TEST_F(RigFiles, CentimetreFilesAreScaledToMillimetres) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace ergbd::colour {
@@ -35,27 +36,43 @@ struct PixelAnswer {
     }
 };
 
-/// Answers to linear RGB (0..1): per channel the pixel's ON events to that channel's pattern, times a gain that a
-/// white reference sets (a white surface gives 1 in every channel). The default gains are the default simulated
-/// sensor's: a white surface at 0.6 m answers a colour pattern with about two ON events.
+/// The answers a fitted response reads, per channel: one, two, or three or more ON events (none is the baseline),
+/// the first ON event's delay and its square (in units of 500 us, clipped at 1 ms; 0 without an ON event), and
+/// whether there was an OFF event; then a constant.
+inline constexpr int kFeaturesPerChannel = 6;
+inline constexpr int kFeatures = 3 * kFeaturesPerChannel + 1;
+using Features = std::array<double, kFeatures>;
+[[nodiscard]] Features features(const PixelAnswer& p);
+
+/// Answers to linear RGB (0..1), in one of two ways.
 ///
-/// What this can and cannot do: a log pixel with a refractory reset answers a bright step with one to three events
-/// whatever its size, and its first event's delay carries the intensity only where the light is dim (tens of
-/// microseconds against a jitter of ~50 us). So one scan gives a coarse colour; averaging scans refines it; a
-/// response fitted on a colour checker (the calibration issue) replaces this one.
+/// Gains (the default): per channel the pixel's ON events to that channel's pattern, times a gain that a white
+/// reference sets (a white surface gives 1 in every channel). The default gains are the default simulated sensor's:
+/// a white surface at 0.6 m answers a colour pattern with about two ON events.
+///
+/// Fitted (calib/colour.hpp, from a recording of a colour checker): sRGB = matrix x features(answer), clipped to
+/// 0..1, then linearised. Each output channel reads every channel's answers: a per-channel response and the colour
+/// correction in one least-squares fit, in sRGB because that is where colour error is measured. It learns what a
+/// count cannot say alone: a log pixel with a refractory reset answers a bright step with one to three events
+/// whatever its size (a dimmer surface, with a slower photoreceptor, can give more), the first event comes later
+/// the dimmer the light, and with R, G and B back to back a channel darker than the one before gives nothing.
 struct Response {
     std::array<double, 3> gain{0.5, 0.5, 0.5};
+    std::optional<std::array<Features, 3>> matrix;  ///< rows: R, G, B (sRGB 0..1)
+
     /// The strength of one channel's answer, before the gain.
     [[nodiscard]] static double strength(const ChannelAnswer& a) { return static_cast<double>(a.on); }
-    [[nodiscard]] std::array<float, 3> rgb(const PixelAnswer& p) const {
-        std::array<float, 3> out{};
-        for (std::size_t c = 0; c < 3; ++c) {
-            out[c] = static_cast<float>(std::min(1.0, gain[c] * strength(p.channel[c])));
-        }
-        return out;
-    }
+    [[nodiscard]] std::array<float, 3> rgb(const PixelAnswer& p) const;
     /// Gains from the answers of pixels that see a white surface: each channel's mean strength becomes 1.
     static Response white_reference(const std::vector<PixelAnswer>& white);
 };
+
+/// sRGB (0..1) to linear and back (IEC 61966-2-1).
+[[nodiscard]] double srgb_to_linear(double v);
+[[nodiscard]] double linear_to_srgb(double v);
+
+/// The 24 patches of an X-Rite ColorChecker Classic as 8-bit sRGB (R, G, B), row by row from dark skin to black
+/// (X-Rite's values for charts made after November 2014).
+const std::array<std::array<int, 3>, 24>& colorchecker_srgb();
 
 }  // namespace ergbd::colour

@@ -15,6 +15,8 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -28,7 +30,9 @@ namespace ergbd::frames {
 struct FrameOptions {
     bool subpixel = true;
     int average_scans = 1;  ///< each frame averages this many consecutive scans (depth: median, colour: mean)
-    colour::Response colour;
+    std::optional<colour::Response> colour;  ///< else the rig's
+    /// Called as each scan closes with every pixel's answers to the colour patterns (calib/colour.hpp fits on them).
+    std::function<void(std::int32_t scan, const std::vector<colour::PixelAnswer>& answers)> on_scan_answers;
 };
 
 struct Frame {
@@ -87,6 +91,8 @@ private:
 
     tag::Tagger& tagger_;
     FrameOptions options_;
+    colour::Response response_;
+    std::vector<colour::PixelAnswer> answers_;  // with on_scan_answers
     int width_ = 0, height_ = 0;
     std::vector<PixelScan> pixels_;
     std::int32_t scan_ = -1;

@@ -13,6 +13,8 @@
 
 #include <Eigen/Core>
 
+#include "ergbd/colour/response.hpp"
+
 namespace ergbd::rig {
 
 struct Intrinsics {
@@ -38,6 +40,8 @@ struct Rig {
     /// Relative optical power of the red, green and blue LEDs, and the monochrome sensor's response to each.
     std::array<double, 3> led_power{1.0, 1.0, 1.0};
     std::array<double, 3> sensor_response{1.0, 1.0, 1.0};
+    /// How a pixel's answers to the colour patterns become colour (`ergbd calibrate-color` fits it).
+    colour::Response colour;
 
     /// The projector's centre in the camera frame.
     [[nodiscard]] Eigen::Vector3d projector_center() const { return -R.transpose() * T; }
@@ -50,7 +54,8 @@ struct Rig {
 Rig default_rig();
 
 /// Writes OpenCV FileStorage YAML with the keys other structured-light tools use: cam_K, cam_kc, proj_K, proj_kc,
-/// R, T, cam_size, proj_size, units (mm), plus the LED and sensor figures.
+/// R, T, cam_size, proj_size, units (mm), plus the LED and sensor figures and the colour response (colour_gain_rgb,
+/// and colour_matrix if one was fitted).
 void save_rig(const Rig& rig, const std::filesystem::path& path);
 /// Reads what save_rig() writes, and ESL's calib.yaml (the same keys; sizes as img_shape and proj_shape in
 /// [rows, cols]; T in centimetres). Throws FileError / std::runtime_error naming the file and the missing key.

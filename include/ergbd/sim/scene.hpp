@@ -82,8 +82,6 @@ Object make_sphere(const std::string& name, const Eigen::Vector3d& center, doubl
 Object make_cylinder(const std::string& name, const Eigen::Vector3d& base, const Eigen::Vector3d& axis, double radius,
                      double height, const Eigen::Vector3f& albedo, int segments = 128);
 
-/// The 24 patches of the classic X-Rite ColorChecker as published in sRGB (8-bit), row by row.
-const std::array<std::array<int, 3>, 24>& colorchecker_srgb();
 /// sRGB (8-bit) to linear reflectance, and back.
 Eigen::Vector3f srgb_to_linear(const std::array<int, 3>& srgb);
 std::array<int, 3> linear_to_srgb(const Eigen::Vector3f& linear);

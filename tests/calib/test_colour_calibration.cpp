@@ -1,0 +1,144 @@
+// Colour calibration: the chart's geometry, and the fitted response on simulated charts against X-Rite's values.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "ergbd/calib/calibrate.hpp"
+#include "ergbd/calib/colour.hpp"
+#include "ergbd/sim/output.hpp"
+#include "ergbd/sim/scene.hpp"
+
+namespace ergbd::calib {
+namespace {
+
+TEST(ColourChart, CornersPutEveryPatchWhereAFrontalChartHasIt) {
+    // A chart seen square on: patch centres 50 px apart from (100, 100).
+    const auto chart = chart_from_corners({cv::Point2d(100, 100), {350, 100}, {350, 250}, {100, 250}}, {640, 480}, 15);
+    ASSERT_EQ(chart.size(), 24u);
+    for (std::size_t p = 0; p < 24; ++p) {
+        ASSERT_EQ(chart[p].pixels.size(), 225u);
+        cv::Point2d mean(0, 0);
+        for (const auto& q : chart[p].pixels) mean += cv::Point2d(q.x, q.y);
+        mean /= 225.0;
+        EXPECT_NEAR(mean.x, 100 + 50.0 * static_cast<double>(p % 6), 0.51) << p;
+        EXPECT_NEAR(mean.y, 100 + 50.0 * static_cast<double>(p / 6), 0.51) << p;
+        const auto& ref = colour::colorchecker_srgb()[p];
+        EXPECT_EQ(chart[p].colour, cv::Vec3b(static_cast<std::uint8_t>(ref[2]), static_cast<std::uint8_t>(ref[1]),
+                                             static_cast<std::uint8_t>(ref[0])));
+    }
+    // Seen at a slant, the patches follow the perspective: the chart's centre is where the diagonals of the corner
+    // patches' quadrilateral cross, and also where those of the four patches around the centre cross (a projective
+    // map keeps both), not at the corners' average.
+    const std::array<cv::Point2d, 4> corners{cv::Point2d(100, 100), {400, 60}, {400, 300}, {100, 260}};
+    const auto slanted = chart_from_corners(corners, {640, 480}, 5);
+    const auto centre = [&](std::size_t p) {
+        cv::Point2d m(0, 0);
+        for (const auto& q : slanted[p].pixels) m += cv::Point2d(q.x, q.y);
+        return m / static_cast<double>(slanted[p].pixels.size());
+    };
+    const auto crossing = [](cv::Point2d a, cv::Point2d b, cv::Point2d c, cv::Point2d d) {  // of lines ac and bd
+        const cv::Point2d r = c - a, s = d - b;
+        return a + r * ((b - a).cross(s) / r.cross(s));
+    };
+    const cv::Point2d outer = crossing(corners[0], corners[1], corners[2], corners[3]);
+    const cv::Point2d inner = crossing(centre(8), centre(9), centre(15), centre(14));
+    EXPECT_LT(cv::norm(outer - inner), 1.0) << outer << " " << inner;
+    EXPECT_GT(cv::norm(outer - cv::Point2d(250, 180)), 10.0);  // the right side is nearer: not the average
+}
+
+TEST(ColourChart, CornersOutOfOrderOrAPatchOffTheImageAreRefused) {
+    const auto refused = [](std::array<cv::Point2d, 4> corners, int side, const std::string& expected) {
+        try {
+            (void)chart_from_corners(corners, {640, 480}, side);
+            ADD_FAILURE() << "accepted";
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+        }
+    };
+    refused({cv::Point2d(100, 100), {100, 250}, {350, 250}, {350, 100}}, 15, "clockwise");  // anticlockwise
+    refused({cv::Point2d(100, 100), {350, 250}, {350, 100}, {100, 250}}, 15, "clockwise");  // crossed
+    refused({cv::Point2d(5, 100), {350, 100}, {350, 250}, {5, 250}}, 15, "leaves the 640 x 480 image");
+    refused({cv::Point2d(100, 100), {110, 100}, {110, 104}, {100, 104}}, 15, "too little");
+}
+
+// Two simulated recordings of the chart (default conditions, M4L23, different seeds): fit on one, check on the other.
+class SimulatedCharts : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
+                                         ("ergbd_test_colour_charts_" + std::to_string(getpid())));
+        std::filesystem::remove_all(*dir_);
+        try {
+            const auto sequence = pattern::make_sequence(pattern::parse_sequence_name("M4L23"));
+            for (std::uint64_t seed : {1, 2}) {
+                sim::SimulationOptions o;
+                o.duration_s = 0.12;  // 6 scans
+                o.seed = seed;
+                sim::simulate_to_directory(sim::builtin_scene("colorchecker"), rig::default_rig(), sequence, o,
+                                           *dir_ / fmt::format("seed{}", seed));
+            }
+        } catch (const std::exception& e) {
+            setup_error_ = e.what();
+        }
+    }
+    void SetUp() override { ASSERT_TRUE(setup_error_.empty()) << setup_error_; }
+    static void TearDownTestSuite() {
+        std::filesystem::remove_all(*dir_);
+        delete dir_;
+    }
+    static std::filesystem::path recording(int seed) { return *dir_ / fmt::format("seed{}", seed) / "recording.raw"; }
+    static std::filesystem::path* dir_;
+    static std::string setup_error_;
+};
+std::filesystem::path* SimulatedCharts::dir_ = nullptr;
+std::string SimulatedCharts::setup_error_;
+
+std::vector<pattern::Sequence> m4l23() {
+    return {pattern::make_sequence(pattern::parse_sequence_name("M4L23"))};
+}
+reconstruct::ReconstructOptions simulated() {
+    reconstruct::ReconstructOptions o;
+    o.latency_prior_us = 197;  // the default sensor's
+    return o;
+}
+
+TEST_F(SimulatedCharts, TheFittedResponseBringsTheChartsColoursCloserOnAnotherRecording) {
+    const auto chart = chart_from_ground_truth(*dir_ / "seed1");
+    ColourCalibrationOptions options;
+    options.reconstruct = simulated();
+    const ColourCalibration fit = calibrate_colour(recording(1), rig::default_rig(), m4l23(), chart, options);
+    ASSERT_TRUE(fit.response.matrix.has_value());
+    EXPECT_GE(fit.scans, 5u);
+
+    rig::Rig calibrated = rig::default_rig();
+    calibrated.colour = fit.response;
+    const auto other_chart = chart_from_ground_truth(*dir_ / "seed2");
+    const ColourCheck before = check_colour(recording(2), rig::default_rig(), m4l23(), other_chart, simulated());
+    const ColourCheck after = check_colour(recording(2), calibrated, m4l23(), other_chart, simulated());
+    ASSERT_EQ(after.patches.size(), 24u);
+    // Against X-Rite's values (measured: 26.4 -> 9.2 CIEDE2000, 9.3 -> 17.4 dB).
+    EXPECT_LT(after.mean_delta_e, 0.5 * before.mean_delta_e);
+    EXPECT_LT(after.mean_delta_e, 12.0);
+    EXPECT_GT(after.psnr_db, before.psnr_db + 5.0);
+    EXPECT_GT(after.psnr_db, 16.0);
+}
+
+TEST_F(SimulatedCharts, AChartTheColourPatternsNeverLitIsRefusedByPatch) {
+    // The chart's pixels from the ground truth, moved off the board into a corner the projector does not reach.
+    auto chart = chart_from_ground_truth(*dir_ / "seed1");
+    for (auto& q : chart[0].pixels) q = {q.x % 8, q.y % 8};
+    ColourCalibrationOptions options;
+    options.reconstruct = simulated();
+    try {
+        (void)calibrate_colour(recording(1), rig::default_rig(), m4l23(), chart, options);
+        ADD_FAILURE() << "calibrated";
+    } catch (const CalibrationError& e) {
+        EXPECT_NE(std::string(e.what()).find("patch 1 (dark skin)"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace ergbd::calib
