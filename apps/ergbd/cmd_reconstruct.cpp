@@ -30,6 +30,7 @@ struct ReconstructCliOptions {
     double rate_hz = 0;
     int tolerance_us = 5;
     bool no_subpixel = false;
+    bool raw = false;
     bool every_frame = false;
 };
 
@@ -64,6 +65,7 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     options.frames.average_scans = o.average;
     options.rate_hz = o.rate_hz;
     options.frames.subpixel = !o.no_subpixel;
+    options.frames.raw = o.raw;
     options.sequencer.tolerance_us = o.tolerance_us;
     reconstruct::OutputOptions output;
     output.every_frame = o.every_frame;
@@ -170,6 +172,9 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("--max-depth", o->max_depth, "Farthest depth kept, mm")->capture_default_str();
     cmd->add_option("--tolerance-us", o->tolerance_us, "On trigger pulse widths and times")->capture_default_str();
     cmd->add_flag("--no-subpixel", o->no_subpixel, "One depth per line or dot instead of the sub-pixel refinement");
+    cmd->add_flag("--raw", o->raw,
+                  "The paper's frames: each pixel's depth from its own events alone (no votes of its neighbours, "
+                  "sub-pixel refinement or filters); several times faster");
     cmd->add_flag("--every-frame", o->every_frame, "Write every frame into frames/");
     cmd->callback([o] { run_reconstruct(*o); });
 }

@@ -119,7 +119,7 @@ void ScanAccumulator::close_scan() {
     }
     if (give_answers) options_.on_scan_answers(scan_, answers_);
 
-    {
+    if (!options_.raw) {
         // A pixel's pattern by the vote of its neighbours: a line's column, three rows up and down (a line is lit
         // along the column), or a dot's 3 x 3 pixels. A late or early event (jitter, a dim pixel's slow
         // photoreceptor) names the pattern before or after, and its neighbours outvote it.
@@ -175,7 +175,7 @@ void ScanAccumulator::close_scan() {
         best.swap(voted);
     }
 
-    if (options_.subpixel) {
+    if (options_.subpixel && !options_.raw) {
         // Runs of pixels on one line along each camera row; a run's centroid and the neighbouring runs' give each
         // pixel its own projector x.
         struct Run {
@@ -246,7 +246,7 @@ void ScanAccumulator::close_scan() {
         points[i] = {p.x(), p.y(), p.z()};
         temporal[i] = patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
     }
-    r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2);
+    if (!options_.raw) r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2);
     stats_.rejected += r.rejected;
     stats_.isolated += r.isolated;
     ++stats_.scans;

@@ -129,6 +129,24 @@ TEST_F(Plane, SubpixelRefinementCutsTheRmseByAtLeastThirtyPercent) {
     EXPECT_LE(refined.rmse_mm, 0.7 * plain.rmse_mm) << refined.rmse_mm << " vs " << plain.rmse_mm;
 }
 
+TEST_F(Plane, RawFramesKeepEveryLitPixelAtItsLinesDepth) {
+    // The paper's frames: no neighbours' votes, no filter, no refinement. Nothing is dropped, so at least the
+    // refined frame's pixels have a depth; each is its line's centre, so the typical error is within half a line's
+    // width of disparity (a native column is 2 projector units, each Z^2 / (f B) of depth), and the RMSE, with every
+    // event that named a neighbouring line left in, well above the refined one's.
+    ReconstructOptions raw;
+    raw.frames.raw = true;
+    const auto gt = truth_of(plane_->truth);
+    const auto refined = eval::compare_depth(gt, second_scan(reconstruct(*plane_)).depth);
+    const auto plain = eval::compare_depth(gt, second_scan(reconstruct(*plane_, raw)).depth);
+    EXPECT_GE(plain.completeness, refined.completeness);
+    const rig::Rig& rig = plane_->rig;
+    const double per_unit_mm = 700.0 * 700.0 / (rig.projector.fx * rig.baseline_mm());
+    const double half_line_units = plane_->sequence.lines.front().width;  // (2 x width) / 2
+    EXPECT_LE(plain.median_abs_mm, half_line_units * per_unit_mm);
+    EXPECT_GT(plain.rmse_mm, 3 * refined.rmse_mm);  // measured: 39.8 against 1.32 mm
+}
+
 TEST_F(Plane, SmallBatchesGiveExactlyTheSameFrames) {
     const auto whole = reconstruct(*plane_);
     const auto pieces = reconstruct(*plane_, {}, 777);
