@@ -115,7 +115,9 @@ void BM_TagAndAccumulate(benchmark::State& state) {
         state.PauseTiming();
         tag::Tagger tagger(r.rig, {r.sequence}, {.range = {}, .latency_us = r.latency_us});
         static_cast<void>(tagger.lookup(0));
-        frames::ScanAccumulator acc(tagger, {});
+        frames::FrameOptions options;
+        options.background = state.range(0) != 0;
+        frames::ScanAccumulator acc(tagger, options);
         out.clear();
         state.ResumeTiming();
         for (const auto& slot : r.slots) tagger.add_slot(slot);
@@ -126,13 +128,16 @@ void BM_TagAndAccumulate(benchmark::State& state) {
     }
     count_events(state, r);
 }
-BENCHMARK(BM_TagAndAccumulate)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arg 0: one thread; 1: each scan closed on a second thread while the next one is tagged (the default).
+BENCHMARK(BM_TagAndAccumulate)->ArgName("background")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ReconstructRecording(benchmark::State& state) {
     const Recording& r = recording();
     for (auto _ : state) {
         auto reader = open_reader(make_memory_source(r.raw, "bench.raw"));
-        reconstruct::Reconstructor rec(r.rig, {r.sequence});
+        reconstruct::ReconstructOptions options;
+        options.frames.background = state.range(0) != 0;
+        reconstruct::Reconstructor rec(r.rig, {r.sequence}, options);
         EventBatch b;
         while (reader->read(b)) {
             rec.push(b);
@@ -143,6 +148,6 @@ void BM_ReconstructRecording(benchmark::State& state) {
     }
     count_events(state, r);
 }
-BENCHMARK(BM_ReconstructRecording)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReconstructRecording)->ArgName("background")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

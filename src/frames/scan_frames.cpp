@@ -13,24 +13,85 @@ ScanAccumulator::ScanAccumulator(tag::Tagger& tagger, FrameOptions options)
       options_(options),
       response_(options.colour.value_or(tagger.rig().colour)),
       width_(tagger.rig().camera.width),
-      height_(tagger.rig().camera.height),
-      pixels_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_)) {
+      height_(tagger.rig().camera.height) {
+    for (auto& p : pixels_) p.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
     options_.average_scans = std::max(1, options_.average_scans);
     last_colour_ = cv::Mat(height_, width_, CV_32FC3, cv::Scalar::all(-1));
 }
 
+ScanAccumulator::~ScanAccumulator() {
+    if (!worker_.joinable()) return;
+    {
+        const std::lock_guard lock(mutex_);
+        stop_ = true;
+    }
+    wake_.notify_one();
+    worker_.join();
+}
+
+void ScanAccumulator::worker_loop() {
+    std::unique_lock lock(mutex_);
+    for (;;) {
+        wake_.wait(lock, [&] { return stop_ || job_.has_value(); });
+        if (stop_) return;
+        const Closing c = *job_;
+        lock.unlock();
+        close_scan(c);
+        lock.lock();
+        job_.reset();
+        busy_ = false;
+        idle_.notify_all();
+    }
+}
+
+void ScanAccumulator::start_closing(bool last) {
+    collect();  // the scan before this one: its pixels are the next scan's to fill
+    // The lookup is made here if no event of the scan made it: the tagger is not for two threads.
+    const Closing c{scan_, sequence_, scan_start_, scan_end_, &tagger_.lookup(sequence_), last};
+    if (!options_.background) {
+        close_scan(c);
+        collect();
+        return;
+    }
+    if (!worker_.joinable()) worker_ = std::thread([this] { worker_loop(); });
+    {
+        const std::lock_guard lock(mutex_);
+        job_ = c;
+        busy_ = true;
+    }
+    wake_.notify_one();
+}
+
+void ScanAccumulator::collect() {
+    if (worker_.joinable()) {
+        std::unique_lock lock(mutex_);
+        idle_.wait(lock, [&] { return !busy_; });
+    }
+    for (auto& f : closed_frames_) frames_.push_back(std::move(f));
+    closed_frames_.clear();
+    stats_.rejected += closed_stats_.rejected;
+    stats_.isolated += closed_stats_.isolated;
+    stats_.scans += closed_stats_.scans;
+    stats_.frames += closed_stats_.frames;
+    closed_stats_ = {};
+    if (!closed_colour_.empty()) last_colour_ = std::move(closed_colour_);
+    closed_colour_ = cv::Mat();
+}
+
 void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
+    if (worker_.joinable() && !busy_) collect();  // a scan closed in the meantime: its frame, now
     constexpr std::size_t kAhead = 16;  // a pixel's state is a cache miss: fetch it while the events before it go
     for (std::size_t e = 0; e < events.size(); ++e) {
         if (e + kAhead < events.size()) {
             const tag::TaggedEvent& later = events[e + kAhead];
-            __builtin_prefetch(&pixels_[static_cast<std::size_t>(later.y) * static_cast<std::size_t>(width_) + later.x],
+            __builtin_prefetch(&pixels_[static_cast<std::size_t>(later.scan & 1)]
+                                       [static_cast<std::size_t>(later.y) * static_cast<std::size_t>(width_) + later.x],
                                1);
         }
         const tag::TaggedEvent& te = events[e];
         if (te.scan < scan_) continue;  // before the first scan, or between scans
         if (te.scan > scan_) {
-            if (scan_ >= 0) close_scan();
+            if (scan_ >= 0) start_closing();
             scan_ = te.scan;
             sequence_ = te.sequence;
             scan_start_ = scan_end_ = te.t - static_cast<timestamp_us>(te.since_onset);
@@ -39,7 +100,7 @@ void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
         scan_start_ = std::min(scan_start_, slot_start);
         scan_end_ = std::max(scan_end_, slot_start);
         const std::uint32_t index = static_cast<std::uint32_t>(te.y) * static_cast<std::uint32_t>(width_) + te.x;
-        PixelScan& px = pixels_[index];
+        PixelScan& px = pixels_[static_cast<std::size_t>(scan_ & 1)][index];
         if (px.scan != scan_) {
             px = PixelScan{};
             px.scan = scan_;
@@ -60,20 +121,23 @@ void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
     }
 }
 
-void ScanAccumulator::close_scan() {
-    const depth::DepthLookup& lookup = tagger_.lookup(sequence_);
-    const std::size_t n = pixels_.size();
+void ScanAccumulator::close_scan(const Closing& closing) {
+    const depth::DepthLookup& lookup = *closing.lookup;
+    const std::vector<PixelScan>& pixels = pixels_[static_cast<std::size_t>(closing.scan & 1)];
+    const std::size_t n = pixels.size();
     const int patterns = lookup.depth_patterns();
     ScanResult r;
-    r.scan = scan_;
-    r.start = scan_start_;
-    r.end = scan_end_;
-    r.sequence = sequence_;
+    r.scan = closing.scan;
+    r.start = closing.start;
+    r.end = closing.end;
+    r.sequence = closing.sequence;
+    r.last = closing.last;
     // The images of the scan before are written over unless someone still holds them (fresh memory costs a page
     // fault per 4 KiB, as much as the rest of the work).
     // Every pixel of them is written below.
     const auto reuse = [&](cv::Mat& m, int type) -> cv::Mat& {
-        if (m.empty() || m.u->refcount > 1) m = cv::Mat(height_, width_, type);
+        // The count is atomic (OpenCV's CV_XADD): a frame may be let go on the caller's thread meanwhile.
+        if (m.empty() || __atomic_load_n(&m.u->refcount, __ATOMIC_ACQUIRE) > 1) m = cv::Mat(height_, width_, type);
         return m;
     };
     r.depth = reuse(work_[0], CV_32F);
@@ -94,10 +158,10 @@ void ScanAccumulator::close_scan() {
     const bool give_answers = static_cast<bool>(options_.on_scan_answers);
     if (give_answers) answers_.resize(n);
     for (std::uint32_t i = 0; i < n; ++i) {
-        const PixelScan& px = pixels_[i];
+        const PixelScan& px = pixels[i];
         colour[i] = {-1, -1, -1};
-        if (give_answers) answers_[i] = px.scan == scan_ ? px.answer : colour::PixelAnswer{};
-        if (px.scan != scan_) continue;
+        if (give_answers) answers_[i] = px.scan == closing.scan ? px.answer : colour::PixelAnswer{};
+        if (px.scan != closing.scan) continue;
         std::size_t b = 0;
         for (std::size_t s = 1; s < px.k.size(); ++s) {
             if (px.count[s] > px.count[b]) b = s;
@@ -117,7 +181,7 @@ void ScanAccumulator::close_scan() {
             colour[i] = {rgb[0], rgb[1], rgb[2]};
         }
     }
-    if (give_answers) options_.on_scan_answers(scan_, answers_);
+    if (give_answers) options_.on_scan_answers(closing.scan, answers_);
 
     if (!options_.raw) {
         // A pixel's pattern by the vote of its neighbours: a line's column, three rows up and down (a line is lit
@@ -126,50 +190,52 @@ void ScanAccumulator::close_scan() {
         const int rx = lookup.lines() ? 0 : 1, ry = lookup.lines() ? 3 : 1;
         std::vector<std::int16_t>& voted = voted_;
         voted = best;
-        for (std::uint32_t i = 0; i < n; ++i) {
-            if (best[i] < 0) continue;
-            const int yy = static_cast<int>(i) / width_, xx = static_cast<int>(i) % width_;
-            const int y0 = std::max(-ry, -yy), y1 = std::min(ry, height_ - 1 - yy);
-            const int x0 = std::max(-rx, -xx), x1 = std::min(rx, width_ - 1 - xx);
-            // Where every neighbour's own winner is this pixel's (or it has none), each one's count for it is its
-            // largest, so their sum is too: the pixel keeps its pattern. Most pixels; the vote is for the others.
-            bool agree = true;
-            for (int dy = y0; dy <= y1 && agree; ++dy) {
-                for (int dx = x0; dx <= x1; ++dx) {
-                    const std::int16_t k = best[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)];
-                    agree = agree && (k < 0 || k == best[i]);
+        for (int yy = 0; yy < height_; ++yy) {
+            for (int xx = 0; xx < width_; ++xx) {
+                const auto i = static_cast<std::uint32_t>(yy * width_ + xx);
+                if (best[i] < 0) continue;
+                const int y0 = std::max(-ry, -yy), y1 = std::min(ry, height_ - 1 - yy);
+                const int x0 = std::max(-rx, -xx), x1 = std::min(rx, width_ - 1 - xx);
+                // Where every neighbour's own winner is this pixel's (or it has none), each one's count for it is its
+                // largest, so their sum is too: the pixel keeps its pattern. Most pixels; the vote is for the others.
+                bool agree = true;
+                for (int dy = y0; dy <= y1 && agree; ++dy) {
+                    for (int dx = x0; dx <= x1; ++dx) {
+                        const std::int16_t k = best[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)];
+                        agree = agree && (k < 0 || k == best[i]);
+                    }
                 }
-            }
-            if (agree) continue;
-            // Votes for the patterns best - 1, best and best + 1; the pixel's own count twice.
-            std::array<int, 3> score{};
-            const auto add_votes = [&](const PixelScan& px) {
-                if (px.scan != scan_) return;
-                for (std::size_t s = 0; s < px.k.size(); ++s) {
-                    const int d = px.k[s] - best[i] + 1;
-                    if (px.k[s] >= 0 && d >= 0 && d <= 2) score[static_cast<std::size_t>(d)] += px.count[s];
+                if (agree) continue;
+                // Votes for the patterns best - 1, best and best + 1; the pixel's own count twice.
+                std::array<int, 3> score{};
+                const auto add_votes = [&](const PixelScan& px) {
+                    if (px.scan != closing.scan) return;
+                    for (std::size_t s = 0; s < px.k.size(); ++s) {
+                        const int d = px.k[s] - best[i] + 1;
+                        if (px.k[s] >= 0 && d >= 0 && d <= 2) score[static_cast<std::size_t>(d)] += px.count[s];
+                    }
+                };
+                add_votes(pixels[i]);
+                for (int dy = y0; dy <= y1; ++dy) {
+                    for (int dx = x0; dx <= x1; ++dx) {
+                        add_votes(pixels[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)]);
+                    }
                 }
-            };
-            add_votes(pixels_[i]);
-            for (int dy = y0; dy <= y1; ++dy) {
-                for (int dx = x0; dx <= x1; ++dx) {
-                    add_votes(pixels_[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)]);
+                int best_score = -1, best_k = best[i];
+                for (int k = best[i] - 1; k <= best[i] + 1; ++k) {
+                    if (k < 0 || k >= patterns) continue;
+                    const int sc = score[static_cast<std::size_t>(k - best[i] + 1)];
+                    if (sc > best_score || (sc == best_score && k == best[i])) {
+                        best_score = sc;
+                        best_k = k;
+                    }
                 }
-            }
-            int best_score = -1, best_k = best[i];
-            for (int k = best[i] - 1; k <= best[i] + 1; ++k) {
-                if (k < 0 || k >= patterns) continue;
-                const int sc = score[static_cast<std::size_t>(k - best[i] + 1)];
-                if (sc > best_score || (sc == best_score && k == best[i])) {
-                    best_score = sc;
-                    best_k = k;
+                if (best_k != best[i]) {
+                    bool ambiguous = false;
+                    voted[i] = static_cast<std::int16_t>(best_k);
+                    x[i] = lookup.lines() ? lookup.line_x(best_k, i) : lookup.dot_x(best_k, i, ambiguous);
+                    if (std::isnan(x[i])) voted[i] = -1;
                 }
-            }
-            if (best_k != best[i]) {
-                bool ambiguous = false;
-                voted[i] = static_cast<std::int16_t>(best_k);
-                x[i] = lookup.lines() ? lookup.line_x(best_k, i) : lookup.dot_x(best_k, i, ambiguous);
-                if (std::isnan(x[i])) voted[i] = -1;
             }
         }
         best.swap(voted);
@@ -247,10 +313,10 @@ void ScanAccumulator::close_scan() {
         temporal[i] = patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
     }
     if (!options_.raw) r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2);
-    stats_.rejected += r.rejected;
-    stats_.isolated += r.isolated;
-    ++stats_.scans;
-    last_colour_ = r.colour;
+    closed_stats_.rejected += r.rejected;
+    closed_stats_.isolated += r.isolated;
+    ++closed_stats_.scans;
+    closed_colour_ = r.colour;
     recent_.push_back(std::move(r));
     if (recent_.size() >= static_cast<std::size_t>(options_.average_scans)) emit_frame();
 }
@@ -328,6 +394,7 @@ void ScanAccumulator::emit_frame() {
     for (const auto& r : recent_) {
         f.rejected += r.rejected;
         f.isolated += r.isolated;
+        f.complete = f.complete && !r.last;
     }
     if (recent_.size() == 1) {
         f.depth = recent_.front().depth;
@@ -371,14 +438,16 @@ void ScanAccumulator::emit_frame() {
         }
     }
     recent_.clear();
-    ++stats_.frames;
-    frames_.push_back(std::move(f));
+    ++closed_stats_.frames;
+    closed_frames_.push_back(std::move(f));
 }
 
 void ScanAccumulator::finish() {
-    if (scan_ >= 0) close_scan();
+    if (scan_ >= 0) start_closing(true);
+    collect();
     scan_ = -1;
     if (!recent_.empty()) emit_frame();
+    collect();
 }
 
 }  // namespace ergbd::frames
