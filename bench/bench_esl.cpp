@@ -77,11 +77,7 @@ void BM_ErgbdScan(benchmark::State& state) {
                        tag::TaggerOptions{.range = {}, .latency_us = s.latency_us});
         for (const auto& slot : s.slots) tagger->add_slot(slot);
         static_cast<void>(tagger->lookup(0));
-        if (!acc) {
-            frames::FrameOptions one_thread;  // as ESL runs
-            one_thread.background = false;
-            acc.emplace(*tagger, one_thread);
-        }
+        if (!acc) acc.emplace(*tagger, frames::FrameOptions{});
         out.clear();
         state.ResumeTiming();
         tagger->tag(s.cd, out);

@@ -115,9 +115,7 @@ void BM_TagAndAccumulate(benchmark::State& state) {
         state.PauseTiming();
         tag::Tagger tagger(r.rig, {r.sequence}, {.range = {}, .latency_us = r.latency_us});
         static_cast<void>(tagger.lookup(0));
-        frames::FrameOptions options;
-        options.background = state.range(0) != 0;
-        frames::ScanAccumulator acc(tagger, options);
+        frames::ScanAccumulator acc(tagger, {});
         out.clear();
         state.ResumeTiming();
         for (const auto& slot : r.slots) tagger.add_slot(slot);
@@ -128,16 +126,13 @@ void BM_TagAndAccumulate(benchmark::State& state) {
     }
     count_events(state, r);
 }
-// Arg 0: one thread; 1: each scan closed on a second thread while the next one is tagged (the default).
-BENCHMARK(BM_TagAndAccumulate)->ArgName("background")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TagAndAccumulate)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ReconstructRecording(benchmark::State& state) {
     const Recording& r = recording();
     for (auto _ : state) {
         auto reader = open_reader(make_memory_source(r.raw, "bench.raw"));
-        reconstruct::ReconstructOptions options;
-        options.frames.background = state.range(0) != 0;
-        reconstruct::Reconstructor rec(r.rig, {r.sequence}, options);
+        reconstruct::Reconstructor rec(r.rig, {r.sequence});
         EventBatch b;
         while (reader->read(b)) {
             rec.push(b);
@@ -148,6 +143,6 @@ void BM_ReconstructRecording(benchmark::State& state) {
     }
     count_events(state, r);
 }
-BENCHMARK(BM_ReconstructRecording)->ArgName("background")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReconstructRecording)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -13,85 +13,24 @@ ScanAccumulator::ScanAccumulator(tag::Tagger& tagger, FrameOptions options)
       options_(options),
       response_(options.colour.value_or(tagger.rig().colour)),
       width_(tagger.rig().camera.width),
-      height_(tagger.rig().camera.height) {
-    for (auto& p : pixels_) p.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
+      height_(tagger.rig().camera.height),
+      pixels_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_)) {
     options_.average_scans = std::max(1, options_.average_scans);
     last_colour_ = cv::Mat(height_, width_, CV_32FC3, cv::Scalar::all(-1));
 }
 
-ScanAccumulator::~ScanAccumulator() {
-    if (!worker_.joinable()) return;
-    {
-        const std::lock_guard lock(mutex_);
-        stop_ = true;
-    }
-    wake_.notify_one();
-    worker_.join();
-}
-
-void ScanAccumulator::worker_loop() {
-    std::unique_lock lock(mutex_);
-    for (;;) {
-        wake_.wait(lock, [&] { return stop_ || job_.has_value(); });
-        if (stop_) return;
-        const Closing c = *job_;
-        lock.unlock();
-        close_scan(c);
-        lock.lock();
-        job_.reset();
-        busy_ = false;
-        idle_.notify_all();
-    }
-}
-
-void ScanAccumulator::start_closing(bool last) {
-    collect();  // the scan before this one: its pixels are the next scan's to fill
-    // The lookup is made here if no event of the scan made it: the tagger is not for two threads.
-    const Closing c{scan_, sequence_, scan_start_, scan_end_, &tagger_.lookup(sequence_), last};
-    if (!options_.background) {
-        close_scan(c);
-        collect();
-        return;
-    }
-    if (!worker_.joinable()) worker_ = std::thread([this] { worker_loop(); });
-    {
-        const std::lock_guard lock(mutex_);
-        job_ = c;
-        busy_ = true;
-    }
-    wake_.notify_one();
-}
-
-void ScanAccumulator::collect() {
-    if (worker_.joinable()) {
-        std::unique_lock lock(mutex_);
-        idle_.wait(lock, [&] { return !busy_; });
-    }
-    for (auto& f : closed_frames_) frames_.push_back(std::move(f));
-    closed_frames_.clear();
-    stats_.rejected += closed_stats_.rejected;
-    stats_.isolated += closed_stats_.isolated;
-    stats_.scans += closed_stats_.scans;
-    stats_.frames += closed_stats_.frames;
-    closed_stats_ = {};
-    if (!closed_colour_.empty()) last_colour_ = std::move(closed_colour_);
-    closed_colour_ = cv::Mat();
-}
-
 void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
-    if (worker_.joinable() && !busy_) collect();  // a scan closed in the meantime: its frame, now
     constexpr std::size_t kAhead = 16;  // a pixel's state is a cache miss: fetch it while the events before it go
     for (std::size_t e = 0; e < events.size(); ++e) {
         if (e + kAhead < events.size()) {
             const tag::TaggedEvent& later = events[e + kAhead];
-            __builtin_prefetch(&pixels_[static_cast<std::size_t>(later.scan & 1)]
-                                       [static_cast<std::size_t>(later.y) * static_cast<std::size_t>(width_) + later.x],
+            __builtin_prefetch(&pixels_[static_cast<std::size_t>(later.y) * static_cast<std::size_t>(width_) + later.x],
                                1);
         }
         const tag::TaggedEvent& te = events[e];
         if (te.scan < scan_) continue;  // before the first scan, or between scans
         if (te.scan > scan_) {
-            if (scan_ >= 0) start_closing();
+            if (scan_ >= 0) close_scan();
             scan_ = te.scan;
             sequence_ = te.sequence;
             scan_start_ = scan_end_ = te.t - static_cast<timestamp_us>(te.since_onset);
@@ -100,7 +39,7 @@ void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
         scan_start_ = std::min(scan_start_, slot_start);
         scan_end_ = std::max(scan_end_, slot_start);
         const std::uint32_t index = static_cast<std::uint32_t>(te.y) * static_cast<std::uint32_t>(width_) + te.x;
-        PixelScan& px = pixels_[static_cast<std::size_t>(scan_ & 1)][index];
+        PixelScan& px = pixels_[index];
         if (px.scan != scan_) {
             px = PixelScan{};
             px.scan = scan_;
@@ -121,23 +60,20 @@ void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
     }
 }
 
-void ScanAccumulator::close_scan(const Closing& closing) {
-    const depth::DepthLookup& lookup = *closing.lookup;
-    const std::vector<PixelScan>& pixels = pixels_[static_cast<std::size_t>(closing.scan & 1)];
-    const std::size_t n = pixels.size();
+void ScanAccumulator::close_scan() {
+    const depth::DepthLookup& lookup = tagger_.lookup(sequence_);
+    const std::size_t n = pixels_.size();
     const int patterns = lookup.depth_patterns();
     ScanResult r;
-    r.scan = closing.scan;
-    r.start = closing.start;
-    r.end = closing.end;
-    r.sequence = closing.sequence;
-    r.last = closing.last;
+    r.scan = scan_;
+    r.start = scan_start_;
+    r.end = scan_end_;
+    r.sequence = sequence_;
     // The images of the scan before are written over unless someone still holds them (fresh memory costs a page
     // fault per 4 KiB, as much as the rest of the work).
     // Every pixel of them is written below.
     const auto reuse = [&](cv::Mat& m, int type) -> cv::Mat& {
-        // The count is atomic (OpenCV's CV_XADD): a frame may be let go on the caller's thread meanwhile.
-        if (m.empty() || __atomic_load_n(&m.u->refcount, __ATOMIC_ACQUIRE) > 1) m = cv::Mat(height_, width_, type);
+        if (m.empty() || m.u->refcount > 1) m = cv::Mat(height_, width_, type);
         return m;
     };
     r.depth = reuse(work_[0], CV_32F);
@@ -158,10 +94,10 @@ void ScanAccumulator::close_scan(const Closing& closing) {
     const bool give_answers = static_cast<bool>(options_.on_scan_answers);
     if (give_answers) answers_.resize(n);
     for (std::uint32_t i = 0; i < n; ++i) {
-        const PixelScan& px = pixels[i];
+        const PixelScan& px = pixels_[i];
         colour[i] = {-1, -1, -1};
-        if (give_answers) answers_[i] = px.scan == closing.scan ? px.answer : colour::PixelAnswer{};
-        if (px.scan != closing.scan) continue;
+        if (give_answers) answers_[i] = px.scan == scan_ ? px.answer : colour::PixelAnswer{};
+        if (px.scan != scan_) continue;
         std::size_t b = 0;
         for (std::size_t s = 1; s < px.k.size(); ++s) {
             if (px.count[s] > px.count[b]) b = s;
@@ -181,7 +117,7 @@ void ScanAccumulator::close_scan(const Closing& closing) {
             colour[i] = {rgb[0], rgb[1], rgb[2]};
         }
     }
-    if (give_answers) options_.on_scan_answers(closing.scan, answers_);
+    if (give_answers) options_.on_scan_answers(scan_, answers_);
 
     if (!options_.raw) {
         // A pixel's pattern by the vote of its neighbours: a line's column, three rows up and down (a line is lit
@@ -209,16 +145,16 @@ void ScanAccumulator::close_scan(const Closing& closing) {
                 // Votes for the patterns best - 1, best and best + 1; the pixel's own count twice.
                 std::array<int, 3> score{};
                 const auto add_votes = [&](const PixelScan& px) {
-                    if (px.scan != closing.scan) return;
+                    if (px.scan != scan_) return;
                     for (std::size_t s = 0; s < px.k.size(); ++s) {
                         const int d = px.k[s] - best[i] + 1;
                         if (px.k[s] >= 0 && d >= 0 && d <= 2) score[static_cast<std::size_t>(d)] += px.count[s];
                     }
                 };
-                add_votes(pixels[i]);
+                add_votes(pixels_[i]);
                 for (int dy = y0; dy <= y1; ++dy) {
                     for (int dx = x0; dx <= x1; ++dx) {
-                        add_votes(pixels[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)]);
+                        add_votes(pixels_[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)]);
                     }
                 }
                 int best_score = -1, best_k = best[i];
@@ -313,10 +249,10 @@ void ScanAccumulator::close_scan(const Closing& closing) {
         temporal[i] = patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
     }
     if (!options_.raw) r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2);
-    closed_stats_.rejected += r.rejected;
-    closed_stats_.isolated += r.isolated;
-    ++closed_stats_.scans;
-    closed_colour_ = r.colour;
+    stats_.rejected += r.rejected;
+    stats_.isolated += r.isolated;
+    ++stats_.scans;
+    last_colour_ = r.colour;
     recent_.push_back(std::move(r));
     if (recent_.size() >= static_cast<std::size_t>(options_.average_scans)) emit_frame();
 }
@@ -394,7 +330,6 @@ void ScanAccumulator::emit_frame() {
     for (const auto& r : recent_) {
         f.rejected += r.rejected;
         f.isolated += r.isolated;
-        f.complete = f.complete && !r.last;
     }
     if (recent_.size() == 1) {
         f.depth = recent_.front().depth;
@@ -438,16 +373,14 @@ void ScanAccumulator::emit_frame() {
         }
     }
     recent_.clear();
-    ++closed_stats_.frames;
-    closed_frames_.push_back(std::move(f));
+    ++stats_.frames;
+    frames_.push_back(std::move(f));
 }
 
 void ScanAccumulator::finish() {
-    if (scan_ >= 0) start_closing(true);
-    collect();
+    if (scan_ >= 0) close_scan();
     scan_ = -1;
     if (!recent_.empty()) emit_frame();
-    collect();
 }
 
 }  // namespace ergbd::frames

@@ -79,7 +79,7 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
     ReconstructionRun run;
     std::optional<frames::Frame> last_complete, last_any;
     const auto frames_dir = dir / "frames";
-    const auto take_frames = [&] {
+    const auto take_frames = [&](bool at_end) {
         if (events && !rec.tagged().empty()) events->write(rec.tagged(), rec.accumulator().last_colour());
         for (auto& f : rec.frames()) {
             if (output.every_frame) {
@@ -89,7 +89,7 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
                 }
             }
             ++run.frames;
-            if (f.complete) last_complete = f;
+            if (!at_end) last_complete = f;
             last_any = std::move(f);
         }
         rec.frames().clear();
@@ -109,14 +109,14 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
         }
         run.triggers += batch.triggers.size();
         rec.push(batch);
-        take_frames();
+        take_frames(false);
         if (output.progress && reader->info().size_bytes > 0) {
             output.progress(static_cast<double>(reader->bytes_consumed()) /
                             static_cast<double>(reader->info().size_bytes));
         }
     }
     rec.finish();
-    take_frames();
+    take_frames(true);
     if (events) events->close();
 
     run.events = rec.events_in();

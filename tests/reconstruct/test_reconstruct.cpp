@@ -156,23 +156,6 @@ TEST_F(Plane, SmallBatchesGiveExactlyTheSameFrames) {
     }
 }
 
-TEST_F(Plane, ClosingScansOnASecondThreadGivesExactlyTheSameFrames) {
-    ReconstructOptions one_thread;
-    one_thread.frames.background = false;
-    const auto two = reconstruct(*plane_, {}, 777);  // small batches: the closing thread overlaps many pushes
-    const auto one = reconstruct(*plane_, one_thread);
-    ASSERT_EQ(two.size(), one.size());
-    ASSERT_GE(one.size(), 2u);
-    for (std::size_t i = 0; i < one.size(); ++i) {
-        EXPECT_EQ(two[i].last_scan, one[i].last_scan);
-        EXPECT_EQ(two[i].complete, one[i].complete);
-        EXPECT_EQ(cv::norm(two[i].depth, one[i].depth, cv::NORM_INF), 0.0) << "frame " << i;
-        EXPECT_EQ(cv::norm(two[i].colour, one[i].colour, cv::NORM_INF), 0.0) << "frame " << i;
-    }
-    EXPECT_FALSE(one.back().complete);  // the recording ends within its last scan
-    EXPECT_TRUE(one.front().complete);
-}
-
 TEST_F(Plane, FramesAtAFixedRateComeAtThatRateWithTheRightDepth) {
     ReconstructOptions o;
     o.rate_hz = 2000;

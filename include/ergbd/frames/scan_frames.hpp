@@ -13,15 +13,11 @@
 // turned into linear RGB by the colour response (colour/response.hpp).
 
 #include <array>
-#include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
-#include <mutex>
 #include <optional>
 #include <span>
-#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -38,11 +34,7 @@ struct FrameOptions {
     bool raw = false;
     int average_scans = 1;  ///< each frame averages this many consecutive scans (depth: median, colour: mean)
     std::optional<colour::Response> colour;  ///< else the rig's
-    /// Close each scan on a second thread while the next scan's events come in. The frames are the same; each one
-    /// comes out when it is ready (at the latest when the scan after next starts, or at finish()).
-    bool background = true;
-    /// Called as each scan closes with every pixel's answers to the colour patterns (calib/colour.hpp fits on them);
-    /// with `background`, on the closing thread.
+    /// Called as each scan closes with every pixel's answers to the colour patterns (calib/colour.hpp fits on them).
     std::function<void(std::int32_t scan, const std::vector<colour::PixelAnswer>& answers)> on_scan_answers;
 };
 
@@ -56,7 +48,6 @@ struct Frame {
     cv::Mat temporal;            ///< CV_32F, the pixel's depth pattern normalised to 0..1, negative none
     std::uint64_t rejected = 0;  ///< depth events that disagreed with their pixel's others
     std::uint64_t isolated = 0;  ///< pixels dropped because their neighbourhood did not back their depth up
-    bool complete = true;        ///< false: it holds the scan in progress when the stream finished
 };
 
 struct FrameStats {
@@ -74,9 +65,6 @@ std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& tempora
 class ScanAccumulator {
 public:
     ScanAccumulator(tag::Tagger& tagger, FrameOptions options);
-    ~ScanAccumulator();
-    ScanAccumulator(const ScanAccumulator&) = delete;
-    ScanAccumulator& operator=(const ScanAccumulator&) = delete;
     /// Tagged events in time order; a scan closes when the first event of a later scan comes (or at finish()).
     void add(std::span<const tag::TaggedEvent> events);
     void finish();
@@ -93,13 +81,6 @@ private:
         std::array<float, 4> x_sum{};  // projector x sums (dots differ per event)
         colour::PixelAnswer answer;
     };
-    struct Closing {  // a scan to close, as it was when the next one began
-        std::int32_t scan = 0;
-        int sequence = 0;
-        timestamp_us start = 0, end = 0;
-        const depth::DepthLookup* lookup = nullptr;
-        bool last = false;  // closed by finish(): the stream may have ended within it
-    };
     struct ScanResult {
         std::int64_t scan = 0;
         timestamp_us start = 0, end = 0;
@@ -107,20 +88,16 @@ private:
         cv::Mat depth, points, colour, temporal;
         std::uint64_t rejected = 0;
         std::uint64_t isolated = 0;
-        bool last = false;
     };
-    void start_closing(bool last = false);  // the scan in progress
-    void close_scan(const Closing& c);
+    void close_scan();
     void emit_frame();
-    void collect();  // waits for the closing thread and takes what it made
-    void worker_loop();
 
     tag::Tagger& tagger_;
     FrameOptions options_;
     colour::Response response_;
     std::vector<colour::PixelAnswer> answers_;  // with on_scan_answers
     int width_ = 0, height_ = 0;
-    std::array<std::vector<PixelScan>, 2> pixels_;  // by scan parity: one fills while the other closes
+    std::vector<PixelScan> pixels_;
     std::int32_t scan_ = -1;
     int sequence_ = 0;
     timestamp_us scan_start_ = 0, scan_end_ = 0;
@@ -131,17 +108,6 @@ private:
     std::deque<Frame> frames_;
     FrameStats stats_;
     cv::Mat last_colour_;
-
-    // What close_scan() makes, taken by collect(); and the closing thread.
-    std::deque<Frame> closed_frames_;
-    FrameStats closed_stats_;
-    cv::Mat closed_colour_;
-    std::thread worker_;
-    std::mutex mutex_;
-    std::condition_variable wake_, idle_;
-    std::optional<Closing> job_;
-    std::atomic<bool> busy_{false};
-    bool stop_ = false;
 };
 
 }  // namespace ergbd::frames
