@@ -174,7 +174,7 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_flag("--no-subpixel", o->no_subpixel, "One depth per line or dot instead of the sub-pixel refinement");
     cmd->add_flag("--raw", o->raw,
                   "The paper's frames: each pixel's depth from its own events alone (no votes of its neighbours, "
-                  "sub-pixel refinement or filters); several times faster");
+                  "sub-pixel refinement or filters); about twice as fast, far noisier");
     cmd->add_flag("--every-frame", o->every_frame, "Write every frame into frames/");
     cmd->callback([o] { run_reconstruct(*o); });
 }

@@ -284,12 +284,13 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
             for (int yy = std::max(0, y - 2); yy <= std::min(height - 1, y + 2); ++yy) {
                 const float* near = depth[yy];
                 for (int xx = std::max(0, x - 2); xx <= std::min(width - 1, x + 2); ++xx) {
+                    // Without branches: most neighbours are empty, in no pattern a predictor could learn.
                     const float d = near[xx];
-                    if (!(d > 0)) continue;
-                    ++found;
-                    agree += std::abs(d - z) <= 0.02f * z;
-                    below += d < low;
-                    at_most += d <= high;
+                    const int has = d > 0;
+                    found += has;
+                    agree += has & (std::abs(d - z) <= 0.02f * z);
+                    below += has & (d < low);
+                    at_most += has & (d <= high);
                 }
             }
             if (agree >= support && below <= found / 2 && at_most > found / 2) continue;

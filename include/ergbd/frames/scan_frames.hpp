@@ -30,7 +30,7 @@ namespace ergbd::frames {
 struct FrameOptions {
     bool subpixel = true;
     /// The paper's frames: each pixel the depth of the pattern most of its events name, at the line's (dot's) centre;
-    /// no neighbours' votes, sub-pixel refinement or filters. Several times faster, noisier.
+    /// no neighbours' votes, sub-pixel refinement or filters. About twice as fast, far noisier.
     bool raw = false;
     int average_scans = 1;  ///< each frame averages this many consecutive scans (depth: median, colour: mean)
     std::optional<colour::Response> colour;  ///< else the rig's
