@@ -142,8 +142,9 @@ void add_calibrate_colour_command(CLI::App& app) {
     cmd->alias("calibrate-colour");
     cmd->footer(
         "\nReconstructs every scan of RECORDING and fits, by least squares over every answer of the chart's pixels, "
-        "how a pixel's answers to the red, green and blue patterns (per channel: one, two or three ON events, the "
-        "first one's delay, an OFF event) give the patch's sRGB value (X-Rite's, charts after November 2014): a "
+        "how a pixel's answers to the red, green and blue patterns (the three channels' ON counts jointly, and per "
+        "channel the first one's delay and an OFF event) give the patch's sRGB value (X-Rite's, charts after November "
+        "2014): a "
         "per-channel response and a colour-correction matrix in one. Writes RIG.yaml with it (colour_matrix); "
         "reconstruct uses it from then on. Prints CIEDE2000 per patch before (the rig's response) and after, and "
         "writes OUT_chart.png.\n\n"

@@ -7,19 +7,19 @@ namespace ergbd::colour {
 
 Features features(const PixelAnswer& p) {
     Features f{};
+    std::size_t combination = 0;
     for (std::size_t c = 0; c < 3; ++c) {
         const ChannelAnswer& a = p.channel[c];
-        double* const out = f.data() + c * kFeaturesPerChannel;
-        out[0] = a.on == 1 ? 1 : 0;
-        out[1] = a.on == 2 ? 1 : 0;
-        out[2] = a.on >= 3 ? 1 : 0;
+        combination = 4 * combination + std::min<std::size_t>(a.on, 3);
+        double* const out = f.data() + kCountCombinations + 3 * c;
         if (a.on > 0) {
             const double delay = std::min(1000.0, static_cast<double>(a.first_on_us)) / 500.0;
-            out[3] = delay;
-            out[4] = delay * delay;
+            out[0] = delay;
+            out[1] = delay * delay;
         }
-        out[5] = a.off > 0 ? 1 : 0;
+        out[2] = a.off > 0 ? 1 : 0;
     }
+    f[combination] = 1;
     f[kFeatures - 1] = 1;
     return f;
 }

@@ -84,7 +84,7 @@ cv::Mat to_cv(const Intrinsics& k) {
 
 // The numbers of a node written either as an OpenCV matrix or as a plain sequence (a rig's are a few: a matrix
 // that declares more is refused before OpenCV allocates what it declares).
-std::vector<double> numbers(const cv::FileNode& node, const std::string& file) {
+std::vector<double> numbers(const cv::FileNode& node, const std::string& file, double most = 64) {
     std::vector<double> v;
     if (node.empty()) return v;
     if (node.isSeq()) {
@@ -93,9 +93,9 @@ std::vector<double> numbers(const cv::FileNode& node, const std::string& file) {
     }
     if (!node.isMap()) return v;
     const double rows = node["rows"].real(), cols = node["cols"].real();
-    if (!(rows >= 0 && cols >= 0 && rows * cols <= 64)) {
-        throw std::runtime_error(
-            fmt::format("{}: '{}': a matrix of {} x {}: expected at most 64 numbers", file, node.name(), rows, cols));
+    if (!(rows >= 0 && cols >= 0 && rows * cols <= most)) {
+        throw std::runtime_error(fmt::format("{}: '{}': a matrix of {} x {}: expected at most {} numbers", file,
+                                             node.name(), rows, cols, most));
     }
     cv::Mat m;
     node >> m;
@@ -234,7 +234,7 @@ Rig load_rig(const std::filesystem::path& path) {
         rig.sensor_response = {v[0], v[1], v[2]};
     if (const auto v = numbers(fs["colour_gain_rgb"], file); v.size() == 3) rig.colour.gain = {v[0], v[1], v[2]};
     if (!fs["colour_matrix"].empty()) {
-        const auto v = numbers(fs["colour_matrix"], file);
+        const auto v = numbers(fs["colour_matrix"], file, 3 * colour::kFeatures);
         if (v.size() != 3 * colour::kFeatures ||
             !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); })) {
             throw std::runtime_error(

@@ -119,11 +119,11 @@ TEST_F(SimulatedCharts, TheFittedResponseBringsTheChartsColoursCloserOnAnotherRe
     const ColourCheck before = check_colour(recording(2), rig::default_rig(), m4l23(), other_chart, simulated());
     const ColourCheck after = check_colour(recording(2), calibrated, m4l23(), other_chart, simulated());
     ASSERT_EQ(after.patches.size(), 24u);
-    // Against X-Rite's values (measured: 26.4 -> 9.2 CIEDE2000, 9.3 -> 17.4 dB).
+    // Against X-Rite's values (measured: CIEDE2000 24.7 -> 8.1, PSNR 9.1 -> 17.8 dB).
     EXPECT_LT(after.mean_delta_e, 0.5 * before.mean_delta_e);
-    EXPECT_LT(after.mean_delta_e, 12.0);
-    EXPECT_GT(after.psnr_db, before.psnr_db + 5.0);
-    EXPECT_GT(after.psnr_db, 16.0);
+    EXPECT_LT(after.mean_delta_e, 10.0);
+    EXPECT_GT(after.psnr_db, before.psnr_db + 6.0);
+    EXPECT_GT(after.psnr_db, 16.5);
 }
 
 TEST_F(SimulatedCharts, AChartTheColourPatternsNeverLitIsRefusedByPatch) {

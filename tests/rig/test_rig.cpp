@@ -78,11 +78,12 @@ TEST_F(RigFiles, SaveThenLoadGivesTheSameRig) {
 TEST_F(RigFiles, AFittedColourResponseComesBackAndGivesTheColourItEncodes) {
     Rig rig = default_rig();
     rig.colour.gain = {0.4, 0.5, 0.6};
-    // sRGB red = 0.1 + 0.5 x (one ON event to red); green = 0.3 x (red's first delay, in 500 us); blue = 0.2 constant.
+    // sRGB red = 0.1 + 0.5 x (one ON event to red, none to green or blue: combination 16); green = 0.3 x (red's
+    // first delay, in 500 us); blue = 0.2 constant.
     std::array<colour::Features, 3> m{};
-    m[0][0] = 0.5;
+    m[0][16] = 0.5;
     m[0][colour::kFeatures - 1] = 0.1;
-    m[1][3] = 0.3;
+    m[1][colour::kCountCombinations] = 0.3;
     m[2][colour::kFeatures - 1] = 0.2;
     rig.colour.matrix = m;
     save_rig(rig, path("rig.yaml"));
@@ -109,7 +110,7 @@ TEST_F(RigFiles, AFittedColourResponseComesBackAndGivesTheColourItEncodes) {
         static_cast<void>(load_rig(path("spoilt.yaml")));
         FAIL();
     } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("'colour_matrix' holds 2 numbers: expected 3 x 19"), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("'colour_matrix' holds 2 numbers: expected 3 x 74"), std::string::npos)
             << e.what();
     }
 }

@@ -8,7 +8,7 @@
 //     rig.colour = fit.response;
 //     ergbd::rig::save_rig(rig, "rig.yaml");                                  // reconstruct uses it from then on
 //
-// Every scan of the recording adds each chart pixel's answers as one sample: the fit streams (a 19 x 19 system),
+// Every scan of the recording adds each chart pixel's answers as one sample: the fit streams (a 74 x 74 system),
 // and a check streams too (sums per patch).
 
 #include <array>

@@ -36,11 +36,12 @@ struct PixelAnswer {
     }
 };
 
-/// The answers a fitted response reads, per channel: one, two, or three or more ON events (none is the baseline),
-/// the first ON event's delay and its square (in units of 500 us, clipped at 1 ms; 0 without an ON event), and
-/// whether there was an OFF event; then a constant.
-inline constexpr int kFeaturesPerChannel = 6;
-inline constexpr int kFeatures = 3 * kFeaturesPerChannel + 1;
+/// The answers a fitted response reads: which of the 64 combinations of the three channels' ON counts (0, 1, 2, 3 or
+/// more each; index 16 R + 4 G + B) the pixel gave, as one of 64 indicators; then per channel the first ON event's
+/// delay and its square (in units of 500 us, clipped at 1 ms; 0 without an ON event) and whether there was an OFF
+/// event; then a constant.
+inline constexpr int kCountCombinations = 64;
+inline constexpr int kFeatures = kCountCombinations + 3 * 3 + 1;
 using Features = std::array<double, kFeatures>;
 [[nodiscard]] Features features(const PixelAnswer& p);
 
@@ -51,11 +52,12 @@ using Features = std::array<double, kFeatures>;
 /// a white surface at 0.6 m answers a colour pattern with about two ON events.
 ///
 /// Fitted (calib/colour.hpp, from a recording of a colour checker): sRGB = matrix x features(answer), clipped to
-/// 0..1, then linearised. Each output channel reads every channel's answers: a per-channel response and the colour
-/// correction in one least-squares fit, in sRGB because that is where colour error is measured. It learns what a
-/// count cannot say alone: a log pixel with a refractory reset answers a bright step with one to three events
-/// whatever its size (a dimmer surface, with a slower photoreceptor, can give more), the first event comes later
-/// the dimmer the light, and with R, G and B back to back a channel darker than the one before gives nothing.
+/// 0..1, then linearised. Each output channel reads every channel's answers, jointly: the channels' responses and
+/// the colour correction in one least-squares fit, in sRGB because that is where colour error is measured. It
+/// learns what a count cannot say alone: a log pixel with a refractory reset answers a bright step with one to
+/// three events whatever its size (a dimmer surface, with a slower photoreceptor, can give more), the first event
+/// comes later the dimmer the light, and with R, G and B back to back a channel darker than the one before gives
+/// nothing, so a count means different things beside different counts of the other channels.
 struct Response {
     std::array<double, 3> gain{0.5, 0.5, 0.5};
     std::optional<std::array<Features, 3>> matrix;  ///< rows: R, G, B (sRGB 0..1)
