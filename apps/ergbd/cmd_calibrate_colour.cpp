@@ -74,7 +74,7 @@ void run_calibrate_colour(const CalibrateColourOptions& o) {
     for (const auto& s : o.sequences) {
         candidates.push_back(pattern::make_sequence(pattern::sequence_spec_from_argument(s)));
     }
-    std::string source;
+    std::string source = "--sequence";
     const auto candidates_for = [&](const std::filesystem::path& file) {
         return candidates.empty() ? reconstruct::default_candidates(file, &source) : candidates;
     };
@@ -97,8 +97,8 @@ void run_calibrate_colour(const CalibrateColourOptions& o) {
     rig::Rig calibrated = rig;
     calibrated.colour = fit.response;
     rig::save_rig(calibrated, o.out);
-    fmt::print("fitted the colour response on {} answers of the chart's pixels over {} scans of {}\n", fit.samples,
-               fit.scans, o.recording);
+    fmt::print("fitted the colour response on {} answers of the chart's pixels over {} scans of {} (sequences: {})\n",
+               fit.samples, fit.scans, o.recording, source);
 
     // Before and after, on the recording fitted on and on another if given.
     const auto check = [&](const std::filesystem::path& file, const std::vector<eval::Patch>& patches,
