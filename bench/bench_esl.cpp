@@ -5,7 +5,7 @@
 //   - EslInit: ESL-init from the scan's camera time map; EslFull: ESL-init, refinement and regularisation.
 // The time map's making is not counted for ESL (as in the paper); the tables of both are built beforehand.
 //
-//     make bench BENCH_ARGS=--benchmark_filter=Esl\|ErgbdScan
+//     make bench BENCH_ARGS='--benchmark_filter=Esl\|ErgbdScan'
 
 #include <optional>
 

@@ -6,7 +6,7 @@
 //   - TagBaselineCopy: the events copied into the same output records, nothing else (the memory traffic alone).
 // Counters: events per second of wall time.
 //
-//     make bench BENCH_ARGS=--benchmark_filter=Tag\|Reconstruct
+//     make bench BENCH_ARGS='--benchmark_filter=Tag\|Reconstruct'
 
 #include <filesystem>
 #include <fstream>

@@ -116,11 +116,13 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     row("", fmt::format("{:>12}         depth events rejected by their pixel's others", with_commas(run.rejected)));
     row("", fmt::format("{:>12}         pixel depths a scan dropped by the neighbourhood filter (on average)",
                         with_commas(run.isolated / std::max<std::uint64_t>(1, run.scans_closed))));
-    row("time",
-        fmt::format(
-            "{:.2f} s ({:.2f} s reading and decoding), {:.0f} ns per event, {}, {:.3f} s of recording per second",
-            run.seconds, run.decode_seconds, 1e9 * run.seconds / n, human_rate(n / run.seconds),
-            static_cast<double>(run.last_t - run.first_t) / 1e6 / run.seconds));
+    const double events_s = std::max(1e-9, run.event_seconds());
+    row("time", fmt::format("{:.2f} s: {:.2f} s building tables, {:.2f} s the events, {:.2f} s writing files",
+                            run.seconds, run.setup_seconds, run.event_seconds(), run.write_seconds));
+    row("", fmt::format("the events: {:.0f} ns each ({:.2f} s reading and decoding), {}, {:.2f} s of recording per "
+                        "second",
+                        1e9 * events_s / n, run.decode_seconds, human_rate(n / events_s),
+                        static_cast<double>(run.last_t - run.first_t) / 1e6 / events_s));
     row("memory", fmt::format("at most {} events held back", with_commas(run.peak_pending)));
     if (run.frame) {
         row("wrote",

@@ -1,8 +1,10 @@
 #include "ergbd/frames/scan_frames.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
 
@@ -14,7 +16,11 @@ ScanAccumulator::ScanAccumulator(tag::Tagger& tagger, FrameOptions options)
       response_(options.colour.value_or(tagger.rig().colour)),
       width_(tagger.rig().camera.width),
       height_(tagger.rig().camera.height),
-      pixels_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_)) {
+      pixels_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_)),
+      words_per_row_((width_ + 63) / 64),
+      touched_(static_cast<std::size_t>(words_per_row_) * static_cast<std::size_t>(height_)),
+      x_(pixels_.size()),
+      weight_(pixels_.size()) {
     options_.average_scans = std::max(1, options_.average_scans);
     last_colour_ = cv::Mat(height_, width_, CV_32FC3, cv::Scalar::all(-1));
 }
@@ -40,9 +46,11 @@ void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
         scan_end_ = std::max(scan_end_, slot_start);
         const std::uint32_t index = static_cast<std::uint32_t>(te.y) * static_cast<std::uint32_t>(width_) + te.x;
         PixelScan& px = pixels_[index];
-        if (px.scan != scan_) {
+        if (!px.touched) {
             px = PixelScan{};
-            px.scan = scan_;
+            px.touched = true;
+            touched_[static_cast<std::size_t>(te.y) * static_cast<std::size_t>(words_per_row_) + te.x / 64] |=
+                std::uint64_t{1} << (te.x % 64);
         }
         if (te.reason == tag::Reason::Depth) {
             std::size_t slot = 0;
@@ -69,17 +77,35 @@ void ScanAccumulator::close_scan() {
     r.start = scan_start_;
     r.end = scan_end_;
     r.sequence = sequence_;
+
+    // Every pass below visits only the pixels the scan touched (a quarter of the image on a typical scene), in
+    // raster order: the neighbours a vote or a filter reads are then in cache.
+    PixelList& touched = touched_pixels_;
+    touched.clear(height_);
+    for (int y = 0; y < height_; ++y) {
+        std::uint64_t* const words = &touched_[static_cast<std::size_t>(y) * static_cast<std::size_t>(words_per_row_)];
+        for (int w = 0; w < words_per_row_; ++w) {
+            for (std::uint64_t bits = words[w]; bits != 0; bits &= bits - 1) {
+                touched.index.push_back(static_cast<std::uint32_t>(y * width_ + w * 64 + std::countr_zero(bits)));
+            }
+            words[w] = 0;
+        }
+        touched.row_begin[static_cast<std::size_t>(y) + 1] = static_cast<std::uint32_t>(touched.index.size());
+    }
+
     // The images of the scan before are written over unless someone still holds them (fresh memory costs a page
-    // fault per 4 KiB, as much as the rest of the work).
-    // Every pixel of them is written below.
-    const auto reuse = [&](cv::Mat& m, int type) -> cv::Mat& {
+    // fault per 4 KiB, as much as the rest of the work). Emptied whole: a sequential fill costs less than emptying
+    // only what the scan before wrote.
+    last_colour_.release();
+    const auto image = [&](cv::Mat& m, int type, float empty) -> cv::Mat& {
         if (m.empty() || m.u->refcount > 1) m = cv::Mat(height_, width_, type);
+        m.setTo(cv::Scalar::all(empty));
         return m;
     };
-    r.depth = reuse(work_[0], CV_32F);
-    r.points = reuse(work_[1], CV_32FC3);
-    r.colour = reuse(work_[2], CV_32FC3);
-    r.temporal = reuse(work_[3], CV_32F);
+    r.depth = image(work_[0], CV_32F, 0);
+    r.points = image(work_[1], CV_32FC3, 0);
+    r.colour = image(work_[2], CV_32FC3, -1);
+    r.temporal = image(work_[3], CV_32F, -1);
     auto* const colour = r.colour.ptr<cv::Vec3f>();
 
     // The winning pattern per pixel, its projector x, and how many events voted for it.
@@ -87,17 +113,8 @@ void ScanAccumulator::close_scan() {
     std::vector<float>& x = x_;
     std::vector<float>& weight = weight_;
     best.assign(n, -1);
-    x.assign(n, 0);
-    weight.assign(n, 0);
-    // Every pass goes through the pixels in raster order: the scan state is 32 bytes a pixel, and the neighbours a
-    // vote reads are then in cache (in event order every pixel would be a cache miss).
-    const bool give_answers = static_cast<bool>(options_.on_scan_answers);
-    if (give_answers) answers_.resize(n);
-    for (std::uint32_t i = 0; i < n; ++i) {
+    for (const std::uint32_t i : touched.index) {
         const PixelScan& px = pixels_[i];
-        colour[i] = {-1, -1, -1};
-        if (give_answers) answers_[i] = px.scan == scan_ ? px.answer : colour::PixelAnswer{};
-        if (px.scan != scan_) continue;
         std::size_t b = 0;
         for (std::size_t s = 1; s < px.k.size(); ++s) {
             if (px.count[s] > px.count[b]) b = s;
@@ -117,19 +134,24 @@ void ScanAccumulator::close_scan() {
             colour[i] = {rgb[0], rgb[1], rgb[2]};
         }
     }
-    if (give_answers) options_.on_scan_answers(scan_, answers_);
+    if (options_.on_scan_answers) {
+        answers_.assign(n, colour::PixelAnswer{});
+        for (const std::uint32_t i : touched.index) answers_[i] = pixels_[i].answer;
+        options_.on_scan_answers(scan_, answers_);
+    }
 
     if (!options_.raw) {
         // A pixel's pattern by the vote of its neighbours: a line's column, three rows up and down (a line is lit
         // along the column), or a dot's 3 x 3 pixels. A late or early event (jitter, a dim pixel's slow
         // photoreceptor) names the pattern before or after, and its neighbours outvote it.
         const int rx = lookup.lines() ? 0 : 1, ry = lookup.lines() ? 3 : 1;
-        std::vector<std::int16_t>& voted = voted_;
-        voted = best;
+        revoted_.clear();
         for (int yy = 0; yy < height_; ++yy) {
-            for (int xx = 0; xx < width_; ++xx) {
-                const auto i = static_cast<std::uint32_t>(yy * width_ + xx);
+            for (std::uint32_t j = touched.row_begin[static_cast<std::size_t>(yy)];
+                 j < touched.row_begin[static_cast<std::size_t>(yy) + 1]; ++j) {
+                const std::uint32_t i = touched.index[j];
                 if (best[i] < 0) continue;
+                const int xx = static_cast<int>(i) - yy * width_;
                 const int y0 = std::max(-ry, -yy), y1 = std::min(ry, height_ - 1 - yy);
                 const int x0 = std::max(-rx, -xx), x1 = std::min(rx, width_ - 1 - xx);
                 // Where every neighbour's own winner is this pixel's (or it has none), each one's count for it is its
@@ -144,17 +166,18 @@ void ScanAccumulator::close_scan() {
                 if (agree) continue;
                 // Votes for the patterns best - 1, best and best + 1; the pixel's own count twice.
                 std::array<int, 3> score{};
-                const auto add_votes = [&](const PixelScan& px) {
-                    if (px.scan != scan_) return;
+                const auto add_votes = [&](std::size_t at) {
+                    if (best[at] < 0) return;  // no depth event there (so far only the pass below changes best)
+                    const PixelScan& px = pixels_[at];
                     for (std::size_t s = 0; s < px.k.size(); ++s) {
                         const int d = px.k[s] - best[i] + 1;
                         if (px.k[s] >= 0 && d >= 0 && d <= 2) score[static_cast<std::size_t>(d)] += px.count[s];
                     }
                 };
-                add_votes(pixels_[i]);
+                add_votes(i);
                 for (int dy = y0; dy <= y1; ++dy) {
                     for (int dx = x0; dx <= x1; ++dx) {
-                        add_votes(pixels_[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)]);
+                        add_votes(static_cast<std::size_t>((yy + dy) * width_ + xx + dx));
                     }
                 }
                 int best_score = -1, best_k = best[i];
@@ -167,40 +190,41 @@ void ScanAccumulator::close_scan() {
                     }
                 }
                 if (best_k != best[i]) {
+                    // x is no neighbour's vote: it changes now, the pattern once every pixel has voted.
                     bool ambiguous = false;
-                    voted[i] = static_cast<std::int16_t>(best_k);
                     x[i] = lookup.lines() ? lookup.line_x(best_k, i) : lookup.dot_x(best_k, i, ambiguous);
-                    if (std::isnan(x[i])) voted[i] = -1;
+                    revoted_.emplace_back(i, std::isnan(x[i]) ? std::int16_t{-1} : static_cast<std::int16_t>(best_k));
                 }
             }
         }
-        best.swap(voted);
+        for (const auto& [i, k] : revoted_) best[i] = k;
     }
 
     if (options_.subpixel && !options_.raw) {
         // Runs of pixels on one line along each camera row; a run's centroid and the neighbouring runs' give each
-        // pixel its own projector x.
+        // pixel its own projector x (written in place: a row's runs are all measured before any of its x changes).
         struct Run {
-            int k = 0, begin = 0, end = 0;
+            int k = 0;
+            std::uint32_t begin = 0, end = 0;  // in touched.index
             double u = 0, x = 0;
         };
         std::vector<Run> runs;
-        std::vector<float>& refined = refined_;
-        refined = x;
         for (int y = 0; y < height_; ++y) {
             runs.clear();
-            const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
-            for (int c = 0; c < width_;) {
-                const std::int16_t k = best[row + static_cast<std::size_t>(c)];
+            const std::uint32_t row_end = touched.row_begin[static_cast<std::size_t>(y) + 1];
+            for (std::uint32_t j = touched.row_begin[static_cast<std::size_t>(y)]; j < row_end;) {
+                const std::int16_t k = best[touched.index[j]];
                 if (k < 0) {
-                    ++c;
+                    ++j;
                     continue;
                 }
-                Run run{k, c, c, 0, 0};
+                Run run{k, j, j, 0, 0};
                 double w = 0;
-                while (run.end < width_ && best[row + static_cast<std::size_t>(run.end)] == k) {
-                    const std::size_t i = row + static_cast<std::size_t>(run.end);
-                    run.u += weight[i] * lookup.rectified(static_cast<std::uint32_t>(i)).x();
+                // Along the run the pixels are touched, next to each other, and on one line.
+                while (run.end < row_end && best[touched.index[run.end]] == k &&
+                       touched.index[run.end] == touched.index[j] + (run.end - j)) {
+                    const std::uint32_t i = touched.index[run.end];
+                    run.u += weight[i] * lookup.rectified(i).x();
                     run.x += weight[i] * x[i];
                     w += weight[i];
                     ++run.end;
@@ -208,7 +232,7 @@ void ScanAccumulator::close_scan() {
                 run.u /= w;
                 run.x /= w;
                 runs.push_back(run);
-                c = run.end;
+                j = run.end;
             }
             for (std::size_t j = 0; j < runs.size(); ++j) {
                 double slope_sum = 0;
@@ -223,32 +247,28 @@ void ScanAccumulator::close_scan() {
                 }
                 if (slopes == 0) continue;
                 const double slope = slope_sum / slopes;
-                for (int c = runs[j].begin; c < runs[j].end; ++c) {
-                    const std::size_t i = row + static_cast<std::size_t>(c);
-                    refined[i] = static_cast<float>(
-                        runs[j].x + (lookup.rectified(static_cast<std::uint32_t>(i)).x() - runs[j].u) * slope);
+                for (std::uint32_t m = runs[j].begin; m < runs[j].end; ++m) {
+                    const std::uint32_t i = touched.index[m];
+                    x[i] = static_cast<float>(runs[j].x + (lookup.rectified(i).x() - runs[j].u) * slope);
                 }
             }
         }
-        x.swap(refined);
     }
 
     auto* const depth = r.depth.ptr<float>();
     auto* const points = r.points.ptr<cv::Vec3f>();
     auto* const temporal = r.temporal.ptr<float>();
-    for (std::uint32_t i = 0; i < n; ++i) {
+    for (const std::uint32_t i : touched.index) {
+        pixels_[i].touched = false;  // the last pass that reads the scan's pixel state
         Eigen::Vector3f p;
-        if (best[i] < 0 || !lookup.point(i, x[i], p)) {
-            depth[i] = 0;
-            points[i] = {0, 0, 0};
-            temporal[i] = -1;
-            continue;
-        }
+        if (best[i] < 0 || !lookup.point(i, x[i], p)) continue;
         depth[i] = p.z();
         points[i] = {p.x(), p.y(), p.z()};
         temporal[i] = patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
     }
-    if (!options_.raw) r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2);
+    if (!options_.raw) {
+        r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2, touched);
+    }
     stats_.rejected += r.rejected;
     stats_.isolated += r.isolated;
     ++stats_.scans;
@@ -257,67 +277,86 @@ void ScanAccumulator::close_scan() {
     if (recent_.size() >= static_cast<std::size_t>(options_.average_scans)) emit_frame();
 }
 
-std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal, int support) {
+std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, int support) {
+    PixelList with_depth;
+    with_depth.clear(depth.rows);
+    for (int y = 0; y < depth.rows; ++y) {
+        const float* row = depth.ptr<float>(y);
+        for (int x = 0; x < depth.cols; ++x) {
+            if (row[x] > 0) with_depth.index.push_back(static_cast<std::uint32_t>(y * depth.cols + x));
+        }
+        with_depth.row_begin[static_cast<std::size_t>(y) + 1] = static_cast<std::uint32_t>(with_depth.index.size());
+    }
+    return drop_unsupported(depth, points, temporal, support, with_depth);
+}
+
+std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal, int support,
+                               const PixelList& candidates) {
     // A depth that its neighbourhood (5 x 5) does not back up is noise or a pixel that took the wrong line: fewer
     // than `support` neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs
     // along each line.
-    // Work images kept from call to call (a scan's frame is megabytes: fresh memory costs a page fault per 4 KiB).
-    thread_local cv::Mat1f depth, far, nearest;
-    depth_image.copyTo(depth);
-    const int height = depth.rows, width = depth.cols;
-    cv::Mat1f kept = depth_image;  // shares the pixels: what is dropped is written there
-    const auto drop = [&](int x, int y) {
-        kept(y, x) = 0;
-        points.at<cv::Vec3f>(y, x) = {0, 0, 0};
-        temporal.at<float>(y, x) = -1;
-    };
-    std::uint64_t removed = 0;
-    for (int y = 0; y < height; ++y) {
-        const float* row = depth[y];
-        for (int x = 0; x < width; ++x) {
-            const float z = row[x];
-            if (!(z > 0)) continue;
-            // The median m of the neighbourhood is within 2% of z (z / 1.02 <= m <= z / 0.98) exactly when at most
-            // half of the depths lie below z / 1.02 and more than half at or below z / 0.98: counts, no sorting.
-            const float low = z / 1.02f, high = z / 0.98f;
-            int found = 0, agree = -1, below = 0, at_most = 0;  // agree: not itself
-            for (int yy = std::max(0, y - 2); yy <= std::min(height - 1, y + 2); ++yy) {
-                const float* near = depth[yy];
-                for (int xx = std::max(0, x - 2); xx <= std::min(width - 1, x + 2); ++xx) {
-                    // Without branches: most neighbours are empty, in no pattern a predictor could learn.
-                    const float d = near[xx];
-                    const int has = d > 0;
-                    found += has;
-                    agree += has & (std::abs(d - z) <= 0.02f * z);
-                    below += has & (d < low);
-                    at_most += has & (d <= high);
-                }
-            }
-            if (agree >= support && below <= found / 2 && at_most > found / 2) continue;
-            drop(x, y);
-            ++removed;
-        }
+    if (depth_image.type() != CV_32F || !depth_image.isContinuous() || !points.isContinuous() ||
+        !temporal.isContinuous()) {
+        throw std::invalid_argument("drop_unsupported: expected continuous images, the depth CV_32F");
     }
+    const int height = depth_image.rows, width = depth_image.cols;
+    auto* const depth = depth_image.ptr<float>();
+    thread_local std::vector<std::uint32_t> dropped;  // kept from call to call: no allocation per scan
+    const auto each_candidate = [&](auto&& visit) {
+        for (int y = 0; y < height; ++y) {
+            for (std::uint32_t j = candidates.row_begin[static_cast<std::size_t>(y)];
+                 j < candidates.row_begin[static_cast<std::size_t>(y) + 1]; ++j) {
+                const std::uint32_t i = candidates.index[j];
+                if (depth[i] > 0) visit(i, static_cast<int>(i) - y * width, y);
+            }
+        }
+    };
+    // Each pass reads the depths as they were before it: what it drops is written once it is done.
+    const auto drop_all = [&] {
+        for (const std::uint32_t i : dropped) {
+            depth[i] = 0;
+            points.ptr<cv::Vec3f>()[i] = {0, 0, 0};
+            temporal.ptr<float>()[i] = -1;
+        }
+        return dropped.size();
+    };
+    // Bordered with empty pixels, so that every neighbourhood is a whole 5 x 5 (a fixed loop the compiler unrolls).
+    thread_local cv::Mat1f bordered;
+    cv::copyMakeBorder(depth_image, bordered, 2, 2, 2, 2, cv::BORDER_CONSTANT, cv::Scalar(0));
+    dropped.clear();
+    each_candidate([&](std::uint32_t i, int x, int y) {
+        const float z = depth[i];
+        // The median m of the neighbourhood is within 2% of z (z / 1.02 <= m <= z / 0.98) exactly when at most
+        // half of the depths lie below z / 1.02 and more than half at or below z / 0.98: counts, no sorting.
+        const float low = z / 1.02f, high = z / 0.98f;
+        int found = 0, agree = -1, below = 0, at_most = 0;  // agree: not itself
+        for (int dy = 0; dy < 5; ++dy) {
+            const float* near = bordered[y + dy] + x;  // rows y - 2 .. y + 2, columns x - 2 .. x + 2
+            for (int dx = 0; dx < 5; ++dx) {
+                // Without branches: most neighbours are empty, in no pattern a predictor could learn.
+                const float d = near[dx];
+                const int has = d > 0;
+                found += has;
+                agree += has & (std::abs(d - z) <= 0.02f * z);
+                below += has & (d < low);
+                at_most += has & (d <= high);
+            }
+        }
+        if (!(agree >= support && below <= found / 2 && at_most > found / 2)) dropped.push_back(i);
+    });
+    std::uint64_t removed = drop_all();
     // Then, among what is left: beside a surface 10% nearer (within three pixels), a pixel may see both, the far one
     // through the silhouette's edge (a "flying pixel"): drop it. The nearest depth around each pixel is an erosion
-    // with the empty pixels counted as infinitely far.
-    kept.copyTo(far);
-    for (int y = 0; y < height; ++y) {
-        float* row = far[y];
-        for (int x = 0; x < width; ++x) {
-            if (!(row[x] > 0)) row[x] = std::numeric_limits<float>::max();
-        }
-    }
+    // with the empty pixels counted as infinitely far (over the whole image: OpenCV's is vectorised).
+    thread_local cv::Mat1f far, nearest;
+    depth_image.copyTo(far);
+    far.setTo(std::numeric_limits<float>::max(), depth_image <= 0);
     cv::erode(far, nearest, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
-    for (int y = 0; y < height; ++y) {
-        const float* row = far[y];
-        const float* around_min = nearest[y];
-        for (int x = 0; x < width; ++x) {
-            if (row[x] == std::numeric_limits<float>::max() || !(around_min[x] < 0.9f * row[x])) continue;
-            drop(x, y);
-            ++removed;
-        }
-    }
+    dropped.clear();
+    each_candidate([&](std::uint32_t i, int, int) {
+        if (nearest.ptr<float>()[i] < 0.9f * depth[i]) dropped.push_back(i);
+    });
+    removed += drop_all();
     return removed;
 }
 

@@ -77,16 +77,26 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
     if (output.events) events.emplace(*output.events);
 
     ReconstructionRun run;
+    run.setup_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    const auto timed_write = [&](auto&& write) {
+        const auto t0 = Clock::now();
+        write();
+        run.write_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    };
     std::optional<frames::Frame> last_complete, last_any;
     const auto frames_dir = dir / "frames";
     const auto take_frames = [&](bool at_end) {
-        if (events && !rec.tagged().empty()) events->write(rec.tagged(), rec.accumulator().last_colour());
+        if (events && !rec.tagged().empty()) {
+            timed_write([&] { events->write(rec.tagged(), rec.accumulator().last_colour()); });
+        }
         for (auto& f : rec.frames()) {
             if (output.every_frame) {
-                std::filesystem::create_directories(frames_dir);
-                for (auto& p : frames::write_frame(f, frames_dir, fmt::format("scan_{:05d}_", f.last_scan))) {
-                    run.files.push_back(p);
-                }
+                timed_write([&] {
+                    std::filesystem::create_directories(frames_dir);
+                    for (auto& p : frames::write_frame(f, frames_dir, fmt::format("scan_{:05d}_", f.last_scan))) {
+                        run.files.push_back(p);
+                    }
+                });
             }
             ++run.frames;
             if (!at_end) last_complete = f;
@@ -117,7 +127,7 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
     }
     rec.finish();
     take_frames(true);
-    if (events) events->close();
+    if (events) timed_write([&] { events->close(); });
 
     run.events = rec.events_in();
     run.reasons = rec.tagger().reasons();
@@ -130,10 +140,13 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
     run.peak_pending = rec.peak_pending();
     run.frame = last_complete ? last_complete : last_any;
     if (run.frame) {
-        for (auto& p : frames::write_frame(*run.frame, dir)) run.files.push_back(p);
+        timed_write([&] {
+            for (auto& p : frames::write_frame(*run.frame, dir)) run.files.push_back(p);
+        });
     }
     if (output.events) run.files.push_back(*output.events);
     run.decode_seconds = decode;
+    run.setup_seconds += rec.tagger().table_seconds();
     run.seconds = std::chrono::duration<double>(Clock::now() - start).count();
 
     nlohmann::json reasons;
@@ -172,7 +185,10 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
                                                                                  {"end_us", run.frame->end}}
                                                                 : nlohmann::json()},
                                     {"seconds", run.seconds},
-                                    {"decode_seconds", run.decode_seconds}};
+                                    {"setup_seconds", run.setup_seconds},
+                                    {"event_seconds", run.event_seconds()},
+                                    {"decode_seconds", run.decode_seconds},
+                                    {"write_seconds", run.write_seconds}};
     run.files.push_back(dir / "summary.json");
     detail::write_text(run.files.back(), summary.dump(2) + "\n");
     return run;

@@ -1,6 +1,7 @@
 #include "ergbd/tag/tagger.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -149,8 +150,10 @@ void Tagger::set_latency(double latency_us) {
 const depth::DepthLookup& Tagger::lookup(int sequence) {
     auto& slot = lookups_[static_cast<std::size_t>(sequence)];
     if (!slot) {
+        const auto start = std::chrono::steady_clock::now();
         slot =
             std::make_unique<depth::DepthLookup>(rig_, sequences_[static_cast<std::size_t>(sequence)], options_.range);
+        table_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
     return *slot;
 }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <limits>
 
@@ -154,6 +155,51 @@ TEST_F(Plane, SmallBatchesGiveExactlyTheSameFrames) {
     for (std::size_t i = 0; i < whole.size(); ++i) {
         EXPECT_EQ(cv::norm(whole[i].depth, pieces[i].depth, cv::NORM_INF), 0.0) << "frame " << i;
     }
+}
+
+TEST_F(Plane, AScanGivenAgainStartsAfreshAndTouchesOnlyItsOwnPixels) {
+    // The second scan's tagged events, then the same scan number again with only the left half's events: the second
+    // frame has the plane's depth on the left half and nothing on the right (no state is left from the first).
+    ReconstructOptions o;
+    o.keep_tagged = true;
+    Reconstructor rec(plane_->rig, {plane_->sequence}, o);
+    std::vector<tag::TaggedEvent> scan;
+    for (const EventBatch& b : plane_->batches) {
+        rec.push(b);
+        for (const auto& te : rec.tagged()) {
+            if (te.scan == 1) scan.push_back(te);
+        }
+    }
+    ASSERT_GT(scan.size(), 10000u);
+    std::vector<tag::TaggedEvent> left;
+    for (const auto& te : scan) {
+        if (te.x < 320) left.push_back(te);
+    }
+    tag::Tagger tagger(plane_->rig, {plane_->sequence}, {});
+    frames::ScanAccumulator acc(tagger, {});
+    acc.add(scan);
+    acc.finish();
+    acc.add(left);
+    acc.finish();
+    ASSERT_EQ(acc.frames().size(), 2u);
+    const cv::Mat1f whole = acc.frames().front().depth, half = acc.frames().back().depth;
+    const auto lit_and_near = [](const cv::Mat1f& depth, int x0, int x1) {
+        int lit = 0, near = 0;
+        for (int y = 0; y < depth.rows; ++y) {
+            for (int x = x0; x < x1; ++x) {
+                lit += depth(y, x) > 0;
+                near += std::abs(depth(y, x) - 700.0f) < 7.0f;  // within 1% of the plane
+            }
+        }
+        return std::pair{lit, near};
+    };
+    const auto [whole_right, whole_right_near] = lit_and_near(whole, 320, whole.cols);
+    const auto [half_left, half_left_near] = lit_and_near(half, 0, 320);
+    const auto [half_right, half_right_near] = lit_and_near(half, 320, half.cols);
+    EXPECT_GT(whole_right, 10000);  // the first frame has the right half
+    EXPECT_EQ(half_right, 0);       // the second has none of it
+    EXPECT_GT(half_left, 10000);
+    EXPECT_GE(half_left_near, 0.95 * half_left);
 }
 
 TEST_F(Plane, FramesAtAFixedRateComeAtThatRateWithTheRightDepth) {

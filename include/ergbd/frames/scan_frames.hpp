@@ -18,6 +18,7 @@
 #include <functional>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -57,10 +58,24 @@ struct FrameStats {
     std::uint64_t isolated = 0;
 };
 
+/// Some pixels of an image in raster order, row by row: row y's are index[row_begin[y]] .. index[row_begin[y + 1] - 1]
+/// (index = y * width + x).
+struct PixelList {
+    std::vector<std::uint32_t> index;
+    std::vector<std::uint32_t> row_begin;  ///< rows + 1 entries
+    void clear(int rows) {
+        index.clear();
+        row_begin.assign(static_cast<std::size_t>(rows) + 1, 0);
+    }
+};
+
 /// Drops depths their 5 x 5 neighbourhood does not back up (fewer than `support` within 2%, or more than 2% from the
 /// median around them), then depths beside a surface 10% nearer (flying pixels at silhouettes), in depth (CV_32F),
 /// points and temporal alike. Returns how many. Lines use a support of 4 (a line lights runs of pixels), dots 2.
 std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, int support);
+/// The same, looking only at `candidates` (every pixel with a depth must be among them).
+std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, int support,
+                               const PixelList& candidates);
 
 class ScanAccumulator {
 public:
@@ -74,13 +89,14 @@ public:
     [[nodiscard]] const cv::Mat& last_colour() const { return last_colour_; }
 
 private:
-    struct PixelScan {
-        std::int64_t scan = -1;                         // the scan its contents belong to
+    // 32 bytes, aligned: an event's update touches one cache line.
+    struct alignas(32) PixelScan {
         std::array<std::int16_t, 4> k{-1, -1, -1, -1};  // depth patterns seen
         std::array<std::uint16_t, 4> count{};
-        std::array<float, 4> x_sum{};  // projector x sums (dots differ per event)
         colour::PixelAnswer answer;
+        bool touched = false;  // by the open scan (its bit in touched_ is set); cleared as the scan closes
     };
+    static_assert(sizeof(PixelScan) == 32);
     struct ScanResult {
         std::int64_t scan = 0;
         timestamp_us start = 0, end = 0;
@@ -98,13 +114,18 @@ private:
     std::vector<colour::PixelAnswer> answers_;  // with on_scan_answers
     int width_ = 0, height_ = 0;
     std::vector<PixelScan> pixels_;
+    // The pixels the open scan has touched (a bit each, rows padded to whole words), and as a list when it closes.
+    int words_per_row_ = 0;
+    std::vector<std::uint64_t> touched_;
+    PixelList touched_pixels_;
     std::int32_t scan_ = -1;
     int sequence_ = 0;
     timestamp_us scan_start_ = 0, scan_end_ = 0;
     std::deque<ScanResult> recent_;
     std::array<cv::Mat, 4> work_;  // a scan's images, reused when nobody holds them any more
-    std::vector<std::int16_t> best_, voted_;
-    std::vector<float> x_, weight_, refined_;
+    std::vector<std::int16_t> best_;
+    std::vector<float> x_, weight_;
+    std::vector<std::pair<std::uint32_t, std::int16_t>> revoted_;
     std::deque<Frame> frames_;
     FrameStats stats_;
     cv::Mat last_colour_;

@@ -38,7 +38,11 @@ struct ReconstructionRun {
     std::uint64_t scans_closed = 0;
     std::size_t peak_pending = 0;
     double seconds = 0;         ///< all of it
+    double setup_seconds = 0;   ///< building the tables (rectification, lines, dots) before the first event
+    double write_seconds = 0;   ///< writing frames, events and summary files
     double decode_seconds = 0;  ///< reading and decoding the file
+    /// The events' share: decoding, tagging and making frames (neither setup nor writing).
+    [[nodiscard]] double event_seconds() const { return seconds - setup_seconds - write_seconds; }
     timestamp_us first_t = 0, last_t = 0;
     std::optional<frames::Frame> frame;  ///< the one written at the top of the folder
     std::vector<std::filesystem::path> files;

@@ -92,7 +92,10 @@ public:
     /// Events shift back by this before their pattern is looked up.
     [[nodiscard]] timestamp_us offset_us() const { return offset_; }
     [[nodiscard]] const std::vector<pattern::Sequence>& sequences() const { return sequences_; }
+    /// The sequence's tables, built when first asked for.
     [[nodiscard]] const depth::DepthLookup& lookup(int sequence);
+    /// How long building the tables took so far (seconds).
+    [[nodiscard]] double table_seconds() const { return table_seconds_; }
     [[nodiscard]] const std::array<std::uint64_t, kReasons>& reasons() const { return reasons_; }
     [[nodiscard]] const rig::Rig& rig() const { return rig_; }
 
@@ -102,6 +105,7 @@ private:
     TaggerOptions options_;
     timestamp_us offset_ = 0;
     std::vector<std::unique_ptr<depth::DepthLookup>> lookups_;
+    double table_seconds_ = 0;
     std::vector<std::vector<timestamp_us>> guard_;  // per sequence and pattern: the late part not tagged with depth
     std::deque<decode::PatternSlot> slots_;
     std::array<std::uint64_t, kReasons> reasons_{};
