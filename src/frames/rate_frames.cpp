@@ -6,7 +6,8 @@
 
 namespace ergbd::frames {
 
-RateFrames::RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int depth_patterns, int support)
+RateFrames::RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int depth_patterns,
+                       Support support)
     : width_(width),
       height_(height),
       depth_patterns_(depth_patterns),

@@ -267,7 +267,8 @@ void ScanAccumulator::close_scan() {
         temporal[i] = patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
     }
     if (!options_.raw) {
-        r.isolated = drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? 4 : 2, touched);
+        r.isolated =
+            drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? kLineSupport : kDotSupport, touched);
     }
     stats_.rejected += r.rejected;
     stats_.isolated += r.isolated;
@@ -277,7 +278,7 @@ void ScanAccumulator::close_scan() {
     if (recent_.size() >= static_cast<std::size_t>(options_.average_scans)) emit_frame();
 }
 
-std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, int support) {
+std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, Support support) {
     PixelList with_depth;
     with_depth.clear(depth.rows);
     for (int y = 0; y < depth.rows; ++y) {
@@ -290,7 +291,7 @@ std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& tempora
     return drop_unsupported(depth, points, temporal, support, with_depth);
 }
 
-std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal, int support,
+std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal, Support support,
                                const PixelList& candidates) {
     // A depth that its neighbourhood (5 x 5) does not back up is noise or a pixel that took the wrong line: fewer
     // than `support` neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs
@@ -342,7 +343,7 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
                 at_most += has & (d <= high);
             }
         }
-        if (!(agree >= support && below <= found / 2 && at_most > found / 2)) dropped.push_back(i);
+        if (!(agree >= support.near && below <= found / 2 && at_most > found / 2)) dropped.push_back(i);
     });
     std::uint64_t removed = drop_all();
     // Then, among what is left: beside a surface 10% nearer (within three pixels), a pixel may see both, the far one
@@ -357,7 +358,41 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
         if (nearest.ptr<float>()[i] < 0.9f * depth[i]) dropped.push_back(i);
     });
     removed += drop_all();
-    return removed;
+    if (support.wide == 0) return removed;
+    // Last, for dots: the pixels at its depth (3%) in the 41 x 41 around it, outside the 5 x 5, found among each
+    // row's depths by their column (they are in raster order); enough of them end the search.
+    constexpr int kWide = 20;
+    thread_local PixelList with_depth;  // what is left, so that a row holds only what can count
+    with_depth.clear(height);
+    for (int y = 0; y < height; ++y) {
+        for (std::uint32_t j = candidates.row_begin[static_cast<std::size_t>(y)];
+             j < candidates.row_begin[static_cast<std::size_t>(y) + 1]; ++j) {
+            if (depth[candidates.index[j]] > 0) with_depth.index.push_back(candidates.index[j]);
+        }
+        with_depth.row_begin[static_cast<std::size_t>(y) + 1] = static_cast<std::uint32_t>(with_depth.index.size());
+    }
+    dropped.clear();
+    each_candidate([&](std::uint32_t i, int x, int y) {
+        const float z = depth[i];
+        int found = 0;
+        // Rows nearest first: the search mostly ends there.
+        for (int step = 0; step <= 2 * kWide && found < support.wide; ++step) {
+            const int yy = y + (step % 2 == 0 ? step / 2 : -(step + 1) / 2);
+            if (yy < 0 || yy >= height) continue;
+            const auto* const row_first = with_depth.index.data() + with_depth.row_begin[static_cast<std::size_t>(yy)];
+            const auto* const row_last =
+                with_depth.index.data() + with_depth.row_begin[static_cast<std::size_t>(yy) + 1];
+            const auto row_start = static_cast<std::uint32_t>(yy * width);
+            for (const auto* c = std::lower_bound(row_first, row_last, row_start + std::max(0, x - kWide));
+                 c != row_last && *c <= row_start + std::min(width - 1, x + kWide); ++c) {
+                const int dx = static_cast<int>(*c - row_start) - x;
+                if (std::abs(dx) <= 2 && std::abs(yy - y) <= 2) continue;
+                found += std::abs(depth[*c] - z) <= 0.03f * z;
+            }
+        }
+        if (found < support.wide) dropped.push_back(i);
+    });
+    return removed + drop_all();
 }
 
 void ScanAccumulator::emit_frame() {

@@ -25,7 +25,7 @@ Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence>
         const bool lines = !seq.lines.empty();
         rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, options_.rate_hz, window,
                                                      static_cast<int>(lines ? seq.lines.size() : seq.dots.size()),
-                                                     lines ? 4 : 2);
+                                                     lines ? frames::kLineSupport : frames::kDotSupport);
     }
     if (options_.latency_us) {
         latency_known_ = true;

@@ -243,6 +243,29 @@ TEST(Reconstruct, DotsOnDarkSpheresIgnoreTheColourFlashesBacklog) {
     EXPECT_GE(m.fill_rate, 0.85);
 }
 
+TEST(Reconstruct, DotsOnTheDefaultSceneLeaveAlmostNoDepthMoreThanThreePercentOff) {
+    // A dim pixel's late events name a dot of the next pattern, somewhere else on its row: a small blob alone at a
+    // wrong depth, which the 5 x 5 around it cannot tell from a dot. The pixels around it at dot spacing can: 1.4%
+    // of the depths were more than 3% off before the wide support (RMSE 1.3% of the mean depth), 0.2% with it.
+    const auto sim = simulate("duck", 600, "M3D45", 0.026);
+    const auto gt = truth_of(sim.truth);
+    const cv::Mat1f depth = second_scan(reconstruct(sim)).depth;
+    int estimated = 0, off = 0;
+    for (int y = 0; y < depth.rows; ++y) {
+        for (int x = 0; x < depth.cols; ++x) {
+            const float z = depth(y, x), g = gt.depth(y, x);
+            if (!(z > 0) || !(g > 0)) continue;
+            ++estimated;
+            off += std::abs(z - g) > 0.03f * g;
+        }
+    }
+    ASSERT_GT(estimated, 5000);
+    EXPECT_LE(off, estimated / 200) << off << " of " << estimated;
+    const auto m = eval::compare_depth(gt, depth);
+    EXPECT_LE(m.rmse_mm, 0.011 * m.mean_gt_mm);  // about 1%: 0.98% on 50 ms's last scan, 1.05% with seed 2
+    EXPECT_GE(m.fill_rate, 0.85);
+}
+
 TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {
     // The bunny, a box and a colour chart before a wall on a table, 0.5 to 0.9 m: edges, slopes, dark patches.
     // (Completeness is 91% here, short of the 95% floor: dim pixels, on the grazing table and the dark patches,

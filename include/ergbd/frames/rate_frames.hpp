@@ -20,7 +20,8 @@ public:
     /// Throws std::invalid_argument unless 0 < rate_hz <= 1e6 and window_us > 0.
     /// `depth_patterns`: the sequence's lines or dot sets (for the temporal map); `support`: as drop_unsupported()
     /// takes it (4 for lines, 2 for dots).
-    RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int depth_patterns, int support = 4);
+    RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int depth_patterns,
+               Support support = kLineSupport);
     /// Tagged events in time order; `colour` is the pixel colour to put in the frames (CV_32FC3, negative none).
     void add(std::span<const tag::TaggedEvent> events, const cv::Mat& colour);
     /// The frame due after the last event, if one is pending.
@@ -30,7 +31,8 @@ public:
 private:
     void emit(timestamp_us at, const cv::Mat& colour);
     static constexpr timestamp_us kBurstGapUs = 1000;
-    int width_, height_, depth_patterns_, support_;
+    int width_, height_, depth_patterns_;
+    Support support_;
     timestamp_us period_us_, window_us_;
     timestamp_us next_ = 0;
     bool started_ = false;

@@ -69,12 +69,22 @@ struct PixelList {
     }
 };
 
-/// Drops depths their 5 x 5 neighbourhood does not back up (fewer than `support` within 2%, or more than 2% from the
-/// median around them), then depths beside a surface 10% nearer (flying pixels at silhouettes), in depth (CV_32F),
-/// points and temporal alike. Returns how many. Lines use a support of 4 (a line lights runs of pixels), dots 2.
-std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, int support);
+/// What backs a depth up. Lines light runs of pixels: 4 neighbours within 2% in the 5 x 5 around it. Dots light
+/// small blobs a few pixels apart, so the 5 x 5 sees little more than the dot itself: 2 there, and 12 pixels within
+/// 3% in the 41 x 41 around it (outside the 5 x 5), which a wrong dot's blob, alone at its depth, does not have.
+struct Support {
+    int near = 4;  ///< neighbours within 2% in the 5 x 5
+    int wide = 0;  ///< pixels within 3% in the 41 x 41 outside the 5 x 5; 0: not asked
+};
+inline constexpr Support kLineSupport{4, 0};
+inline constexpr Support kDotSupport{2, 12};
+
+/// Drops depths their neighbourhood does not back up (`support`; and more than 2% from the median of the 5 x 5),
+/// then depths beside a surface 10% nearer (flying pixels at silhouettes), in depth (CV_32F), points and temporal
+/// alike. Returns how many.
+std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, Support support);
 /// The same, looking only at `candidates` (every pixel with a depth must be among them).
-std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, int support,
+std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& temporal, Support support,
                                const PixelList& candidates);
 
 class ScanAccumulator {
