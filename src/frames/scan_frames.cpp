@@ -294,8 +294,8 @@ std::uint64_t drop_unsupported(cv::Mat& depth, cv::Mat& points, cv::Mat& tempora
 std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& temporal, Support support,
                                const PixelList& candidates) {
     // A depth that its neighbourhood (5 x 5) does not back up is noise or a pixel that took the wrong line: fewer
-    // than `support` neighbours within 2% of it, or more than 2% from the median around it. True surfaces give runs
-    // along each line.
+    // than `support.near` neighbours within 2% of it, or more than 2% from the median around it. True surfaces give
+    // runs along each line.
     if (depth_image.type() != CV_32F || !depth_image.isContinuous() || !points.isContinuous() ||
         !temporal.isContinuous()) {
         throw std::invalid_argument("drop_unsupported: expected continuous images, the depth CV_32F");
