@@ -38,7 +38,7 @@ struct ReconstructionRun {
     std::uint64_t scans_closed = 0;
     std::size_t peak_pending = 0;
     double seconds = 0;         ///< all of it
-    double setup_seconds = 0;   ///< building the tables (rectification, lines, dots) before the first event
+    double setup_seconds = 0;   ///< opening the recording and building the tables (each sequence's when first seen)
     double write_seconds = 0;   ///< writing frames, events and summary files
     double decode_seconds = 0;  ///< reading and decoding the file
     /// The events' share: decoding, tagging and making frames (neither setup nor writing).
