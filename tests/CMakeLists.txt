@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(ergbd_tests
   calib/test_calibration.cpp
   calib/test_colour_calibration.cpp
+  colour/test_response.cpp
   decode/test_sequencer.cpp
   depth/test_lookup.cpp
   esl/test_esl.cpp

@@ -1,0 +1,65 @@
+// The colour response against its definition (include/ergbd/colour/response.hpp).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "ergbd/colour/response.hpp"
+
+namespace ergbd::colour {
+namespace {
+
+TEST(ColourResponse, FeaturesAreTheDocumentedIndicatorsDelaysAndOffEvents) {
+    PixelAnswer a;
+    a.add(0, true, 300);  // red: two ON events, the first 300 us after the onset
+    a.add(0, true, 420);
+    a.add(1, false, 100);                                                                 // green: an OFF event only
+    for (int e = 0; e < 5; ++e) a.add(2, true, 1200.0f + 10.0f * static_cast<float>(e));  // blue: five, late
+    const Features f = features(a);
+    const int combination = 16 * 2 + 4 * 0 + 3;  // blue's five count as "3 or more"
+    for (int j = 0; j < kCountCombinations; ++j) EXPECT_EQ(f[static_cast<std::size_t>(j)], j == combination ? 1 : 0);
+    const double* tail = f.data() + kCountCombinations;
+    EXPECT_DOUBLE_EQ(tail[0], 0.6);  // red's delay in 500 us, its square, no OFF
+    EXPECT_DOUBLE_EQ(tail[1], 0.36);
+    EXPECT_EQ(tail[2], 0);
+    EXPECT_EQ(tail[3], 0);  // green: no ON event, so no delay; an OFF event
+    EXPECT_EQ(tail[4], 0);
+    EXPECT_EQ(tail[5], 1);
+    EXPECT_DOUBLE_EQ(tail[6], 2.0);  // blue's delay clipped at 1 ms
+    EXPECT_DOUBLE_EQ(tail[7], 4.0);
+    EXPECT_EQ(tail[8], 0);
+    EXPECT_EQ(tail[9], 1);  // the constant
+}
+
+TEST(ColourResponse, AFittedResponseIsItsMatrixTimesTheFeaturesClippedAndLinearised) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> weight(-0.4, 0.8);
+    Response response;
+    std::array<Features, 3> m{};
+    for (auto& row : m) {
+        for (double& w : row) w = weight(rng);
+    }
+    response.matrix = m;
+    std::uniform_int_distribution<int> events(0, 6), kind(0, 2);
+    std::uniform_real_distribution<float> delay(0, 1500);
+    int clipped = 0, inside = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+        PixelAnswer a;
+        for (int c = 0; c < 3; ++c) {
+            for (int e = events(rng); e > 0; --e) a.add(c, kind(rng) > 0, delay(rng));
+        }
+        const Features f = features(a);
+        const auto rgb = response.rgb(a);
+        for (std::size_t c = 0; c < 3; ++c) {
+            double s = 0;
+            for (std::size_t j = 0; j < f.size(); ++j) s += m[c][j] * f[j];
+            (s < 0 || s > 1 ? clipped : inside) += 1;
+            EXPECT_NEAR(rgb[c], srgb_to_linear(std::clamp(s, 0.0, 1.0)), 1e-6) << "trial " << trial << " channel " << c;
+        }
+    }
+    EXPECT_GT(clipped, 100);  // both sides of the clipping were tried
+    EXPECT_GT(inside, 1000);
+}
+
+}  // namespace
+}  // namespace ergbd::colour
