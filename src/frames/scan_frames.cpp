@@ -10,6 +10,27 @@
 
 namespace ergbd::frames {
 
+namespace {
+
+// The frame's passes run on OpenCV's threads, the image cut into stripes of rows. Each pass reads what the passes
+// before it wrote and writes only its own stripe's pixels (or lists what it changes per stripe, applied once every
+// stripe is done), so a frame is the same whatever the number of threads.
+struct Stripes {
+    int rows = 0, count = 1;
+    explicit Stripes(int rows_) : rows(rows_), count(std::clamp(4 * cv::getNumThreads(), 1, std::max(1, rows / 16))) {}
+    [[nodiscard]] int begin(int s) const { return rows * s / count; }
+    [[nodiscard]] int end(int s) const { return rows * (s + 1) / count; }
+    /// pass(stripe, first row, end row), the stripes in parallel.
+    template <class Pass>
+    void run(Pass&& pass) const {
+        cv::parallel_for_(cv::Range(0, count), [&](const cv::Range& range) {
+            for (int s = range.start; s < range.end; ++s) pass(s, begin(s), end(s));
+        });
+    }
+};
+
+}  // namespace
+
 ScanAccumulator::ScanAccumulator(tag::Tagger& tagger, FrameOptions options)
     : tagger_(tagger),
       options_(options),
@@ -94,46 +115,63 @@ void ScanAccumulator::close_scan() {
     }
 
     // The images of the scan before are written over unless someone still holds them (fresh memory costs a page
-    // fault per 4 KiB, as much as the rest of the work). Emptied whole: a sequential fill costs less than emptying
-    // only what the scan before wrote.
+    // fault per 4 KiB, as much as the rest of the work). Emptied whole, each stripe its rows as the first pass
+    // begins: a sequential fill costs less than emptying only what the scan before wrote.
     last_colour_.release();
-    const auto image = [&](cv::Mat& m, int type, float empty) -> cv::Mat& {
+    const auto image = [&](cv::Mat& m, int type) -> cv::Mat& {
         if (m.empty() || m.u->refcount > 1) m = cv::Mat(height_, width_, type);
-        m.setTo(cv::Scalar::all(empty));
         return m;
     };
-    r.depth = image(work_[0], CV_32F, 0);
-    r.points = image(work_[1], CV_32FC3, 0);
-    r.colour = image(work_[2], CV_32FC3, -1);
-    r.temporal = image(work_[3], CV_32F, -1);
+    r.depth = image(work_[0], CV_32F);
+    r.points = image(work_[1], CV_32FC3);
+    r.colour = image(work_[2], CV_32FC3);
+    r.temporal = image(work_[3], CV_32F);
+    const auto empty_rows = [&](int y0, int y1) {
+        r.depth.rowRange(y0, y1).setTo(0);
+        r.points.rowRange(y0, y1).setTo(cv::Scalar::all(0));
+        r.colour.rowRange(y0, y1).setTo(cv::Scalar::all(-1));
+        r.temporal.rowRange(y0, y1).setTo(-1);
+        std::fill(best_.begin() + y0 * width_, best_.begin() + y1 * width_, std::int16_t{-1});
+    };
     auto* const colour = r.colour.ptr<cv::Vec3f>();
+
+    const Stripes stripes(height_);
+    const auto pixels_of = [&](int y0, int y1) {
+        return std::span<const std::uint32_t>(touched.index.data() + touched.row_begin[static_cast<std::size_t>(y0)],
+                                              touched.index.data() + touched.row_begin[static_cast<std::size_t>(y1)]);
+    };
 
     // The winning pattern per pixel, its projector x, and how many events voted for it.
     std::vector<std::int16_t>& best = best_;
     std::vector<float>& x = x_;
     std::vector<float>& weight = weight_;
-    best.assign(n, -1);
-    for (const std::uint32_t i : touched.index) {
-        const PixelScan& px = pixels_[i];
-        std::size_t b = 0;
-        for (std::size_t s = 1; s < px.k.size(); ++s) {
-            if (px.count[s] > px.count[b]) b = s;
-        }
-        if (px.count[b] > 0) {
-            best[i] = px.k[b];
-            bool ambiguous = false;
-            x[i] = lookup.lines() ? lookup.line_x(px.k[b], i) : lookup.dot_x(px.k[b], i, ambiguous);
-            weight[i] = px.count[b];
-            for (std::size_t s = 0; s < px.k.size(); ++s) {
-                const bool neighbour = lookup.lines() && std::abs(px.k[s] - px.k[b]) == 1;
-                if (s != b && !neighbour) r.rejected += px.count[s];
+    best.resize(n);
+    std::vector<std::uint64_t> rejected(static_cast<std::size_t>(stripes.count), 0);
+    stripes.run([&](int stripe, int y0, int y1) {
+        empty_rows(y0, y1);
+        for (const std::uint32_t i : pixels_of(y0, y1)) {
+            const PixelScan& px = pixels_[i];
+            std::size_t b = 0;
+            for (std::size_t s = 1; s < px.k.size(); ++s) {
+                if (px.count[s] > px.count[b]) b = s;
+            }
+            if (px.count[b] > 0) {
+                best[i] = px.k[b];
+                bool ambiguous = false;
+                x[i] = lookup.lines() ? lookup.line_x(px.k[b], i) : lookup.dot_x(px.k[b], i, ambiguous);
+                weight[i] = px.count[b];
+                for (std::size_t s = 0; s < px.k.size(); ++s) {
+                    const bool neighbour = lookup.lines() && std::abs(px.k[s] - px.k[b]) == 1;
+                    if (s != b && !neighbour) rejected[static_cast<std::size_t>(stripe)] += px.count[s];
+                }
+            }
+            if (px.answer.any()) {
+                const auto rgb = response_.rgb(px.answer);
+                colour[i] = {rgb[0], rgb[1], rgb[2]};
             }
         }
-        if (px.answer.any()) {
-            const auto rgb = response_.rgb(px.answer);
-            colour[i] = {rgb[0], rgb[1], rgb[2]};
-        }
-    }
+    });
+    for (const std::uint64_t count : rejected) r.rejected += count;
     if (options_.on_scan_answers) {
         answers_.assign(n, colour::PixelAnswer{});
         for (const std::uint32_t i : touched.index) answers_[i] = pixels_[i].answer;
@@ -145,62 +183,72 @@ void ScanAccumulator::close_scan() {
         // along the column), or a dot's 3 x 3 pixels. A late or early event (jitter, a dim pixel's slow
         // photoreceptor) names the pattern before or after, and its neighbours outvote it.
         const int rx = lookup.lines() ? 0 : 1, ry = lookup.lines() ? 3 : 1;
-        revoted_.clear();
-        for (int yy = 0; yy < height_; ++yy) {
-            for (std::uint32_t j = touched.row_begin[static_cast<std::size_t>(yy)];
-                 j < touched.row_begin[static_cast<std::size_t>(yy) + 1]; ++j) {
-                const std::uint32_t i = touched.index[j];
-                if (best[i] < 0) continue;
-                const int xx = static_cast<int>(i) - yy * width_;
-                const int y0 = std::max(-ry, -yy), y1 = std::min(ry, height_ - 1 - yy);
-                const int x0 = std::max(-rx, -xx), x1 = std::min(rx, width_ - 1 - xx);
-                // Where every neighbour's own winner is this pixel's (or it has none), each one's count for it is its
-                // largest, so their sum is too: the pixel keeps its pattern. Most pixels; the vote is for the others.
-                bool agree = true;
-                for (int dy = y0; dy <= y1 && agree; ++dy) {
-                    for (int dx = x0; dx <= x1; ++dx) {
-                        const std::int16_t k = best[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)];
-                        agree = agree && (k < 0 || k == best[i]);
+        revoted_.resize(static_cast<std::size_t>(stripes.count));
+        stripes.run([&](int stripe, int y0, int y1) {
+            auto& revoted = revoted_[static_cast<std::size_t>(stripe)];
+            revoted.clear();
+            for (int yy = y0; yy < y1; ++yy) {
+                for (const std::uint32_t i : pixels_of(yy, yy + 1)) {
+                    if (best[i] < 0) continue;
+                    const int xx = static_cast<int>(i) - yy * width_;
+                    const int dy0 = std::max(-ry, -yy), dy1 = std::min(ry, height_ - 1 - yy);
+                    const int dx0 = std::max(-rx, -xx), dx1 = std::min(rx, width_ - 1 - xx);
+                    // Where every neighbour's own winner is this pixel's (or it has none), each one's count for it is
+                    // its largest, so their sum is too: the pixel keeps its pattern. Most pixels; the vote is for the
+                    // others.
+                    bool agree = true;
+                    for (int dy = dy0; dy <= dy1 && agree; ++dy) {
+                        for (int dx = dx0; dx <= dx1; ++dx) {
+                            const std::int16_t k = best[static_cast<std::size_t>((yy + dy) * width_ + xx + dx)];
+                            agree = agree && (k < 0 || k == best[i]);
+                        }
                     }
-                }
-                if (agree) continue;
-                // Votes for the patterns best - 1, best and best + 1; the pixel's own count twice.
-                std::array<int, 3> score{};
-                const auto add_votes = [&](std::size_t at) {
-                    if (best[at] < 0) return;  // no depth event there (so far only the pass below changes best)
-                    const PixelScan& px = pixels_[at];
-                    for (std::size_t s = 0; s < px.k.size(); ++s) {
-                        const int d = px.k[s] - best[i] + 1;
-                        if (px.k[s] >= 0 && d >= 0 && d <= 2) score[static_cast<std::size_t>(d)] += px.count[s];
+                    if (agree) continue;
+                    // Votes for the patterns best - 1, best and best + 1; the pixel's own count twice.
+                    std::array<int, 3> score{};
+                    const auto add_votes = [&](std::size_t at) {
+                        if (best[at] < 0) return;  // no depth event there (only the pass below changes best)
+                        const PixelScan& px = pixels_[at];
+                        for (std::size_t s = 0; s < px.k.size(); ++s) {
+                            const int d = px.k[s] - best[i] + 1;
+                            if (px.k[s] >= 0 && d >= 0 && d <= 2) score[static_cast<std::size_t>(d)] += px.count[s];
+                        }
+                    };
+                    add_votes(i);
+                    for (int dy = dy0; dy <= dy1; ++dy) {
+                        for (int dx = dx0; dx <= dx1; ++dx) {
+                            add_votes(static_cast<std::size_t>((yy + dy) * width_ + xx + dx));
+                        }
                     }
-                };
-                add_votes(i);
-                for (int dy = y0; dy <= y1; ++dy) {
-                    for (int dx = x0; dx <= x1; ++dx) {
-                        add_votes(static_cast<std::size_t>((yy + dy) * width_ + xx + dx));
+                    int best_score = -1, best_k = best[i];
+                    for (int k = best[i] - 1; k <= best[i] + 1; ++k) {
+                        if (k < 0 || k >= patterns) continue;
+                        const int sc = score[static_cast<std::size_t>(k - best[i] + 1)];
+                        if (sc > best_score || (sc == best_score && k == best[i])) {
+                            best_score = sc;
+                            best_k = k;
+                        }
                     }
-                }
-                int best_score = -1, best_k = best[i];
-                for (int k = best[i] - 1; k <= best[i] + 1; ++k) {
-                    if (k < 0 || k >= patterns) continue;
-                    const int sc = score[static_cast<std::size_t>(k - best[i] + 1)];
-                    if (sc > best_score || (sc == best_score && k == best[i])) {
-                        best_score = sc;
-                        best_k = k;
+                    if (best_k != best[i]) {
+                        // x is no neighbour's vote: it changes now, the pattern once every pixel has voted.
+                        bool ambiguous = false;
+                        x[i] = lookup.lines() ? lookup.line_x(best_k, i) : lookup.dot_x(best_k, i, ambiguous);
+                        revoted.emplace_back(i,
+                                             std::isnan(x[i]) ? std::int16_t{-1} : static_cast<std::int16_t>(best_k));
                     }
-                }
-                if (best_k != best[i]) {
-                    // x is no neighbour's vote: it changes now, the pattern once every pixel has voted.
-                    bool ambiguous = false;
-                    x[i] = lookup.lines() ? lookup.line_x(best_k, i) : lookup.dot_x(best_k, i, ambiguous);
-                    revoted_.emplace_back(i, std::isnan(x[i]) ? std::int16_t{-1} : static_cast<std::int16_t>(best_k));
                 }
             }
+        });
+        for (const auto& revoted : revoted_) {
+            for (const auto& [i, k] : revoted) best[i] = k;
         }
-        for (const auto& [i, k] : revoted_) best[i] = k;
     }
 
-    if (options_.subpixel && !options_.raw) {
+    auto* const depth = r.depth.ptr<float>();
+    auto* const points = r.points.ptr<cv::Vec3f>();
+    auto* const temporal = r.temporal.ptr<float>();
+    const bool subpixel = options_.subpixel && !options_.raw;
+    stripes.run([&](int, int y0, int y1) {
         // Runs of pixels on one line along each camera row; a run's centroid and the neighbouring runs' give each
         // pixel its own projector x (written in place: a row's runs are all measured before any of its x changes).
         struct Run {
@@ -209,7 +257,7 @@ void ScanAccumulator::close_scan() {
             double u = 0, x = 0;
         };
         std::vector<Run> runs;
-        for (int y = 0; y < height_; ++y) {
+        for (int y = y0; y < y1 && subpixel; ++y) {
             runs.clear();
             const std::uint32_t row_end = touched.row_begin[static_cast<std::size_t>(y) + 1];
             for (std::uint32_t j = touched.row_begin[static_cast<std::size_t>(y)]; j < row_end;) {
@@ -253,19 +301,16 @@ void ScanAccumulator::close_scan() {
                 }
             }
         }
-    }
-
-    auto* const depth = r.depth.ptr<float>();
-    auto* const points = r.points.ptr<cv::Vec3f>();
-    auto* const temporal = r.temporal.ptr<float>();
-    for (const std::uint32_t i : touched.index) {
-        pixels_[i].touched = false;  // the last pass that reads the scan's pixel state
-        Eigen::Vector3f p;
-        if (best[i] < 0 || !lookup.point(i, x[i], p)) continue;
-        depth[i] = p.z();
-        points[i] = {p.x(), p.y(), p.z()};
-        temporal[i] = patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
-    }
+        // The points, where the rows' x are final.
+        for (const std::uint32_t i : pixels_of(y0, y1)) {
+            pixels_[i].touched = false;  // the last pass that reads the scan's pixel state
+            Eigen::Vector3f p;
+            if (best[i] < 0 || !lookup.point(i, x[i], p)) continue;
+            depth[i] = p.z();
+            points[i] = {p.x(), p.y(), p.z()};
+            temporal[i] = patterns > 1 ? static_cast<float>(best[i]) / static_cast<float>(patterns - 1) : 0;
+        }
+    });
     if (!options_.raw) {
         r.isolated =
             drop_unsupported(r.depth, r.points, r.temporal, lookup.lines() ? kLineSupport : kDotSupport, touched);
@@ -302,30 +347,43 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
     }
     const int height = depth_image.rows, width = depth_image.cols;
     auto* const depth = depth_image.ptr<float>();
-    thread_local std::vector<std::uint32_t> dropped;  // kept from call to call: no allocation per scan
-    const auto each_candidate = [&](auto&& visit) {
-        for (int y = 0; y < height; ++y) {
-            for (std::uint32_t j = candidates.row_begin[static_cast<std::size_t>(y)];
-                 j < candidates.row_begin[static_cast<std::size_t>(y) + 1]; ++j) {
-                const std::uint32_t i = candidates.index[j];
-                if (depth[i] > 0) visit(i, static_cast<int>(i) - y * width, y);
+    // Kept from call to call (no allocation per scan); named here, since the stripes' threads have their own.
+    thread_local std::vector<std::vector<std::uint32_t>> dropped_per_stripe;
+    thread_local cv::Mat1f bordered_image, far_image, nearest_image;
+    thread_local PixelList with_depth_list;
+    auto& dropped = dropped_per_stripe;
+    cv::Mat1f &bordered = bordered_image, &far = far_image, &nearest = nearest_image;
+    PixelList& with_depth = with_depth_list;
+    const Stripes stripes(height);
+    dropped.resize(static_cast<std::size_t>(stripes.count));
+    // Each pass reads the depths as they were before it: the candidates with a depth that `drops(i, x, y)`, found
+    // stripe by stripe, are emptied once every stripe is done.
+    const auto drop_where = [&](auto&& drops) -> std::uint64_t {
+        stripes.run([&](int stripe, int y0, int y1) {
+            std::vector<std::uint32_t>& out = dropped[static_cast<std::size_t>(stripe)];
+            out.clear();
+            for (int y = y0; y < y1; ++y) {
+                for (std::uint32_t j = candidates.row_begin[static_cast<std::size_t>(y)];
+                     j < candidates.row_begin[static_cast<std::size_t>(y) + 1]; ++j) {
+                    const std::uint32_t i = candidates.index[j];
+                    if (depth[i] > 0 && drops(i, static_cast<int>(i) - y * width, y)) out.push_back(i);
+                }
             }
+        });
+        std::uint64_t count = 0;
+        for (const std::vector<std::uint32_t>& list : dropped) {
+            for (const std::uint32_t i : list) {
+                depth[i] = 0;
+                points.ptr<cv::Vec3f>()[i] = {0, 0, 0};
+                temporal.ptr<float>()[i] = -1;
+            }
+            count += list.size();
         }
-    };
-    // Each pass reads the depths as they were before it: what it drops is written once it is done.
-    const auto drop_all = [&] {
-        for (const std::uint32_t i : dropped) {
-            depth[i] = 0;
-            points.ptr<cv::Vec3f>()[i] = {0, 0, 0};
-            temporal.ptr<float>()[i] = -1;
-        }
-        return dropped.size();
+        return count;
     };
     // Bordered with empty pixels, so that every neighbourhood is a whole 5 x 5 (a fixed loop the compiler unrolls).
-    thread_local cv::Mat1f bordered;
     cv::copyMakeBorder(depth_image, bordered, 2, 2, 2, 2, cv::BORDER_CONSTANT, cv::Scalar(0));
-    dropped.clear();
-    each_candidate([&](std::uint32_t i, int x, int y) {
+    std::uint64_t removed = drop_where([&](std::uint32_t i, int x, int y) {
         const float z = depth[i];
         // The median m of the neighbourhood is within 2% of z (z / 1.02 <= m <= z / 0.98) exactly when at most
         // half of the depths lie below z / 1.02 and more than half at or below z / 0.98: counts, no sorting.
@@ -343,27 +401,20 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
                 at_most += has & (d <= high);
             }
         }
-        if (!(agree >= support.near && below <= found / 2 && at_most > found / 2)) dropped.push_back(i);
+        return !(agree >= support.near && below <= found / 2 && at_most > found / 2);
     });
-    std::uint64_t removed = drop_all();
     // Then, among what is left: beside a surface 10% nearer (within three pixels), a pixel may see both, the far one
     // through the silhouette's edge (a "flying pixel"): drop it. The nearest depth around each pixel is an erosion
     // with the empty pixels counted as infinitely far (over the whole image: OpenCV's is vectorised).
-    thread_local cv::Mat1f far, nearest;
     depth_image.copyTo(far);
     far.setTo(std::numeric_limits<float>::max(), depth_image <= 0);
     cv::erode(far, nearest, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
-    dropped.clear();
-    each_candidate([&](std::uint32_t i, int, int) {
-        if (nearest.ptr<float>()[i] < 0.9f * depth[i]) dropped.push_back(i);
-    });
-    removed += drop_all();
+    removed += drop_where([&](std::uint32_t i, int, int) { return nearest.ptr<float>()[i] < 0.9f * depth[i]; });
     if (support.wide == 0) return removed;
     // Last, for dots: the pixels at its depth (3%) in the 41 x 41 around it, outside the 5 x 5, found among each
     // row's depths by their column (they are in raster order); enough of them end the search.
     constexpr int kWide = 20;
-    thread_local PixelList with_depth;  // what is left, so that a row holds only what can count
-    with_depth.clear(height);
+    with_depth.clear(height);  // what is left, so that a row holds only what can count
     for (int y = 0; y < height; ++y) {
         for (std::uint32_t j = candidates.row_begin[static_cast<std::size_t>(y)];
              j < candidates.row_begin[static_cast<std::size_t>(y) + 1]; ++j) {
@@ -371,28 +422,27 @@ std::uint64_t drop_unsupported(cv::Mat& depth_image, cv::Mat& points, cv::Mat& t
         }
         with_depth.row_begin[static_cast<std::size_t>(y) + 1] = static_cast<std::uint32_t>(with_depth.index.size());
     }
-    dropped.clear();
-    each_candidate([&](std::uint32_t i, int x, int y) {
-        const float z = depth[i];
-        int found = 0;
-        // Rows nearest first: the search mostly ends there.
-        for (int step = 0; step <= 2 * kWide && found < support.wide; ++step) {
-            const int yy = y + (step % 2 == 0 ? step / 2 : -(step + 1) / 2);
-            if (yy < 0 || yy >= height) continue;
-            const auto* const row_first = with_depth.index.data() + with_depth.row_begin[static_cast<std::size_t>(yy)];
-            const auto* const row_last =
-                with_depth.index.data() + with_depth.row_begin[static_cast<std::size_t>(yy) + 1];
-            const auto row_start = static_cast<std::uint32_t>(yy * width);
-            for (const auto* c = std::lower_bound(row_first, row_last, row_start + std::max(0, x - kWide));
-                 c != row_last && *c <= row_start + std::min(width - 1, x + kWide); ++c) {
-                const int dx = static_cast<int>(*c - row_start) - x;
-                if (std::abs(dx) <= 2 && std::abs(yy - y) <= 2) continue;
-                found += std::abs(depth[*c] - z) <= 0.03f * z;
-            }
-        }
-        if (found < support.wide) dropped.push_back(i);
-    });
-    return removed + drop_all();
+    return removed + drop_where([&](std::uint32_t i, int x, int y) {
+               const float z = depth[i];
+               int found = 0;
+               // Rows nearest first: the search mostly ends there.
+               for (int step = 0; step <= 2 * kWide && found < support.wide; ++step) {
+                   const int yy = y + (step % 2 == 0 ? step / 2 : -(step + 1) / 2);
+                   if (yy < 0 || yy >= height) continue;
+                   const auto* const row_first =
+                       with_depth.index.data() + with_depth.row_begin[static_cast<std::size_t>(yy)];
+                   const auto* const row_last =
+                       with_depth.index.data() + with_depth.row_begin[static_cast<std::size_t>(yy) + 1];
+                   const auto row_start = static_cast<std::uint32_t>(yy * width);
+                   for (const auto* c = std::lower_bound(row_first, row_last, row_start + std::max(0, x - kWide));
+                        c != row_last && *c <= row_start + std::min(width - 1, x + kWide); ++c) {
+                       const int dx = static_cast<int>(*c - row_start) - x;
+                       if (std::abs(dx) <= 2 && std::abs(yy - y) <= 2) continue;
+                       found += std::abs(depth[*c] - z) <= 0.03f * z;
+                   }
+               }
+               return found < support.wide;
+           });
 }
 
 void ScanAccumulator::emit_frame() {

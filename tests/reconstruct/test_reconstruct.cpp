@@ -266,6 +266,33 @@ TEST(Reconstruct, DotsOnTheDefaultSceneLeaveAlmostNoDepthMoreThanThreePercentOff
     EXPECT_GE(m.fill_rate, 0.85);
 }
 
+TEST(Reconstruct, FramesAreTheSameWhateverTheNumberOfThreads) {
+    // A frame's passes run in stripes of rows on OpenCV's threads; a pixel near a stripe's edge votes and is
+    // filtered with neighbours from the next one. Three threads (twelve stripes) against one (four), lines and
+    // dots. (Three first: once limited to one, TBB keeps the limit.)
+    const int threads = cv::getNumThreads();
+    for (const char* sequence : {"M3L45", "M3D45"}) {
+        const auto sim = simulate("duck", 600, sequence, 0.026);
+        cv::setNumThreads(3);
+        const auto three = reconstruct(sim);
+        cv::setNumThreads(1);
+        const auto one = reconstruct(sim);
+        cv::setNumThreads(threads);
+        ASSERT_EQ(one.size(), three.size());
+        EXPECT_GT(cv::countNonZero(second_scan(one).depth), 5000) << sequence;
+        for (std::size_t i = 0; i < one.size(); ++i) {
+            for (const auto& [a, b] : {std::pair{one[i].depth, three[i].depth},
+                                       {one[i].points, three[i].points},
+                                       {one[i].colour, three[i].colour},
+                                       {one[i].temporal, three[i].temporal}}) {
+                EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << sequence << " frame " << i;
+            }
+            EXPECT_EQ(one[i].rejected, three[i].rejected);
+            EXPECT_EQ(one[i].isolated, three[i].isolated);
+        }
+    }
+}
+
 TEST(Reconstruct, DefaultSceneMeetsTheRmseAndFillFloorsFromOneScan) {
     // The bunny, a box and a colour chart before a wall on a table, 0.5 to 0.9 m: edges, slopes, dark patches.
     // (Completeness is 91% here, short of the 95% floor: dim pixels, on the grazing table and the dark patches,

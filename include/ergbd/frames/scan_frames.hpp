@@ -135,7 +135,7 @@ private:
     std::array<cv::Mat, 4> work_;  // a scan's images, reused when nobody holds them any more
     std::vector<std::int16_t> best_;
     std::vector<float> x_, weight_;
-    std::vector<std::pair<std::uint32_t, std::int16_t>> revoted_;
+    std::vector<std::vector<std::pair<std::uint32_t, std::int16_t>>> revoted_;  // per stripe of rows
     std::deque<Frame> frames_;
     FrameStats stats_;
     cv::Mat last_colour_;
