@@ -1,5 +1,6 @@
-// E-RGB-D against ESL, per depth frame on one core, in the same run: the paper's speed comparison as a benchmark.
-// The recording: 55 ms of M3L45 on the default scene ('duck'); the frame: its third scan (scan 2).
+// E-RGB-D against ESL, wall time per depth frame in the same run (both on OpenCV's threads): the paper's speed
+// comparison as a benchmark. The recording: 55 ms of M3L45 on the default scene ('duck'); the frame: its third scan
+// (scan 2).
 //   - ErgbdScan: tagging that scan's events (sequencer slots given, latency known) and making its frame (votes,
 //     sub-pixel refinement, filters, colour), decode excluded.
 //   - EslInit: ESL-init from the scan's camera time map; EslFull: ESL-init, refinement and regularisation.

@@ -1,4 +1,5 @@
-// Reconstruction speed on one core. The recording: 50 ms of M3L45 on the default scene ('duck'), simulated once.
+// Reconstruction speed: the tagging on one core, the frames' passes on OpenCV's threads (rows in parallel). The
+// recording: 50 ms of M3L45 on the default scene ('duck'), simulated once.
 //   - Tag: the sequencer and the per-event tagging (pattern, depth and 3D point, colour channel), decode excluded
 //     (the floor: at least 50 Mev/s).
 //   - TagAndAccumulate: the same plus the per-pixel scan state (votes, colour answers) and the frames of every scan.

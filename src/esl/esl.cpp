@@ -155,37 +155,40 @@ cv::Mat1f Esl::initial(const cv::Mat1f& camera_time) const {
     cv::Mat1f depth(height, width, 0.0f);
     const depth::Rectification& rect = lookup_.rectification();
     const double fb = rect.f * rect.baseline;
-    for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) {
-            const float tc = camera_time(y, x);
-            if (tc < 0) continue;
-            const auto i = static_cast<std::uint32_t>(y * width + x);
-            const Eigen::Vector2f& uv = lookup_.rectified(i);
-            const int row = static_cast<int>(std::lround(uv.y() - rect_v0_));
-            if (row < 0 || row >= rectified_time_.rows) continue;
-            // From the smallest disparity (the far end of the range) to the largest, as ESL searches.
-            const double x_far = uv.x() - fb / options_.range.max_mm, x_near = uv.x() - fb / options_.range.min_mm;
-            const int c_far = static_cast<int>(std::lround((x_far - rect_x0_) / kStep));
-            const int c_near = static_cast<int>(std::lround((x_near - rect_x0_) / kStep));
-            const int step = c_near >= c_far ? 1 : -1;
-            const float* times = rectified_time_[row];
-            float best = std::numeric_limits<float>::max();
-            int best_c = -1;
-            for (int c = c_far;; c += step) {
-                if (c >= 0 && c < rectified_time_.cols && times[c] >= 0) {
-                    const float d = (times[c] - tc) * (times[c] - tc);
-                    if (d < best) {
-                        best = d;
-                        best_c = c;
+    // Every pixel on its own: rows on OpenCV's threads (as the frames of E-RGB-D's are: the same machine for both).
+    cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+            for (int x = 0; x < width; ++x) {
+                const float tc = camera_time(y, x);
+                if (tc < 0) continue;
+                const auto i = static_cast<std::uint32_t>(y * width + x);
+                const Eigen::Vector2f& uv = lookup_.rectified(i);
+                const int row = static_cast<int>(std::lround(uv.y() - rect_v0_));
+                if (row < 0 || row >= rectified_time_.rows) continue;
+                // From the smallest disparity (the far end of the range) to the largest, as ESL searches.
+                const double x_far = uv.x() - fb / options_.range.max_mm, x_near = uv.x() - fb / options_.range.min_mm;
+                const int c_far = static_cast<int>(std::lround((x_far - rect_x0_) / kStep));
+                const int c_near = static_cast<int>(std::lround((x_near - rect_x0_) / kStep));
+                const int step = c_near >= c_far ? 1 : -1;
+                const float* times = rectified_time_[row];
+                float best = std::numeric_limits<float>::max();
+                int best_c = -1;
+                for (int c = c_far;; c += step) {
+                    if (c >= 0 && c < rectified_time_.cols && times[c] >= 0) {
+                        const float d = (times[c] - tc) * (times[c] - tc);
+                        if (d < best) {
+                            best = d;
+                            best_c = c;
+                        }
                     }
+                    if (c == c_near) break;
                 }
-                if (c == c_near) break;
+                if (best_c < 0) continue;
+                Eigen::Vector3f p;
+                if (lookup_.point(i, static_cast<float>(rect_x0_ + best_c * kStep), p)) depth(y, x) = p.z();
             }
-            if (best_c < 0) continue;
-            Eigen::Vector3f p;
-            if (lookup_.point(i, static_cast<float>(rect_x0_ + best_c * kStep), p)) depth(y, x) = p.z();
         }
-    }
+    });
     return depth;
 }
 
@@ -199,38 +202,40 @@ cv::Mat1f Esl::refine(const cv::Mat1f& camera_time, const cv::Mat1f& initial) co
         return projector_time_(qy, qx);
     };
     const int samples = std::max(3, options_.refine_samples);
-    std::vector<double> cost(static_cast<std::size_t>(samples));
     cv::Mat1f out(height, width, 0.0f);
-    for (int y = 1; y + 1 < height; ++y) {
-        for (int x = 1; x + 1 < width; ++x) {
-            const double z0 = initial(y, x);
-            if (!(z0 > 0)) continue;
-            const Eigen::Vector3d ray = rig_.camera.ray(x, y);
-            const double half = z0 * z0 / fb;  // one disparity step either way
-            for (int s = 0; s < samples; ++s) {
-                const double z = z0 - half + 2 * half * s / (samples - 1);
-                const Eigen::Vector3d p = rig_.R * (ray * z) + rig_.T;
-                double c = std::numeric_limits<double>::max();
-                if (p.z() > 0) {
-                    const Eigen::Vector2d q = rig_.projector.project(p);
-                    c = 0;
-                    for (int dy = -1; dy <= 1; ++dy) {
-                        for (int dx = -1; dx <= 1; ++dx) {
-                            const double d = camera_time(y + dy, x + dx) - projector_at(q.x() + dx, q.y() + dy);
-                            c += d * d;
+    cv::parallel_for_(cv::Range(1, std::max(1, height - 1)), [&](const cv::Range& rows) {
+        std::vector<double> cost(static_cast<std::size_t>(samples));
+        for (int y = rows.start; y < rows.end; ++y) {
+            for (int x = 1; x + 1 < width; ++x) {
+                const double z0 = initial(y, x);
+                if (!(z0 > 0)) continue;
+                const Eigen::Vector3d ray = rig_.camera.ray(x, y);
+                const double half = z0 * z0 / fb;  // one disparity step either way
+                for (int s = 0; s < samples; ++s) {
+                    const double z = z0 - half + 2 * half * s / (samples - 1);
+                    const Eigen::Vector3d p = rig_.R * (ray * z) + rig_.T;
+                    double c = std::numeric_limits<double>::max();
+                    if (p.z() > 0) {
+                        const Eigen::Vector2d q = rig_.projector.project(p);
+                        c = 0;
+                        for (int dy = -1; dy <= 1; ++dy) {
+                            for (int dx = -1; dx <= 1; ++dx) {
+                                const double d = camera_time(y + dy, x + dx) - projector_at(q.x() + dx, q.y() + dy);
+                                c += d * d;
+                            }
                         }
                     }
+                    cost[static_cast<std::size_t>(s)] = c;
                 }
-                cost[static_cast<std::size_t>(s)] = c;
+                // The middle of the first run of lowest cost.
+                const auto lowest = std::min_element(cost.begin(), cost.end());
+                auto end = lowest;
+                while (end != cost.end() && *end == *lowest) ++end;
+                const double middle = 0.5 * static_cast<double>((lowest - cost.begin()) + (end - cost.begin()) - 1);
+                out(y, x) = static_cast<float>(z0 - half + 2 * half * middle / (samples - 1));
             }
-            // The middle of the first run of lowest cost.
-            const auto lowest = std::min_element(cost.begin(), cost.end());
-            auto end = lowest;
-            while (end != cost.end() && *end == *lowest) ++end;
-            const double middle = 0.5 * static_cast<double>((lowest - cost.begin()) + (end - cost.begin()) - 1);
-            out(y, x) = static_cast<float>(z0 - half + 2 * half * middle / (samples - 1));
         }
-    }
+    });
     return out;
 }
 
@@ -252,8 +257,14 @@ cv::Mat1f tv_denoise(const cv::Mat1f& f, const cv::Mat1b& mask, double weight, i
     const float tau = 0.35f, sigma = 0.35f, lambda = static_cast<float>(weight);
     cv::Mat1f u = f.clone(), bar = f.clone(), px(h, w, 0.0f), py(h, w, 0.0f);
     const auto in = [&](int y, int x) { return mask(y, x) != 0; };
+    // Each half-step writes only its own pixel's values from values the other half-step wrote: rows in parallel.
+    const auto rows = [&](auto&& row) {
+        cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+            for (int y = r.start; y < r.end; ++y) row(y);
+        });
+    };
     for (int it = 0; it < iterations; ++it) {
-        for (int y = 0; y < h; ++y) {
+        rows([&](int y) {
             for (int x = 0; x < w; ++x) {
                 if (!in(y, x)) continue;
                 if (x + 1 < w && in(y, x + 1)) {
@@ -263,8 +274,8 @@ cv::Mat1f tv_denoise(const cv::Mat1f& f, const cv::Mat1b& mask, double weight, i
                     py(y, x) = std::clamp(py(y, x) + sigma * (bar(y + 1, x) - bar(y, x)), -lambda, lambda);
                 }
             }
-        }
-        for (int y = 0; y < h; ++y) {
+        });
+        rows([&](int y) {
             for (int x = 0; x < w; ++x) {
                 if (!in(y, x)) continue;
                 // K^T p at (y, x): minus the divergence over the differences this pixel takes part in.
@@ -277,7 +288,7 @@ cv::Mat1f tv_denoise(const cv::Mat1f& f, const cv::Mat1b& mask, double weight, i
                 bar(y, x) = 2 * next - u(y, x);
                 u(y, x) = next;
             }
-        }
+        });
     }
     return u;
 }

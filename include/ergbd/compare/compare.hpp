@@ -19,7 +19,7 @@ namespace ergbd::compare {
 struct MethodScore {
     eval::DepthMetrics depth;
     double colour_rmse = -1;  ///< 8-bit RMSE; negative: the method gives no colour
-    double ms_per_frame = 0;  ///< wall time per depth frame, one core
+    double ms_per_frame = 0;  ///< wall time per depth frame (on OpenCV's threads, as every method)
     cv::Mat1f depth_map;      ///< mm, 0 none
 };
 
