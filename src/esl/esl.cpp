@@ -155,7 +155,7 @@ cv::Mat1f Esl::initial(const cv::Mat1f& camera_time) const {
     cv::Mat1f depth(height, width, 0.0f);
     const depth::Rectification& rect = lookup_.rectification();
     const double fb = rect.f * rect.baseline;
-    // Every pixel on its own: rows on OpenCV's threads (as the frames of E-RGB-D's are: the same machine for both).
+    // Every pixel on its own: rows on OpenCV's threads, as E-RGB-D's frames (both methods use the same machine).
     cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
         for (int y = rows.start; y < rows.end; ++y) {
             for (int x = 0; x < width; ++x) {
