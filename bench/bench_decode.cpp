@@ -72,7 +72,7 @@ std::uint64_t drain(EventReader& reader, EventBatch& batch) {
 void decode_memory(benchmark::State& state, const Input* in) {
     EventBatch batch;
     for (auto _ : state) {
-        auto reader = open_reader(make_memory_source(in->bytes));
+        auto reader = open_memory_reader(in->bytes);
         benchmark::DoNotOptimize(drain(*reader, batch));
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * in->events));
@@ -107,7 +107,7 @@ void memcpy_baseline(benchmark::State& state, const Input* in) {
 // without geometry checks or word counts, into the same batch buffer. ergbd's decoder does more per word (checks,
 // counts, EM rows) and should still be faster.
 void switch_decoder_baseline(benchmark::State& state, const Input* in) {
-    const std::size_t data_offset = open_reader(make_memory_source(in->bytes))->info().data_offset;
+    const std::size_t data_offset = open_memory_reader(in->bytes)->info().data_offset;
     std::vector<EventCD> out(kDefaultBatchEvents + 12);
     for (auto _ : state) {
         std::int64_t base = 0;

@@ -13,7 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include "ergbd/esl/esl.hpp"
-#include "ergbd/frames/scan_frames.hpp"
+#include "ergbd/frames/scan_accumulator.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
 #include "ergbd/sim/simulate.hpp"
 
@@ -25,7 +25,7 @@ struct Scan {
     rig::Rig rig = rig::default_rig();
     pattern::Sequence sequence = pattern::make_sequence(pattern::parse_sequence_name("M3L45"));
     std::vector<EventCD> cd;  // the events of scan 2 (after the latency offset)
-    std::vector<decode::PatternSlot> slots;
+    std::vector<trigger::PatternSlot> slots;
     double latency_us = 0;
     cv::Mat1f time;  // its camera time map
     Scan() {
@@ -46,7 +46,7 @@ struct Scan {
             for (const auto& te : rec.tagged()) {
                 if (te.scan == 2) cd.push_back({te.x, te.y, te.p, te.t});
             }
-            rec.frames().clear();
+            static_cast<void>(rec.take_frames());
         }
         rec.finish();
         maps.finish();
@@ -54,7 +54,7 @@ struct Scan {
             if (m.scan == 2) time = m.time;
         }
         latency_us = rec.latency().latency_us;
-        decode::Sequencer seq({sequence});
+        trigger::Sequencer seq({sequence});
         seq.push(triggers);
         seq.finish();
         slots.assign(seq.slots().begin(), seq.slots().end());
@@ -68,24 +68,21 @@ const Scan& scan() {
 
 void BM_ErgbdScan(benchmark::State& state) {
     const Scan& s = scan();
-    std::optional<tag::Tagger> tagger;
-    std::optional<frames::ScanAccumulator> acc;
+    const auto tables = std::make_shared<depth::Lookups>(s.rig, std::vector{s.sequence});
+    static_cast<void>(tables->get(0));  // built before the clock runs, as ESL's
+    frames::ScanAccumulator acc(tables);
     std::vector<tag::TaggedEvent> out;
     for (auto _ : state) {
-        // A fresh tagger each time (it forgets the slots it has passed), its tables built before the clock runs.
+        // A fresh tagger each time: it forgets the slots it has passed.
         state.PauseTiming();
-        tagger.emplace(s.rig, std::vector<pattern::Sequence>{s.sequence},
-                       tag::TaggerOptions{.range = {}, .latency_us = s.latency_us});
-        for (const auto& slot : s.slots) tagger->add_slot(slot);
-        static_cast<void>(tagger->lookup(0));
-        if (!acc) acc.emplace(*tagger, frames::FrameOptions{});
+        tag::Tagger tagger(tables, {.latency_us = s.latency_us});
+        for (const auto& slot : s.slots) tagger.add_slot(slot);
         out.clear();
         state.ResumeTiming();
-        tagger->tag(s.cd, out);
-        acc->add(out);
-        acc->finish();  // closes the scan: its frame
-        benchmark::DoNotOptimize(acc->frames().back().depth.data);
-        acc->frames().clear();
+        tagger.tag(s.cd, out);
+        acc.add(out);
+        acc.finish();  // closes the scan: its frame
+        benchmark::DoNotOptimize(acc.take_frames().back().depth.data);
     }
 }
 BENCHMARK(BM_ErgbdScan)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -14,7 +14,6 @@
 
 #include <benchmark/benchmark.h>
 
-#include "ergbd/io/byte_source.hpp"
 #include "ergbd/io/reader.hpp"
 #include "ergbd/io/writer.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
@@ -29,7 +28,7 @@ struct Recording {
     pattern::Sequence sequence = pattern::make_sequence(pattern::parse_sequence_name("M3L45"));
     std::vector<EventCD> cd;
     std::vector<EventExtTrigger> triggers;
-    std::vector<decode::PatternSlot> slots;
+    std::vector<trigger::PatternSlot> slots;
     double latency_us = 0;
     std::vector<std::uint8_t> raw;  // the same events as EVT 2.0
     Recording() {
@@ -51,7 +50,7 @@ struct Recording {
         const std::vector<char> bytes(std::istreambuf_iterator<char>(in), {});
         raw.assign(bytes.begin(), bytes.end());
         std::filesystem::remove(path);
-        decode::Sequencer seq({sequence});
+        trigger::Sequencer seq({sequence});
         seq.push(triggers);
         seq.finish();
         slots.assign(seq.slots().begin(), seq.slots().end());
@@ -71,13 +70,14 @@ void count_events(benchmark::State& state, const Recording& r) {
 
 void BM_Tag(benchmark::State& state) {
     const Recording& r = recording();
+    const auto tables = std::make_shared<depth::Lookups>(r.rig, std::vector{r.sequence});
+    static_cast<void>(tables->get(0));  // the tables, built once per rig and sequence
     std::vector<tag::TaggedEvent> out;
     out.reserve(r.cd.size());
     for (auto _ : state) {
         state.PauseTiming();
-        decode::Sequencer seq({r.sequence});
-        tag::Tagger tagger(r.rig, {r.sequence}, {.range = {}, .latency_us = r.latency_us});
-        static_cast<void>(tagger.lookup(0));  // the tables, built once per rig and sequence
+        trigger::Sequencer seq({r.sequence});
+        tag::Tagger tagger(tables, {.latency_us = r.latency_us});
         out.clear();
         state.ResumeTiming();
         seq.push(r.triggers);
@@ -110,20 +110,21 @@ BENCHMARK(BM_TagBaselineCopy)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_TagAndAccumulate(benchmark::State& state) {
     const Recording& r = recording();
+    const auto tables = std::make_shared<depth::Lookups>(r.rig, std::vector{r.sequence});
+    static_cast<void>(tables->get(0));
     std::vector<tag::TaggedEvent> out;
     out.reserve(r.cd.size());
     for (auto _ : state) {
         state.PauseTiming();
-        tag::Tagger tagger(r.rig, {r.sequence}, {.range = {}, .latency_us = r.latency_us});
-        static_cast<void>(tagger.lookup(0));
-        frames::ScanAccumulator acc(tagger, {});
+        tag::Tagger tagger(tables, {.latency_us = r.latency_us});
+        frames::ScanAccumulator acc(tables);
         out.clear();
         state.ResumeTiming();
         for (const auto& slot : r.slots) tagger.add_slot(slot);
         tagger.tag(r.cd, out);
         acc.add(out);
         acc.finish();
-        benchmark::DoNotOptimize(acc.frames().size());
+        benchmark::DoNotOptimize(acc.take_frames().size());
     }
     count_events(state, r);
 }
@@ -132,15 +133,15 @@ BENCHMARK(BM_TagAndAccumulate)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_ReconstructRecording(benchmark::State& state) {
     const Recording& r = recording();
     for (auto _ : state) {
-        auto reader = open_reader(make_memory_source(r.raw, "bench.raw"));
+        auto reader = open_memory_reader(r.raw, "bench.raw");
         reconstruct::Reconstructor rec(r.rig, {r.sequence});
         EventBatch b;
         while (reader->read(b)) {
             rec.push(b);
-            rec.frames().clear();
+            static_cast<void>(rec.take_frames());
         }
         rec.finish();
-        benchmark::DoNotOptimize(rec.frames().size());
+        benchmark::DoNotOptimize(rec.take_frames().size());
     }
     count_events(state, r);
 }

@@ -10,7 +10,7 @@
 
 int main(int argc, char** argv) {
     const std::filesystem::path dir = argc > 1 ? argv[1] : "calibration";
-    const ergbd::calib::Target target;  // 6 x 10 LEDs at 33.5 mm, 5 x 8 projected circles below them
+    const ergbd::rig::CalibrationTarget target;  // 6 x 10 LEDs at 33.5 mm, 5 x 8 projected circles below them
     std::vector<ergbd::calib::View> views;
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
         if (entry.path().extension() == ".raw") views.push_back(ergbd::calib::detect_view(entry.path(), target));

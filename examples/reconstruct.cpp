@@ -12,19 +12,24 @@ int main(int argc, char** argv) {
     auto reader = ergbd::open_reader(argc > 1 ? argv[1] : "simulated.raw");
     const auto sequence = ergbd::pattern::make_sequence(ergbd::pattern::parse_sequence_name("M2L1"));
     ergbd::reconstruct::Reconstructor rec(ergbd::rig::default_rig(), {sequence});
-    ergbd::EventBatch batch;
     double sum = 0;
     long points = 0, frames = 0;
-    auto take = [&] {
-        for (const auto& f : rec.frames()) {  // depth (mm), points, colour, temporal map: one frame per scan
-            for (auto z = f.depth.begin<float>(); z != f.depth.end<float>(); ++z) sum += *z, points += *z > 0;
+    const auto use = [&](const std::vector<ergbd::frames::Frame>& made) {
+        for (const auto& f : made) {  // depth (mm), points, colour, temporal map: one frame per scan
+            for (const float z : cv::Mat1f(f.depth)) {
+                sum += z;
+                points += z > 0;
+            }
             ++frames;
         }
-        rec.frames().clear();
     };
-    while (reader->read(batch)) rec.push(batch), take();
+    ergbd::EventBatch batch;
+    while (reader->read(batch)) {
+        rec.push(batch);
+        use(rec.take_frames());
+    }
     rec.finish();
-    take();
+    use(rec.take_frames());
     std::printf("%ld frames, %ld points, mean depth %.1f mm, latency %.0f us\n", frames, points,
                 sum / static_cast<double>(points), rec.latency().latency_us);
 }

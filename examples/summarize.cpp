@@ -6,7 +6,10 @@
 #include "ergbd/io/recording_stats.hpp"
 
 int main(int argc, char** argv) {
-    if (argc != 2) return std::fprintf(stderr, "usage: summarize RECORDING\n"), 1;
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: summarize RECORDING\n");
+        return 1;
+    }
     try {
         auto reader = ergbd::open_reader(argv[1]);
         ergbd::RecordingStats stats;
@@ -17,6 +20,7 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(stats.cd_on),
                     static_cast<unsigned long long>(stats.trigger_events()), static_cast<long long>(stats.duration()));
     } catch (const std::exception& e) {  // InputError names the file, the byte and what was expected
-        return std::fprintf(stderr, "%s\n", e.what()), 2;
+        std::fprintf(stderr, "%s\n", e.what());
+        return 2;
     }
 }

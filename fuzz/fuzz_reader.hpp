@@ -14,7 +14,7 @@ namespace ergbd::fuzz {
 inline void read_checked(const std::uint8_t* data, std::size_t size, const ReaderOptions& options,
                          std::size_t batch_size) {
     try {
-        auto reader = open_reader(make_memory_source({data, size}, "fuzz"), options);
+        auto reader = open_memory_reader({data, size}, "fuzz", options);
         const Geometry g = reader->info().geometry;
         EventBatch batch;
         std::size_t batches = 0;

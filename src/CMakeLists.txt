@@ -1,56 +1,70 @@
-# The ergbd library: everything the command-line tool does, usable from C++.
-add_library(ergbd_lib
-  calib/calibrate.cpp
-  calib/colour.cpp
-  calib/target.cpp
-  colour/response.cpp
-  compare/compare.cpp
-  decode/sequencer.cpp
-  depth/lookup.cpp
-  esl/esl.cpp
-  eval/metrics.cpp
-  frames/images.cpp
-  frames/rate_frames.cpp
-  frames/scan_frames.cpp
-  io/byte_source.cpp
-  io/csv_reader.cpp
-  io/csv_writer.cpp
-  io/dat_reader.cpp
-  io/dat_writer.cpp
-  io/formats.cpp
-  io/percent_header.cpp
-  io/raw/decoder.cpp
-  io/raw/evt2.cpp
-  io/raw/evt21.cpp
-  io/raw/evt3.cpp
-  io/raw/header.cpp
-  io/raw/raw_reader.cpp
-  io/raw/raw_writer.cpp
-  io/reader.cpp
-  io/recording_stats.cpp
-  io/random_events.cpp
-  io/writer.cpp
-  pattern/export.cpp
-  pattern/lightcrafter.cpp
-  pattern/render.cpp
-  pattern/sequence.cpp
-  reconstruct/reconstructor.cpp
-  reconstruct/run.cpp
-  rig/rig.cpp
-  sim/calibration.cpp
-  sim/output.cpp
-  sim/scene.cpp
-  sim/sensor.cpp
-  sim/simulate.cpp
-  sim/view.cpp
-  tag/tagged_events.cpp
-  tag/tagger.cpp
-)
-add_library(ergbd::ergbd ALIAS ergbd_lib)
-set_target_properties(ergbd_lib PROPERTIES OUTPUT_NAME ergbd)
-target_include_directories(ergbd_lib
-  PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ergbd_lib PUBLIC fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_features2d Eigen3::Eigen PRIVATE yaml-cpp PkgConfig::HIDAPI nlohmann_json::nlohmann_json embree assimp::assimp)
-target_compile_options(ergbd_lib PRIVATE ${ERGBD_WARNINGS})
+# The ergbd library: one static library per stage of the data flow (a folder here and in include/ergbd/), each
+# linked to the stages below it and to nothing above. ergbd::ergbd is all of them, for the tool and for users.
+#
+# The build enforces the layers: a stage's public headers reach the compiler through an include root of their own
+# (build/include/<stage>/ergbd/<stage>, a link to include/ergbd/<stage>), so a stage sees the headers of the stages
+# it links and no others, and an include that runs up a layer does not compile. Each public header is also compiled
+# alone against its own stage (ergbd_<stage>_headers), so that a header no source of its stage includes is held to
+# the same layers, and every header stands on its own. docs/architecture.md draws the layers.
+
+# ergbd_stage(NAME [STAGES stage...] [PUBLIC target...] [PRIVATE target...]): the library ergbd::NAME from the
+# sources in NAME/, on the stages it builds on (STAGES) and other libraries.
+function(ergbd_stage name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "STAGES;PUBLIC;PRIVATE")
+  set(root ${PROJECT_BINARY_DIR}/include/${name})
+  file(MAKE_DIRECTORY ${root}/ergbd)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/ergbd/${name} ${root}/ergbd/${name} SYMBOLIC)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  add_library(ergbd_${name} STATIC ${sources})
+  add_library(ergbd::${name} ALIAS ergbd_${name})
+  set_target_properties(ergbd_${name} PROPERTIES OUTPUT_NAME ergbd_${name})
+  target_include_directories(ergbd_${name} PUBLIC ${root})
+  list(TRANSFORM arg_STAGES PREPEND ergbd::)
+  target_link_libraries(ergbd_${name} PUBLIC ${arg_STAGES} ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+  target_compile_options(ergbd_${name} PRIVATE ${ERGBD_WARNINGS})
+  set_property(GLOBAL APPEND PROPERTY ERGBD_STAGES ergbd::${name})
+
+  file(GLOB_RECURSE headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/ergbd/${name}/*.hpp)
+  set(checks)
+  foreach(header ${headers})
+    file(RELATIVE_PATH included ${PROJECT_SOURCE_DIR}/include ${header})
+    string(MAKE_C_IDENTIFIER ${included} id)
+    set(check ${PROJECT_BINARY_DIR}/header-checks/${id}.cpp)
+    file(CONFIGURE OUTPUT ${check} CONTENT "#include \"${included}\"\n")
+    list(APPEND checks ${check})
+  endforeach()
+  add_library(ergbd_${name}_headers OBJECT ${checks})
+  target_link_libraries(ergbd_${name}_headers PRIVATE ergbd_${name})
+  target_compile_options(ergbd_${name}_headers PRIVATE ${ERGBD_WARNINGS})
+endfunction()
+
+# The version the tool and the files it writes state.
+add_library(ergbd_version INTERFACE)
+target_include_directories(ergbd_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
+
+# Bottom: events and files; pictures; colour spaces and the colour response.
+ergbd_stage(io PUBLIC fmt::fmt ergbd_version)
+ergbd_stage(image STAGES io PUBLIC opencv_core PRIVATE opencv_imgproc opencv_imgcodecs)
+ergbd_stage(colour PUBLIC opencv_core Eigen3::Eigen)
+# What the rig is: the projector's sequences, and the camera, the projector and the pose between them.
+ergbd_stage(pattern STAGES io image PRIVATE opencv_imgproc nlohmann_json::nlohmann_json yaml-cpp PkgConfig::HIDAPI)
+ergbd_stage(rig STAGES pattern colour PRIVATE yaml-cpp opencv_core)
+# On the rig: the digital twin, the trigger pulses to patterns, the depth tables.
+ergbd_stage(sim STAGES rig image PRIVATE opencv_imgproc nlohmann_json::nlohmann_json yaml-cpp embree assimp::assimp)
+ergbd_stage(trigger STAGES pattern)
+ergbd_stage(depth STAGES rig)
+# The reconstruction: events tagged, scans to frames, the stream that ties them.
+ergbd_stage(tag STAGES trigger depth)
+ergbd_stage(frames STAGES tag image PRIVATE opencv_imgproc)
+ergbd_stage(reconstruct STAGES frames PRIVATE nlohmann_json::nlohmann_json)
+# Around it: metrics against ground truth, the ESL baseline and the comparison, calibration.
+ergbd_stage(eval STAGES image colour PRIVATE opencv_imgproc opencv_imgcodecs)
+ergbd_stage(esl STAGES tag PRIVATE opencv_imgproc)
+ergbd_stage(compare STAGES esl eval reconstruct PRIVATE opencv_imgproc)
+ergbd_stage(calib STAGES reconstruct eval PRIVATE opencv_imgproc opencv_calib3d opencv_features2d)
 set_source_files_properties(sim/scene.cpp PROPERTIES COMPILE_DEFINITIONS "ERGBD_BUNNY_PATH=\"${ERGBD_BUNNY_PATH}\"")
+
+add_library(ergbd_lib INTERFACE)
+get_property(stages GLOBAL PROPERTY ERGBD_STAGES)
+target_link_libraries(ergbd_lib INTERFACE ${stages})
+add_library(ergbd::ergbd ALIAS ergbd_lib)

@@ -5,13 +5,16 @@ add_executable(ergbd_tests
   calib/test_calibration.cpp
   calib/test_colour_calibration.cpp
   colour/test_response.cpp
-  decode/test_sequencer.cpp
+  compare/test_compare.cpp
   depth/test_lookup.cpp
   esl/test_esl.cpp
   eval/test_metrics.cpp
-  reconstruct/test_reconstruct.cpp
-  io/test_evt2.cpp
+  frames/test_depth_filters.cpp
+  frames/test_frame_files.cpp
+  frames/test_scan_accumulator.cpp
+  frames/test_scan_passes.cpp
   io/test_bad_input.cpp
+  io/test_evt2.cpp
   io/test_evt3.cpp
   io/test_real_recordings.cpp
   io/test_recording_stats.cpp
@@ -19,15 +22,18 @@ add_executable(ergbd_tests
   pattern/test_dmd.cpp
   pattern/test_lightcrafter.cpp
   pattern/test_sequence.cpp
+  reconstruct/test_reconstruct.cpp
   rig/test_rig.cpp
   sim/test_scene.cpp
   sim/test_sensor.cpp
   sim/test_simulate.cpp
   sim/test_view.cpp
   tag/test_tagger.cpp
+  trigger/test_sequencer.cpp
 )
 target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json opencv_calib3d)
-target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The library's internals (src/) too: the frames' passes are tested one by one.
+target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(ergbd_tests PRIVATE ${ERGBD_WARNINGS})
 target_compile_definitions(ergbd_tests PRIVATE ERGBD_REAL_DATA_DIR="${ERGBD_SHARED_DIR}/data/real"
                                                ERGBD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -32,7 +32,7 @@ struct RawBuilder {
     }
 
     [[nodiscard]] std::unique_ptr<EventReader> reader(const ReaderOptions& options = {}) const {
-        return open_reader(make_owned_memory_source(bytes, "built.raw"), options);
+        return open_memory_reader(std::make_shared<const std::vector<std::uint8_t>>(bytes), "built.raw", options);
     }
     [[nodiscard]] Recording read() const {
         auto r = reader();

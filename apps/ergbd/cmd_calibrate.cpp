@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "ergbd/calib/calibrate.hpp"
+#include "ergbd/image/image_file.hpp"
 #include "ergbd/io/errors.hpp"
 
 namespace ergbd::cli {
@@ -75,7 +76,7 @@ void compare_with_truth(const rig::Rig& rig, const rig::Rig& truth) {
 }
 
 void run_calibrate(const CalibrateOptions& o) {
-    calib::Target target;
+    rig::CalibrationTarget target;
     std::tie(target.led_rows, target.led_cols) = parse_grid(o.board, "--board");
     std::tie(target.circle_rows, target.circle_cols) = parse_grid(o.circles, "--circles");
     if (!(o.pitch_mm > 0) || !(o.circle_pitch > 0))
@@ -138,10 +139,8 @@ void run_calibrate(const CalibrateOptions& o) {
     const auto first_used =
         std::find_if(c.views.begin(), c.views.end(), [](const calib::View& v) { return v.rejected.empty(); });
     const std::string detections = stem + "_detections.png", residuals = stem + "_residuals.png";
-    if (!cv::imwrite(detections, calib::detection_picture(*first_used, target)) ||
-        !cv::imwrite(residuals, calib::residual_picture(c))) {
-        throw FileError(fmt::format("{}: cannot write the pictures", stem));
-    }
+    image::write_image(detections, calib::detection_picture(*first_used, target));
+    image::write_image(residuals, calib::residual_picture(c));
     fmt::print("wrote {}, {} (detections on {}), {}\n", o.out, detections, first_used->name, residuals);
 }
 

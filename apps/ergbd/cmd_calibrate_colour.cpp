@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "ergbd/calib/calibrate.hpp"
 #include "ergbd/calib/colour.hpp"
+#include "ergbd/image/image_file.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/rig/rig.hpp"
 
@@ -126,7 +127,7 @@ void run_calibrate_colour(const CalibrateColourOptions& o) {
     }
     const std::filesystem::path out = o.out;
     const std::string picture = (out.parent_path() / out.stem()).string() + "_chart.png";
-    cv::imwrite(picture, calib::colour_chart_picture(chart, shown, {"before", "after"}));
+    image::write_image(picture, calib::colour_chart_picture(chart, shown, {"before", "after"}));
     fmt::print(
         "wrote {} (colour_matrix: the fitted response) and {} (each patch: its reference, and inside it the "
         "colour before and after)\n",

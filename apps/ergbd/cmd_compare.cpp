@@ -8,7 +8,9 @@
 
 #include "commands.hpp"
 #include "ergbd/compare/compare.hpp"
+#include "ergbd/image/image_file.hpp"
 #include "ergbd/io/errors.hpp"
+#include "ergbd/io/text_file.hpp"
 #include "ergbd/sim/output.hpp"
 #include "ergbd/sim/scene.hpp"
 
@@ -24,12 +26,6 @@ struct CompareCliOptions {
     std::uint64_t seed = 1;
     std::string out;
 };
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-    std::ofstream f(path);
-    f << text;
-    if (!f) throw FileError(fmt::format("{}: cannot write the file", path.string()));
-}
 
 void run_compare(const CompareCliOptions& o) {
     const std::filesystem::path out = o.out;
@@ -63,12 +59,10 @@ void run_compare(const CompareCliOptions& o) {
                    r.ergbd.depth.rmse_mm, 100 * r.ergbd.depth.fill_rate, r.ergbd.ms_per_frame, r.esl.depth.rmse_mm,
                    100 * r.esl.depth.fill_rate, r.esl.ms_per_frame);
     }
-    write_text(out / "comparison.md", compare::table_markdown(results));
-    write_text(out / "comparison.csv", compare::table_csv(results));
+    write_text_file(out / "comparison.md", compare::table_markdown(results));
+    write_text_file(out / "comparison.csv", compare::table_csv(results));
     const auto picture = out / "comparison.png";
-    if (!cv::imwrite(picture.string(), compare::picture_grid(results))) {
-        throw FileError(fmt::format("{}: cannot write the image", picture.string()));
-    }
+    image::write_image(picture, compare::picture_grid(results));
     fmt::print("\n{}\nwrote    {}, {}, {}\n", compare::table_markdown(results), (out / "comparison.md").string(),
                (out / "comparison.csv").string(), picture.string());
 }

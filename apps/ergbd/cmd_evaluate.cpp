@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "ergbd/eval/metrics.hpp"
+#include "ergbd/image/image_file.hpp"
 #include "ergbd/io/errors.hpp"
 
 namespace ergbd::cli {
@@ -26,9 +27,7 @@ void run_evaluate(const EvaluateOptions& o) {
     if (!gt.colour.empty() && !est.colour.empty()) c = eval::compare_colour(gt, est.colour);
     const std::string picture =
         o.picture.empty() ? (std::filesystem::path(o.est) / "evaluation.png").string() : o.picture;
-    if (!cv::imwrite(picture, eval::side_by_side(gt, est, d, c))) {
-        throw FileError(fmt::format("{}: cannot write the image", picture));
-    }
+    image::write_image(picture, eval::side_by_side(gt, est, d, c));
     if (o.json) {
         nlohmann::json j = {{"depth",
                              {{"rmse_mm", d.rmse_mm},

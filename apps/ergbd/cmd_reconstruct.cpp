@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "ergbd/frames/frame_files.hpp"
 #include "ergbd/pattern/sequence.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/rig/rig.hpp"
@@ -87,7 +88,7 @@ void run_reconstruct(const ReconstructCliOptions& o) {
             per += fmt::format("{}{} {}", per.empty() ? "" : ", ", run.scans_per_sequence[c], candidates[c].name);
         }
     }
-    row("scans", fmt::format("{} ({}), {} frames", s.scans, per.empty() ? "none" : per, run.frames));
+    row("scans", fmt::format("{} ({}), {} frames", s.scans, per.empty() ? "none" : per, run.frames.frames));
     row("triggers", fmt::format("{} pulses; {} unknown widths, {} missed, {} extra, {} before sync, {} undecided, {} "
                                 "rejected scans, {} sequence changes",
                                 with_commas(s.pulses), s.unknown_widths, s.missed, s.extra, s.unsynced, s.undecided,
@@ -107,15 +108,18 @@ void run_reconstruct(const ReconstructCliOptions& o) {
                                      o.latency_us >= 0 ? "--latency-us" : "prior: too few events to estimate"));
     const double n = std::max<double>(1.0, static_cast<double>(run.events));
     row("events", fmt::format("{} read", with_commas(run.events)));
-    for (int r = 0; r < tag::kReasons; ++r) {
-        const auto count = run.reasons[static_cast<std::size_t>(r)];
+    for (std::size_t k = 0; k < tag::kOutcomes; ++k) {
+        const auto count = run.outcomes[k];
         if (count == 0) continue;
         row("", fmt::format("{:>12} {:5.1f}%  {}", with_commas(count), 100.0 * static_cast<double>(count) / n,
-                            tag::reason_name(static_cast<tag::Reason>(r))));
+                            tag::kOutcomeNames[k]));
     }
-    row("", fmt::format("{:>12}         depth events rejected by their pixel's others", with_commas(run.rejected)));
-    row("", fmt::format("{:>12}         pixel depths a scan dropped by the neighbourhood filter (on average)",
-                        with_commas(run.isolated / std::max<std::uint64_t>(1, run.scans_closed))));
+    row("",
+        fmt::format("{:>12}         depth events rejected by their pixel's others", with_commas(run.frames.rejected)));
+    row("", fmt::format("{:>12}         pixel depths a {} dropped by the neighbourhood filter (on average)",
+                        with_commas(run.frames.isolated /
+                                    std::max<std::uint64_t>(1, o.rate_hz > 0 ? run.frames.frames : run.frames.scans)),
+                        o.rate_hz > 0 ? "frame" : "scan"));
     const double events_s = std::max(1e-9, run.event_seconds());
     row("time", fmt::format("{:.2f} s: {:.2f} s building tables, {:.2f} s the events, {:.2f} s writing files",
                             run.seconds, run.setup_seconds, run.event_seconds(), run.write_seconds));
@@ -125,13 +129,12 @@ void run_reconstruct(const ReconstructCliOptions& o) {
                         static_cast<double>(run.last_t - run.first_t) / 1e6 / events_s));
     row("memory", fmt::format("at most {} events held back", with_commas(run.peak_pending)));
     if (run.frame) {
-        row("wrote",
-            fmt::format("{}/ depth.png, depth_preview.png, colour.png, temporal.png, cloud.ply, summary.json", o.out));
+        row("wrote", fmt::format("{}/ {}, {}", o.out, frames::frame_file_names(), reconstruct::kSummaryFile));
         row("", fmt::format("(frame of scans {} to {})", run.frame->first_scan, run.frame->last_scan));
     } else {
-        row("wrote", fmt::format("{}/summary.json: no scan was found", o.out));
+        row("wrote", fmt::format("{}/{}: no scan was found", o.out, reconstruct::kSummaryFile));
     }
-    if (o.every_frame) row("", fmt::format("every frame in {}/frames/", o.out));
+    if (o.every_frame) row("", fmt::format("every frame in {}/{}/", o.out, reconstruct::kEveryFrameFolder));
 }
 
 }  // namespace
@@ -142,9 +145,9 @@ void add_reconstruct_command(CLI::App& app) {
         "reconstruct", "Reconstruct depth, colour and point clouds from a recording (E-RGB-D, per event)");
     cmd->footer(
         "Reads the projector's trigger pulses on channel 0 to know which pattern was on, tags every event with its "
-        "depth or colour, and combines each scan into frames. Writes to DIR: depth.png (16-bit mm, 0 none), "
-        "depth.tiff (float mm), depth_preview.png, colour.png, temporal.png, cloud.ply (binary PLY, camera frame, mm) "
-        "of the last complete frame, summary.json, and with --every-frame all frames in frames/.\n\n"
+        "depth or colour, and combines each scan into frames. Writes to DIR: " +
+        reconstruct::output_files_help() +
+        ".\n\n"
         "Examples:\n  ergbd reconstruct out/sim/recording.raw --out out/rec\n"
         "  ergbd reconstruct rec.raw --rig rig.yaml --sequence M3L45 --average 10 --out out/avg\n"
         "  ergbd reconstruct rec.raw --rig rig.yaml --events out/events.csv --end-us 50000 --out out/rec");

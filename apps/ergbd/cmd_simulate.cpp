@@ -40,7 +40,7 @@ void run_simulate_calibration(const SimulateOptions& o, const sim::SimulationOpt
     ProgressLine bar(std::chrono::milliseconds(500));
     const auto start = std::chrono::steady_clock::now();
     const sim::CalibrationSet set =
-        sim::simulate_calibration_set(calib::Target{}, rig, o.poses, options, o.out, [&bar](double f) {
+        sim::simulate_calibration_set(rig::CalibrationTarget{}, rig, o.poses, options, o.out, [&bar](double f) {
             if (bar.due()) bar.show(bar.bar("simulating", f));
         });
     bar.finish(bar.bar("simulating", 1.0));

@@ -135,7 +135,7 @@ struct RigFit {
 };
 
 RigFit fit_rig(const std::vector<std::vector<cv::Point2f>>& leds, const std::vector<std::vector<cv::Point2f>>& circles,
-               const Target& target, cv::Size image_size) {
+               const rig::CalibrationTarget& target, cv::Size image_size) {
     RigFit fit;
     const std::size_t views = leds.size();
     const int flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K3;
@@ -191,7 +191,7 @@ RigFit fit_rig(const std::vector<std::vector<cv::Point2f>>& leds, const std::vec
 
 }  // namespace
 
-BlinkFrames::BlinkFrames(const Target& target, int width, int height)
+BlinkFrames::BlinkFrames(const rig::CalibrationTarget& target, int width, int height)
     : target_(target),
       width_(width),
       height_(height),
@@ -264,7 +264,7 @@ std::vector<cv::Point2f> find_blob_grid(const cv::Mat1f& activity, int rows, int
     return centres;
 }
 
-View detect_view(const std::filesystem::path& recording, const Target& target) {
+View detect_view(const std::filesystem::path& recording, const rig::CalibrationTarget& target) {
     View view;
     view.name = recording.filename().string();
     const auto reader = open_reader(recording);
@@ -305,7 +305,8 @@ View detect_view(const std::filesystem::path& recording, const Target& target) {
     return view;
 }
 
-Calibration calibrate(std::vector<View> views, const Target& target, const CalibrationOptions& options) {
+Calibration calibrate(std::vector<View> views, const rig::CalibrationTarget& target,
+                      const CalibrationOptions& options) {
     Calibration result;
     std::vector<std::size_t> used;
     std::string reasons;
@@ -443,7 +444,7 @@ void save_calibration(const Calibration& c, const std::filesystem::path& path) {
        << "}";
 }
 
-cv::Mat3b detection_picture(const View& view, const Target& target) {
+cv::Mat3b detection_picture(const View& view, const rig::CalibrationTarget& target) {
     const cv::Mat1b leds = view.led_activity.empty() ? cv::Mat1b() : to_8bit(view.led_activity);
     const cv::Mat1b circles = view.circle_activity.empty() ? cv::Mat1b(leds.size(), 0) : to_8bit(view.circle_activity);
     cv::Mat3b picture;

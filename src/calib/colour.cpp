@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ergbd/calib/calibrate.hpp"
+#include "ergbd/colour/colorchecker.hpp"
+#include "ergbd/colour/srgb.hpp"
 #include "ergbd/io/reader.hpp"
 
 namespace ergbd::calib {
@@ -55,6 +57,7 @@ std::uint64_t for_each_chart_answer(const std::filesystem::path& recording, cons
                                     reconstruct::ReconstructOptions options, Take take) {
     const std::vector<std::int8_t> index = patch_index(chart, rig);
     std::uint64_t scans = 0;
+    options.frames.depth = false;  // the answers are all it reads
     options.frames.on_scan_answers = [&](std::int32_t, const std::vector<colour::PixelAnswer>& answers) {
         ++scans;
         for (std::size_t i = 0; i < answers.size(); ++i) {
@@ -64,10 +67,7 @@ std::uint64_t for_each_chart_answer(const std::filesystem::path& recording, cons
     reconstruct::Reconstructor rec(rig, std::move(candidates), options);
     const auto reader = open_reader(recording);
     EventBatch batch;
-    while (reader->read(batch)) {
-        rec.push(batch);
-        rec.frames().clear();
-    }
+    while (reader->read(batch)) rec.push(batch);
     rec.finish();
     return scans;
 }

@@ -9,7 +9,9 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
-#include "ergbd/frames/images.hpp"
+#include "ergbd/colour/srgb.hpp"
+#include "ergbd/image/colour_map.hpp"
+#include "ergbd/image/depth_image.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/io/reader.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
@@ -39,15 +41,15 @@ ErgbdRun run_ergbd(const std::filesystem::path& recording, const rig::Rig& rig,
     std::vector<double> gaps;
     std::optional<Clock::time_point> last;
     const auto take = [&] {
-        if (rec.frames().empty()) return;
-        if (last) gaps.push_back(ms_since(*last) / static_cast<double>(rec.frames().size()));
+        std::vector<frames::Frame> made = rec.take_frames();
+        if (made.empty()) return;
+        if (last) gaps.push_back(ms_since(*last) / static_cast<double>(made.size()));
         last = Clock::now();
         // Only the last two frames with a ground truth are kept (the last may be the recording's partial scan), so
         // that the frames' memory is reused as it would be in a stream.
-        for (auto& f : rec.frames()) {
+        for (auto& f : made) {
             if (wanted(f)) run.frames.push_back(std::move(f));
         }
-        rec.frames().clear();
         while (run.frames.size() > 2) run.frames.erase(run.frames.begin());
     };
     EventBatch batch;
@@ -82,7 +84,7 @@ std::optional<cv::Mat1f> time_map_of(const std::filesystem::path& recording, con
     const auto take = [&] {
         maps.set_latency(rec.latency().latency_us);
         maps.add(rec.tagged());
-        rec.frames().clear();
+        static_cast<void>(rec.take_frames());
         pick();
     };
     EventBatch batch;
@@ -102,6 +104,7 @@ std::optional<cv::Mat1f> time_map_of(const std::filesystem::path& recording, con
 MethodScore score(const eval::GroundTruth& truth, cv::Mat1f depth, double ms) {
     MethodScore s;
     s.depth = eval::compare_depth(truth, depth);
+    s.depth_esl_protocol = eval::compare_depth_within(truth, depth);
     s.ms_per_frame = ms;
     s.depth_map = std::move(depth);
     return s;
@@ -140,7 +143,7 @@ CaseResult compare_folder(const std::filesystem::path& dir, const std::string& s
     result.scan = chosen->first_scan;
     result.truth = eval::load_ground_truth(dir, result.dynamic ? static_cast<int>(result.scan) : -1);
     result.ergbd = score(result.truth, chosen->depth.clone(), ergbd.ms_per_frame);
-    result.colour = frames::to_srgb8(chosen->colour);
+    result.colour = colour::to_srgb8(chosen->colour);
     const eval::ColourMetrics colour = eval::compare_colour(result.truth, result.colour);
     result.ergbd.colour_rmse = colour.compared > 0 ? colour.rmse : -1;
 
@@ -177,7 +180,11 @@ std::vector<std::string> header() {
             "ms/frame E-RGB-D",
             "ms/frame ESL-init",
             "ms/frame ESL",
-            "ESL / E-RGB-D time"};
+            "ESL / E-RGB-D time",
+            "depth RMSE E-RGB-D within 20-120 cm (mm)",
+            "depth RMSE ESL within 20-120 cm (mm)",
+            "fill E-RGB-D within 20-120 cm (%)",
+            "fill ESL within 20-120 cm (%)"};
 }
 
 std::vector<std::string> row(const CaseResult& c) {
@@ -185,6 +192,10 @@ std::vector<std::string> row(const CaseResult& c) {
     const auto median = [](const MethodScore& m) { return fmt::format("{:.2f}", m.depth.median_abs_mm); };
     const auto fill = [](const MethodScore& m) { return fmt::format("{:.1f}", 100 * m.depth.fill_rate); };
     const auto ms = [](const MethodScore& m) { return fmt::format("{:.1f}", m.ms_per_frame); };
+    const auto own_mm = [](const MethodScore& m) { return fmt::format("{:.2f}", m.depth_esl_protocol.rmse_mm); };
+    const auto own_fill = [](const MethodScore& m) {
+        return fmt::format("{:.1f}", 100 * m.depth_esl_protocol.fill_rate);
+    };
     return {c.scene + (c.dynamic ? " (moving)" : ""),
             c.sequence,
             std::to_string(c.scan),
@@ -201,7 +212,11 @@ std::vector<std::string> row(const CaseResult& c) {
             ms(c.ergbd),
             ms(c.esl_init),
             ms(c.esl),
-            fmt::format("{:.0f}x", c.esl.ms_per_frame / std::max(1e-9, c.ergbd.ms_per_frame))};
+            fmt::format("{:.0f}x", c.esl.ms_per_frame / std::max(1e-9, c.ergbd.ms_per_frame)),
+            own_mm(c.ergbd),
+            own_mm(c.esl),
+            own_fill(c.ergbd),
+            own_fill(c.esl)};
 }
 
 }  // namespace
@@ -232,17 +247,17 @@ std::string table_csv(const std::vector<CaseResult>& cases) {
 cv::Mat3b picture_grid(const std::vector<CaseResult>& cases) {
     std::vector<cv::Mat3b> rows;
     for (const CaseResult& c : cases) {
-        const auto [lo, hi] = frames::depth_display_range(c.truth.depth);
+        const auto [lo, hi] = image::depth_display_range(c.truth.depth);
         const double error_scale = std::max(1.0, 0.02 * c.ergbd.depth.mean_gt_mm);
         const auto depth_cell = [&](const cv::Mat1f& d, const std::string& label) {
-            return frames::colour_mapped(d, cv::Mat1b(d > 0), lo, hi, label);
+            return image::colour_mapped(d, cv::Mat1b(d > 0), lo, hi, label);
         };
         const auto error_cell = [&](const MethodScore& m, const std::string& name) {
             cv::Mat1f error(m.depth_map.size(), 0.0f);
             const cv::Mat1b both((m.depth_map > 0) & (c.truth.depth > 0));
             cv::absdiff(m.depth_map, c.truth.depth, error);
-            return frames::colour_mapped(error, both, 0, error_scale,
-                                         fmt::format("{} |error| (mm), RMSE {:.2f}", name, m.depth.rmse_mm));
+            return image::colour_mapped(error, both, 0, error_scale,
+                                        fmt::format("{} |error| (mm), RMSE {:.2f}", name, m.depth.rmse_mm));
         };
         std::vector<cv::Mat3b> cells = {
             depth_cell(c.truth.depth, fmt::format("{} {}: ground truth (mm)", c.scene, c.sequence)),

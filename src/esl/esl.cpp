@@ -43,7 +43,7 @@ void TimeMapBuilder::add(std::span<const tag::TaggedEvent> events) {
         }
         // The window ends where ours does: the late half of a depth pattern before a colour one holds the colour
         // flash's first events, which would be every pixel's "last" event.
-        if (te.p != 1 || te.pattern < 0 || te.sequence != sequence_ || te.reason == tag::Reason::NearFlash) continue;
+        if (te.p != 1 || te.pattern < 0 || te.sequence != sequence_ || te.outcome == tag::Outcome::NearFlash) continue;
         const int k = order_[static_cast<std::size_t>(te.sequence)][static_cast<std::size_t>(te.pattern)];
         if (k < 0) continue;
         if (onsets_.size() <= static_cast<std::size_t>(k)) onsets_.resize(static_cast<std::size_t>(k) + 1, -1);

@@ -9,8 +9,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "ergbd/colour/response.hpp"
-#include "ergbd/frames/images.hpp"
+#include "ergbd/colour/colorchecker.hpp"
+#include "ergbd/colour/srgb.hpp"
+#include "ergbd/image/colour_map.hpp"
+#include "ergbd/image/depth_image.hpp"
 #include "ergbd/io/errors.hpp"
 
 namespace ergbd::eval {
@@ -133,6 +135,18 @@ DepthMetrics compare_depth(const GroundTruth& gt, const cv::Mat1f& estimate) {
         m.completeness = static_cast<double>(complete) / static_cast<double>(m.lit);
     }
     return m;
+}
+
+DepthMetrics compare_depth_within(const GroundTruth& gt, const cv::Mat1f& estimate, double min_mm, double max_mm) {
+    const auto outside = [&](const cv::Mat1f& depth) -> cv::Mat { return (depth <= min_mm) | (depth >= max_mm); };
+    GroundTruth kept = gt;
+    kept.depth = gt.depth.clone();
+    kept.depth.setTo(0, outside(gt.depth));
+    kept.lit = gt.lit.clone();
+    kept.lit.setTo(0, kept.depth <= 0);
+    cv::Mat1f est = estimate.clone();
+    est.setTo(0, outside(estimate) | (kept.depth <= 0));
+    return compare_depth(kept, est);
 }
 
 cv::Vec3d srgb_to_lab(const cv::Vec3d& rgb255) {
@@ -320,7 +334,7 @@ ColourMetrics compare_colour(const GroundTruth& gt, const cv::Mat3b& estimate) {
 
 cv::Mat3b side_by_side(const GroundTruth& gt, const Estimate& est, const DepthMetrics& depth,
                        const std::optional<ColourMetrics>& colour) {
-    const auto [lo, hi] = frames::depth_display_range(gt.depth);
+    const auto [lo, hi] = image::depth_display_range(gt.depth);
     const cv::Mat1b gt_valid(gt.depth > 0), est_valid(est.depth > 0);
     cv::Mat1f error(gt.depth.size(), 0.0f);
     cv::Mat1b both(gt.depth.size(), 0);
@@ -333,11 +347,11 @@ cv::Mat3b side_by_side(const GroundTruth& gt, const Estimate& est, const DepthMe
         }
     }
     const double error_scale = std::max(1.0, 0.02 * depth.mean_gt_mm);
-    std::vector<cv::Mat3b> top = {frames::colour_mapped(gt.depth, gt_valid, lo, hi, "ground truth depth (mm)"),
-                                  frames::colour_mapped(est.depth, est_valid, lo, hi,
-                                                        fmt::format("estimate: RMSE {:.2f} mm, fill {:.1f}%",
-                                                                    depth.rmse_mm, 100 * depth.fill_rate)),
-                                  frames::colour_mapped(error, both, 0, error_scale, "|error| (mm)")};
+    std::vector<cv::Mat3b> top = {image::colour_mapped(gt.depth, gt_valid, lo, hi, "ground truth depth (mm)"),
+                                  image::colour_mapped(est.depth, est_valid, lo, hi,
+                                                       fmt::format("estimate: RMSE {:.2f} mm, fill {:.1f}%",
+                                                                   depth.rmse_mm, 100 * depth.fill_rate)),
+                                  image::colour_mapped(error, both, 0, error_scale, "|error| (mm)")};
     cv::Mat3b out;
     cv::hconcat(top, out);
     if (colour && !gt.colour.empty() && !est.colour.empty()) {
@@ -366,7 +380,7 @@ cv::Mat3b side_by_side(const GroundTruth& gt, const Estimate& est, const DepthMe
                    fmt::format("estimate: PSNR {:.1f} dB{}", colour->psnr_db,
                                colour->patches.empty() ? std::string()
                                                        : fmt::format(", mean CIEDE2000 {:.1f}", colour->mean_delta_e))),
-            frames::colour_mapped(cerr, cboth, 0, 64, "colour error (RMS of 8-bit R, G, B)")};
+            image::colour_mapped(cerr, cboth, 0, 64, "colour error (RMS of 8-bit R, G, B)")};
         cv::Mat3b row;
         cv::hconcat(bottom, row);
         cv::vconcat(out, row, out);

@@ -4,84 +4,125 @@
 #include <limits>
 #include <stdexcept>
 
+#include "depth_filters.hpp"
+
 namespace ergbd::frames {
 
-RateFrames::RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int depth_patterns,
-                       Support support)
-    : width_(width),
-      height_(height),
-      depth_patterns_(depth_patterns),
-      support_(support),
-      period_us_(rate_hz > 0 ? static_cast<timestamp_us>(std::llround(1e6 / rate_hz)) : 0),
-      window_us_(window_us),
-      when_(static_cast<std::size_t>(width) * static_cast<std::size_t>(height),
-            std::numeric_limits<timestamp_us>::min()),
-      depth_(height, width, 0.0f),
-      temporal_(height, width, -1.0f),
-      points_(height, width, cv::Vec3f(0, 0, 0)) {
-    if (!(rate_hz > 0 && rate_hz <= 1e6) || period_us_ < 1) {
+struct RateFrames::State {
+    static constexpr timestamp_us kBurstGapUs = 1000;
+    int width = 0, height = 0, depth_patterns = 0;
+    Support support;
+    timestamp_us period_us = 0, window_us = 0;
+    timestamp_us next = 0;
+    bool started = false;
+    timestamp_us last_t = 0;
+    std::int64_t scan = -1, first_scan = -1;
+    std::vector<timestamp_us> when;  // per pixel: its latest depth event
+    cv::Mat1f depth, temporal;
+    cv::Mat3f points;
+    PixelList with_depth;
+    FilterScratch filter;
+    std::vector<Frame> frames;
+    FrameStats stats;
+};
+
+RateFrames::RateFrames(int width, int height, const pattern::Sequence& sequence, double rate_hz, timestamp_us window_us)
+    : s_(std::make_unique<State>()) {
+    State& s = *s_;
+    const bool lines = !sequence.lines.empty();
+    s.width = width;
+    s.height = height;
+    s.depth_patterns = static_cast<int>(lines ? sequence.lines.size() : sequence.dots.size());
+    s.support = lines ? kLineSupport : kDotSupport;
+    s.period_us = rate_hz > 0 ? static_cast<timestamp_us>(std::llround(1e6 / rate_hz)) : 0;
+    s.window_us = window_us;
+    if (!(rate_hz > 0 && rate_hz <= 1e6) || s.period_us < 1) {
         throw std::invalid_argument("frame rate: expected more than 0 and at most 1,000,000 Hz");
     }
     if (window_us <= 0) throw std::invalid_argument("frame window: expected more than 0 us");
+    s.when.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height),
+                  std::numeric_limits<timestamp_us>::min());
+    s.depth = cv::Mat1f(height, width, 0.0f);
+    s.temporal = cv::Mat1f(height, width, -1.0f);
+    s.points = cv::Mat3f(height, width, cv::Vec3f(0, 0, 0));
+}
+
+RateFrames::~RateFrames() = default;
+RateFrames::RateFrames(RateFrames&&) noexcept = default;
+RateFrames& RateFrames::operator=(RateFrames&&) noexcept = default;
+
+const FrameStats& RateFrames::stats() const {
+    return s_->stats;
+}
+
+std::vector<Frame> RateFrames::take_frames() {
+    std::vector<Frame> out;
+    out.swap(s_->frames);
+    return out;
 }
 
 void RateFrames::add(std::span<const tag::TaggedEvent> events, const cv::Mat& colour) {
+    State& s = *s_;
     for (const tag::TaggedEvent& e : events) {
-        if (!started_) {
-            started_ = true;
-            next_ = e.t + period_us_;
+        if (!s.started) {
+            s.started = true;
+            s.next = e.t + s.period_us;
         }
-        while (e.t >= next_) {
-            emit(next_, colour);
-            next_ += period_us_;
+        while (e.t >= s.next) {
+            emit(s.next, colour);
+            s.next += s.period_us;
         }
-        last_t_ = e.t;
+        s.last_t = e.t;
         if (e.scan >= 0) {
-            scan_ = e.scan;
-            if (first_scan_ < 0) first_scan_ = e.scan;
+            s.scan = e.scan;
+            if (s.first_scan < 0) s.first_scan = e.scan;
         }
-        if (e.reason != tag::Reason::Depth) continue;
-        const std::size_t i = static_cast<std::size_t>(e.y) * static_cast<std::size_t>(width_) + e.x;
+        if (e.outcome != tag::Outcome::Depth) continue;
+        const std::size_t i = static_cast<std::size_t>(e.y) * static_cast<std::size_t>(s.width) + e.x;
         // A pixel's burst of events keeps its first: the later ones (refractory-spaced, jittered) are the ones that
         // stray into the next pattern's window.
-        const bool same_burst = e.t - when_[i] < kBurstGapUs;
-        when_[i] = e.t;
+        const bool same_burst = e.t - s.when[i] < State::kBurstGapUs;
+        s.when[i] = e.t;
         if (same_burst) continue;
-        depth_(e.y, e.x) = e.Z;
-        points_(e.y, e.x) = {e.X, e.Y, e.Z};
-        temporal_(e.y, e.x) =
-            depth_patterns_ > 1 ? static_cast<float>(e.depth_index) / static_cast<float>(depth_patterns_ - 1) : 0.0f;
+        s.depth(e.y, e.x) = e.Z;
+        s.points(e.y, e.x) = {e.X, e.Y, e.Z};
+        s.temporal(e.y, e.x) =
+            s.depth_patterns > 1 ? static_cast<float>(e.depth_index) / static_cast<float>(s.depth_patterns - 1) : 0.0f;
     }
 }
 
 void RateFrames::emit(timestamp_us at, const cv::Mat& colour) {
+    State& s = *s_;
     Frame f;
-    f.start = at - window_us_;
+    f.start = at - s.window_us;
     f.end = at;
-    f.first_scan = first_scan_;
-    f.last_scan = scan_;
-    f.depth = cv::Mat(height_, width_, CV_32F, cv::Scalar(0));
-    f.points = cv::Mat(height_, width_, CV_32FC3, cv::Scalar::all(0));
-    f.temporal = cv::Mat(height_, width_, CV_32F, cv::Scalar(-1));
-    for (int y = 0; y < height_; ++y) {
-        for (int x = 0; x < width_; ++x) {
-            if (when_[static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)] <=
-                f.start) {
-                continue;
-            }
-            f.depth.at<float>(y, x) = depth_(y, x);
-            f.points.at<cv::Vec3f>(y, x) = points_(y, x);
-            f.temporal.at<float>(y, x) = temporal_(y, x);
+    f.first_scan = s.first_scan;
+    f.last_scan = s.scan;
+    f.depth = cv::Mat(s.height, s.width, CV_32F, cv::Scalar(0));
+    f.points = cv::Mat(s.height, s.width, CV_32FC3, cv::Scalar::all(0));
+    f.temporal = cv::Mat(s.height, s.width, CV_32F, cv::Scalar(-1));
+    // The pixels with a depth event in the window: the filters' candidates.
+    s.with_depth.build(s.height, [&](int y, auto add) {
+        for (int x = 0; x < s.width; ++x) {
+            const auto i = static_cast<std::uint32_t>(y * s.width + x);
+            if (s.when[i] <= f.start) continue;
+            f.depth.at<float>(y, x) = s.depth(y, x);
+            f.points.at<cv::Vec3f>(y, x) = s.points(y, x);
+            f.temporal.at<float>(y, x) = s.temporal(y, x);
+            if (s.depth(y, x) > 0) add(i);
         }
-    }
-    f.isolated = drop_unsupported(f.depth, f.points, f.temporal, support_);
+    });
+    f.isolated = filter_depth(f, s.support, s.with_depth, s.filter);
     f.colour = colour.clone();
-    first_scan_ = scan_;
-    frames_.push_back(std::move(f));
+    s.first_scan = s.scan;
+    ++s.stats.frames;
+    s.stats.isolated += f.isolated;
+    s.frames.push_back(std::move(f));
 }
 
 void RateFrames::finish(const cv::Mat& colour) {
-    if (started_ && last_t_ > next_ - period_us_) emit(next_, colour);
+    const State& s = *s_;
+    if (s.started && s.last_t > s.next - s.period_us) emit(s.next, colour);
 }
 
 }  // namespace ergbd::frames

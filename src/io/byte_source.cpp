@@ -1,4 +1,4 @@
-#include "ergbd/io/byte_source.hpp"
+#include "byte_source.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -84,24 +84,19 @@ public:
     [[nodiscard]] std::uint64_t size() const override { return bytes_.size(); }
     [[nodiscard]] const std::string& name() const override { return name_; }
 
-protected:
-    void rebind(std::span<const std::uint8_t> bytes) { bytes_ = bytes; }
-
 private:
     std::span<const std::uint8_t> bytes_;
     std::string name_;
     std::size_t position_ = 0;
 };
 
-class OwnedMemorySource final : public MemorySource {
+class SharedMemorySource final : public MemorySource {
 public:
-    OwnedMemorySource(std::vector<std::uint8_t> bytes, std::string name)
-        : MemorySource({}, std::move(name)), owned_(std::move(bytes)) {
-        rebind(owned_);
-    }
+    SharedMemorySource(std::shared_ptr<const std::vector<std::uint8_t>> bytes, std::string name)
+        : MemorySource(*bytes, std::move(name)), owner_(std::move(bytes)) {}
 
 private:
-    std::vector<std::uint8_t> owned_;
+    std::shared_ptr<const std::vector<std::uint8_t>> owner_;
 };
 
 }  // namespace
@@ -114,8 +109,9 @@ std::unique_ptr<ByteSource> make_memory_source(std::span<const std::uint8_t> byt
     return std::make_unique<MemorySource>(bytes, std::move(name));
 }
 
-std::unique_ptr<ByteSource> make_owned_memory_source(std::vector<std::uint8_t> bytes, std::string name) {
-    return std::make_unique<OwnedMemorySource>(std::move(bytes), std::move(name));
+std::unique_ptr<ByteSource> make_shared_memory_source(std::shared_ptr<const std::vector<std::uint8_t>> bytes,
+                                                      std::string name) {
+    return std::make_unique<SharedMemorySource>(std::move(bytes), std::move(name));
 }
 
 }  // namespace ergbd

@@ -5,6 +5,7 @@
 #include "ergbd/io/dat.hpp"
 #include "ergbd/io/raw/decoder.hpp"
 #include "paired_reader.hpp"
+#include "percent_header.hpp"
 
 namespace ergbd::detail {
 namespace {

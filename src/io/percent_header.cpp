@@ -1,4 +1,4 @@
-#include "ergbd/io/percent_header.hpp"
+#include "percent_header.hpp"
 
 #include <algorithm>
 #include <cctype>

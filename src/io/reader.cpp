@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "ergbd/io/errors.hpp"
+#include "percent_header.hpp"
 #include "reader_impl.hpp"
 
 namespace ergbd {
@@ -136,8 +137,14 @@ std::unique_ptr<EventReader> open_reader(const std::filesystem::path& path, cons
     return open_detected(open_file_source(path), path, options);
 }
 
-std::unique_ptr<EventReader> open_reader(std::unique_ptr<ByteSource> source, const ReaderOptions& options) {
-    return open_detected(std::move(source), std::nullopt, options);
+std::unique_ptr<EventReader> open_memory_reader(std::span<const std::uint8_t> bytes, const std::string& name,
+                                                const ReaderOptions& options) {
+    return open_detected(make_memory_source(bytes, name), std::nullopt, options);
+}
+
+std::unique_ptr<EventReader> open_memory_reader(std::shared_ptr<const std::vector<std::uint8_t>> bytes,
+                                                const std::string& name, const ReaderOptions& options) {
+    return open_detected(make_shared_memory_source(std::move(bytes), name), std::nullopt, options);
 }
 
 Recording read_all(EventReader& reader) {

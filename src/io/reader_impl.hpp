@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "ergbd/io/byte_source.hpp"
+#include "byte_source.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/io/reader.hpp"
 

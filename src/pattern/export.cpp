@@ -6,15 +6,15 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "common/files.hpp"
+#include "ergbd/image/image_file.hpp"
 #include "ergbd/io/errors.hpp"
+#include "ergbd/io/text_file.hpp"
 #include "ergbd/pattern/render.hpp"
 
 namespace ergbd::pattern {
 namespace {
 
-using detail::write_image;
-using detail::write_text;
+using image::write_image;
 
 std::string hex(std::uint32_t v, int digits) {
     return fmt::format("0x{:0{}x}", v, digits);
@@ -82,7 +82,7 @@ ExportedFiles export_sequence(const Sequence& seq, const lcr4500::Program& progr
     files.contact_sheet = dir / "contact_sheet.png";
     write_image(files.contact_sheet, contact_sheet(seq));
     files.sequence_json = dir / "sequence.json";
-    write_text(files.sequence_json, sequence_json(seq));
+    write_text_file(files.sequence_json, sequence_json(seq));
 
     for (std::size_t i = 0; i < program.images.size(); ++i) {
         files.flash_images.push_back(dir / "lightcrafter" / fmt::format("image_{:02d}.bmp", i));
@@ -113,7 +113,7 @@ ExportedFiles export_sequence(const Sequence& seq, const lcr4500::Program& progr
     }
     lut["entries"] = entries;
     files.lut_json = dir / "lightcrafter" / "lut.json";
-    write_text(files.lut_json, lut.dump(2));
+    write_text_file(files.lut_json, lut.dump(2));
 
     std::string text;
     std::string bin;
@@ -125,9 +125,9 @@ ExportedFiles export_sequence(const Sequence& seq, const lcr4500::Program& progr
         }
     }
     files.commands_txt = dir / "lightcrafter" / "commands.txt";
-    write_text(files.commands_txt, text);
+    write_text_file(files.commands_txt, text);
     files.commands_bin = dir / "lightcrafter" / "commands.bin";
-    write_text(files.commands_bin, bin);
+    write_text_file(files.commands_bin, bin);
     return files;
 }
 

@@ -11,26 +11,41 @@ namespace {
 // has begun at all (a recording without triggers, or a long stretch before the projector starts): the prior then.
 constexpr std::size_t kMaxWarmupEvents = std::size_t{1} << 24;
 constexpr std::size_t kMaxUnsyncedEvents = std::size_t{1} << 20;
+
+frames::FrameOptions scan_options(const ReconstructOptions& o) {
+    frames::FrameOptions frames = o.frames;
+    if (o.rate_hz > 0) frames.depth = false;  // the fixed-rate frames take only the scans' colour
+    return frames;
+}
 }  // namespace
 
 Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence> candidates, ReconstructOptions options)
     : options_(options),
-      sequencer_(candidates, options.sequencer),
-      tagger_(rig, std::move(candidates), {options.range, options.latency_us.value_or(options.latency_prior_us)}),
-      accumulator_(tagger_, options.frames) {
+      tables_(std::make_shared<depth::Lookups>(rig, candidates, options.range)),
+      sequencer_(std::move(candidates), options.sequencer),
+      tagger_(tables_, {.latency_us = options.latency_us.value_or(options.latency_prior_us)}),
+      accumulator_(tables_, scan_options(options)) {
     if (options_.rate_hz > 0) {
-        const timestamp_us window =
-            options_.rate_window_us > 0 ? options_.rate_window_us : tagger_.sequences().front().duration_us;
-        const pattern::Sequence& seq = tagger_.sequences().front();
-        const bool lines = !seq.lines.empty();
-        rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, options_.rate_hz, window,
-                                                     static_cast<int>(lines ? seq.lines.size() : seq.dots.size()),
-                                                     lines ? frames::kLineSupport : frames::kDotSupport);
+        const pattern::Sequence& seq = tables_->sequences().front();
+        const timestamp_us window = options_.rate_window_us > 0 ? options_.rate_window_us : seq.duration_us;
+        rate_ =
+            std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, seq, options_.rate_hz, window);
     }
     if (options_.latency_us) {
         latency_known_ = true;
         latency_.latency_us = *options_.latency_us;
     }
+}
+
+std::vector<frames::Frame> Reconstructor::take_frames() {
+    return rate_ ? rate_->take_frames() : accumulator_.take_frames();
+}
+
+frames::FrameStats Reconstructor::frame_stats() const {
+    if (!rate_) return accumulator_.stats();
+    frames::FrameStats stats = rate_->stats();
+    stats.scans = accumulator_.stats().scans;
+    return stats;
 }
 
 void Reconstructor::take_slots() {
@@ -48,7 +63,7 @@ void Reconstructor::estimate(timestamp_us before) {
     const auto last =
         std::lower_bound(first, pending_.end(), before, [](const EventCD& e, timestamp_us t) { return e.t < t; });
     const std::span<const EventCD> events(pending_.data() + head_, static_cast<std::size_t>(last - first));
-    latency_ = tag::estimate_latency(events, warmup_slots_, tagger_.sequences(), options_.latency_prior_us);
+    latency_ = tag::estimate_latency(events, warmup_slots_, tables_->sequences(), options_.latency_prior_us);
     tagger_.set_latency(latency_.latency_us);
     latency_known_ = true;
     warmup_slots_.clear();
@@ -64,10 +79,7 @@ void Reconstructor::process(timestamp_us before) {
     tagger_.tag(std::span<const EventCD>(pending_.data() + head_, end - head_), tagged_);
     const std::span<const tag::TaggedEvent> now(tagged_.data() + first, tagged_.size() - first);
     accumulator_.add(now);
-    if (rate_) {
-        accumulator_.frames().clear();  // the scans still give each pixel its colour
-        rate_->add(now, accumulator_.last_colour());
-    }
+    if (rate_) rate_->add(now, accumulator_.last_colour());
     events_out_ += end - head_;
     head_ = end;
     if (head_ > pending_.size() / 2) {
@@ -111,10 +123,7 @@ void Reconstructor::finish() {
     if (!latency_known_) estimate(std::numeric_limits<timestamp_us>::max());
     process(std::numeric_limits<timestamp_us>::max());
     accumulator_.finish();
-    if (rate_) {
-        accumulator_.frames().clear();
-        rate_->finish(accumulator_.last_colour());
-    }
+    if (rate_) rate_->finish(accumulator_.last_colour());
 }
 
 }  // namespace ergbd::reconstruct

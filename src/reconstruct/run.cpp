@@ -2,14 +2,15 @@
 
 #include <chrono>
 #include <fstream>
+#include <memory>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "common/files.hpp"
-#include "ergbd/frames/images.hpp"
+#include "ergbd/frames/frame_files.hpp"
 #include "ergbd/io/reader.hpp"
-#include "ergbd/tag/tagged_events.hpp"
+#include "ergbd/io/text_file.hpp"
+#include "ergbd/tag/tagged_event_writer.hpp"
 
 namespace ergbd::reconstruct {
 
@@ -55,14 +56,24 @@ double latency_prior_us(const std::filesystem::path& recording) {
     return ReconstructOptions{}.latency_prior_us;
 }
 
-ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recording, const rig::Rig& rig,
-                                           std::vector<pattern::Sequence> candidates, const ReconstructOptions& options,
-                                           const std::filesystem::path& dir, const OutputOptions& output) {
-    using Clock = std::chrono::steady_clock;
-    const auto start = Clock::now();
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw FileError(fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message()));
+std::string output_files_help() {
+    std::string help;
+    for (const frames::FrameFile& f : frames::kFrameFiles) help += fmt::format("{} ({}), ", f.name, f.content);
+    return fmt::format(
+        "{}of the last complete frame; {} (what the run found and where its time went); with "
+        "--every-frame every frame's in {}/",
+        help, kSummaryFile, kEveryFrameFolder);
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::unique_ptr<EventReader> open_for(const std::filesystem::path& recording, const rig::Rig& rig) {
     auto reader = open_reader(recording);
     const Geometry g = reader->info().geometry;
     if (g.known() && (g.width != rig.camera.width || g.height != rig.camera.height)) {
@@ -70,127 +81,157 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
                          fmt::format("the sensor is {} but the rig's camera is {}x{}", g.str(), rig.camera.width,
                                      rig.camera.height));
     }
-    ReconstructOptions o = options;
-    o.keep_tagged = output.events.has_value();
-    Reconstructor rec(rig, std::move(candidates), o);
-    std::optional<tag::TaggedEventWriter> events;
-    if (output.events) events.emplace(*output.events);
+    return reader;
+}
 
-    ReconstructionRun run;
-    run.setup_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    const auto timed_write = [&](auto&& write) {
-        const auto t0 = Clock::now();
-        write();
-        run.write_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-    };
-    std::optional<frames::Frame> last_complete, last_any;
-    const auto frames_dir = dir / "frames";
-    const auto take_frames = [&](bool at_end) {
-        if (events && !rec.tagged().empty()) {
-            timed_write([&] { events->write(rec.tagged(), rec.accumulator().last_colour()); });
-        }
-        for (auto& f : rec.frames()) {
-            if (output.every_frame) {
-                timed_write([&] {
-                    std::filesystem::create_directories(frames_dir);
-                    for (auto& p : frames::write_frame(f, frames_dir, fmt::format("scan_{:05d}_", f.last_scan))) {
-                        run.files.push_back(p);
-                    }
+// Where the stream's results go as they come: the tagged events, every frame if asked, and the frame for the top
+// of the folder (the last complete one: a frame made at the end may hold a scan cut short).
+class FolderOutput {
+public:
+    FolderOutput(const std::filesystem::path& dir, const OutputOptions& options, ReconstructionRun& run)
+        : dir_(dir), options_(options), run_(run) {
+        if (options.events) events_.emplace(*options.events);
+    }
+
+    void take(Reconstructor& rec, bool at_end) {
+        if (events_ && !rec.tagged().empty()) timed([&] { events_->write(rec.tagged(), rec.last_colour()); });
+        for (frames::Frame& f : rec.take_frames()) {
+            if (options_.every_frame) {
+                timed([&] {
+                    const auto folder = dir_ / kEveryFrameFolder;
+                    std::filesystem::create_directories(folder);
+                    add(frames::write_frame(f, folder, fmt::format("scan_{:05d}_", f.last_scan)));
                 });
             }
-            ++run.frames;
-            if (!at_end) last_complete = f;
-            last_any = std::move(f);
+            if (!at_end) last_complete_ = f;
+            last_any_ = std::move(f);
         }
-        rec.frames().clear();
-    };
+    }
+
+    void finish() {
+        if (events_) timed([&] { events_->close(); });
+        run_.frame = last_complete_ ? last_complete_ : last_any_;
+        if (run_.frame) timed([&] { add(frames::write_frame(*run_.frame, dir_)); });
+        if (options_.events) run_.files.push_back(*options_.events);
+    }
+
+    template <class Write>
+    void timed(Write&& write) {
+        const auto t0 = Clock::now();
+        write();
+        run_.write_seconds += seconds_since(t0);
+    }
+
+private:
+    void add(const std::vector<std::filesystem::path>& files) {
+        run_.files.insert(run_.files.end(), files.begin(), files.end());
+    }
+    std::filesystem::path dir_;
+    const OutputOptions& options_;
+    ReconstructionRun& run_;
+    std::optional<tag::TaggedEventWriter> events_;
+    std::optional<frames::Frame> last_complete_, last_any_;
+};
+
+// Decodes, pushes and hands the results over, batch by batch; the run's counts at the end.
+void stream(EventReader& reader, Reconstructor& rec, FolderOutput& out, const OutputOptions& options,
+            ReconstructionRun& run) {
     EventBatch batch;
-    bool first = true;
-    double decode = 0;
     while (true) {
         const auto t0 = Clock::now();
-        const bool more = reader->read(batch);
-        decode += std::chrono::duration<double>(Clock::now() - t0).count();
+        const bool more = reader.read(batch);
+        run.decode_seconds += seconds_since(t0);
         if (!more) break;
         if (!batch.cd.empty()) {
-            if (first) run.first_t = batch.cd.front().t;
-            first = false;
+            if (run.events == 0) run.first_t = batch.cd.front().t;
             run.last_t = batch.cd.back().t;
         }
+        run.events += batch.cd.size();
         run.triggers += batch.triggers.size();
         rec.push(batch);
-        take_frames(false);
-        if (output.progress && reader->info().size_bytes > 0) {
-            output.progress(static_cast<double>(reader->bytes_consumed()) /
-                            static_cast<double>(reader->info().size_bytes));
+        out.take(rec, false);
+        if (options.progress && reader.info().size_bytes > 0) {
+            options.progress(static_cast<double>(reader.bytes_consumed()) /
+                             static_cast<double>(reader.info().size_bytes));
         }
     }
     rec.finish();
-    take_frames(true);
-    if (events) timed_write([&] { events->close(); });
-
-    run.events = rec.events_in();
-    run.reasons = rec.tagger().reasons();
+    out.take(rec, true);
+    run.outcomes = rec.tagger().outcomes();
     run.sequencer = rec.sequencer().counts();
     run.scans_per_sequence = rec.sequencer().scans_per_candidate();
     run.latency = rec.latency();
-    run.rejected = rec.accumulator().stats().rejected;
-    run.isolated = rec.accumulator().stats().isolated;
-    run.scans_closed = rec.accumulator().stats().scans;
+    run.frames = rec.frame_stats();
     run.peak_pending = rec.peak_pending();
-    run.frame = last_complete ? last_complete : last_any;
-    if (run.frame) {
-        timed_write([&] {
-            for (auto& p : frames::write_frame(*run.frame, dir)) run.files.push_back(p);
-        });
-    }
-    if (output.events) run.files.push_back(*output.events);
-    run.decode_seconds = decode;
-    run.setup_seconds += rec.tagger().table_seconds();
-    run.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+}
 
-    nlohmann::json reasons;
-    for (int r = 0; r < tag::kReasons; ++r) {
-        reasons[std::string(tag::reason_name(static_cast<tag::Reason>(r)))] = run.reasons[static_cast<std::size_t>(r)];
-    }
+nlohmann::json summary_json(const std::filesystem::path& recording, const ReconstructionRun& run,
+                            const std::vector<pattern::Sequence>& sequences) {
+    nlohmann::json outcomes;
+    for (std::size_t o = 0; o < tag::kOutcomes; ++o) outcomes[std::string(tag::kOutcomeNames[o])] = run.outcomes[o];
     const auto& s = run.sequencer;
     nlohmann::json scans;
     for (std::size_t c = 0; c < run.scans_per_sequence.size(); ++c) {
-        if (run.scans_per_sequence[c] > 0) scans[rec.tagger().sequences()[c].name] = run.scans_per_sequence[c];
+        if (run.scans_per_sequence[c] > 0) scans[sequences[c].name] = run.scans_per_sequence[c];
     }
-    const nlohmann::json summary = {{"recording", recording.string()},
-                                    {"events", run.events},
-                                    {"triggers", run.triggers},
-                                    {"reasons", reasons},
-                                    {"sequencer",
-                                     {{"scans", s.scans},
-                                      {"pulses", s.pulses},
-                                      {"unknown_widths", s.unknown_widths},
-                                      {"missed", s.missed},
-                                      {"extra", s.extra},
-                                      {"unsynced", s.unsynced},
-                                      {"undecided", s.undecided},
-                                      {"rejected", s.rejected},
-                                      {"changes", s.changes},
-                                      {"scans_per_sequence", scans}}},
-                                    {"latency_us", run.latency.latency_us},
-                                    {"latency_estimated", run.latency.estimated},
-                                    {"latency_spread_us", run.latency.spread_us},
-                                    {"frames", run.frames},
-                                    {"rejected_depth_events", run.rejected},
-                                    {"isolated_pixels", run.isolated},
-                                    {"frame_written", run.frame ? nlohmann::json{{"first_scan", run.frame->first_scan},
-                                                                                 {"last_scan", run.frame->last_scan},
-                                                                                 {"start_us", run.frame->start},
-                                                                                 {"end_us", run.frame->end}}
-                                                                : nlohmann::json()},
-                                    {"seconds", run.seconds},
-                                    {"setup_seconds", run.setup_seconds},
-                                    {"event_seconds", run.event_seconds()},
-                                    {"decode_seconds", run.decode_seconds},
-                                    {"write_seconds", run.write_seconds}};
-    run.files.push_back(dir / "summary.json");
-    detail::write_text(run.files.back(), summary.dump(2) + "\n");
+    nlohmann::json frame;
+    if (run.frame) {
+        frame = {{"first_scan", run.frame->first_scan},
+                 {"last_scan", run.frame->last_scan},
+                 {"start_us", run.frame->start},
+                 {"end_us", run.frame->end}};
+    }
+    return {{"recording", recording.string()},
+            {"events", run.events},
+            {"triggers", run.triggers},
+            {"outcomes", outcomes},
+            {"sequencer",
+             {{"scans", s.scans},
+              {"pulses", s.pulses},
+              {"unknown_widths", s.unknown_widths},
+              {"missed", s.missed},
+              {"extra", s.extra},
+              {"unsynced", s.unsynced},
+              {"undecided", s.undecided},
+              {"rejected", s.rejected},
+              {"changes", s.changes},
+              {"scans_per_sequence", scans}}},
+            {"latency_us", run.latency.latency_us},
+            {"latency_estimated", run.latency.estimated},
+            {"latency_spread_us", run.latency.spread_us},
+            {"frames", run.frames.frames},
+            {"rejected_depth_events", run.frames.rejected},
+            {"isolated_pixels", run.frames.isolated},
+            {"frame_written", frame},
+            {"seconds", run.seconds},
+            {"setup_seconds", run.setup_seconds},
+            {"event_seconds", run.event_seconds()},
+            {"decode_seconds", run.decode_seconds},
+            {"write_seconds", run.write_seconds}};
+}
+
+}  // namespace
+
+ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recording, const rig::Rig& rig,
+                                           std::vector<pattern::Sequence> candidates, const ReconstructOptions& options,
+                                           const std::filesystem::path& dir, const OutputOptions& output) {
+    const auto start = Clock::now();
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw FileError(fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message()));
+    auto reader = open_for(recording, rig);
+    ReconstructOptions o = options;
+    o.keep_tagged = output.events.has_value();
+    Reconstructor rec(rig, std::move(candidates), o);
+    ReconstructionRun run;
+    FolderOutput out(dir, output, run);
+    run.setup_seconds = seconds_since(start);
+    stream(*reader, rec, out, output, run);
+    out.finish();
+    run.setup_seconds += rec.tables().build_seconds();
+    run.seconds = seconds_since(start);
+    run.files.push_back(dir / kSummaryFile);
+    write_text_file(run.files.back(), summary_json(recording, run, rec.tables().sequences()).dump(2) + "\n");
     return run;
 }
 

@@ -26,7 +26,7 @@ constexpr timestamp_us kFirstCycleUs = 1000;
 
 constexpr double kGapMm = 20;  // between the LEDs' bottom row and the circles
 
-double led_bottom(const calib::Target& t) {
+double led_bottom(const rig::CalibrationTarget& t) {
     return (t.led_rows - 1) * t.led_pitch_mm;
 }
 
@@ -55,7 +55,7 @@ cv::Point2f project(const rig::Intrinsics& k, const Eigen::Vector3d& p) {
 }
 
 // The circle grid on the DMD: a mirror is on when its centre lies within a circle.
-cv::Mat1b circle_image(const calib::Target& t) {
+cv::Mat1b circle_image(const rig::CalibrationTarget& t) {
     cv::Mat1b native(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
     for (const cv::Point2f& c : t.circle_points()) {
         // Rows are one unit apart, columns two (dmd.hpp): the mirrors around the circle.
@@ -73,7 +73,8 @@ cv::Mat1b circle_image(const calib::Target& t) {
 }
 
 // Each pixel's share of its area that shows a lit LED, from S x S rays meeting the board plane.
-std::vector<float> led_coverage(const calib::Target& t, const rig::Intrinsics& cam, const BoardPose& pose, int S) {
+std::vector<float> led_coverage(const rig::CalibrationTarget& t, const rig::Intrinsics& cam, const BoardPose& pose,
+                                int S) {
     const Eigen::Isometry3d to_board = pose.board_to_camera.inverse();
     const Eigen::Vector3d n = pose.board_to_camera.linear().col(2);
     const double plane = n.dot(pose.board_to_camera.translation());
@@ -111,7 +112,7 @@ std::vector<float> led_coverage(const calib::Target& t, const rig::Intrinsics& c
     return coverage;
 }
 
-Scene board_scene(const calib::Target& t, const BoardPose& pose) {
+Scene board_scene(const rig::CalibrationTarget& t, const BoardPose& pose) {
     const cv::Rect2d r = board_rect(t);
     Object board;
     board.name = "calibration board";
@@ -129,7 +130,7 @@ Scene board_scene(const calib::Target& t, const BoardPose& pose) {
 
 }  // namespace
 
-cv::Rect2d board_rect(const calib::Target& t) {
+cv::Rect2d board_rect(const rig::CalibrationTarget& t) {
     // Room below the LEDs for the projected grid at the far end of the working volume (about 0.46 mm a projector
     // unit at 1 m), tilted up to 35 degrees, and a margin all round.
     const double stretch = 0.46 / std::cos(35 * std::numbers::pi / 180);
@@ -140,7 +141,8 @@ cv::Rect2d board_rect(const calib::Target& t) {
     return {x0, -kMargin, width + 2 * kMargin, height + 2 * kMargin};
 }
 
-CalibrationViewTruth calibration_truth(const calib::Target& target, const rig::Rig& rig, const BoardPose& pose) {
+CalibrationViewTruth calibration_truth(const rig::CalibrationTarget& target, const rig::Rig& rig,
+                                       const BoardPose& pose) {
     CalibrationViewTruth truth;
     truth.pose = pose;
     for (const cv::Point3f& p : target.led_points()) {
@@ -157,8 +159,8 @@ CalibrationViewTruth calibration_truth(const calib::Target& target, const rig::R
     return truth;
 }
 
-std::vector<BoardPose> calibration_poses(const calib::Target& target, const rig::Rig& rig, int n, std::uint64_t seed,
-                                         const PoseRange& range) {
+std::vector<BoardPose> calibration_poses(const rig::CalibrationTarget& target, const rig::Rig& rig, int n,
+                                         std::uint64_t seed, const PoseRange& range) {
     if (n < 1 || n > 1000) throw std::invalid_argument(fmt::format("{} poses: expected 1 to 1000", n));
     if (!(range.near_mm > 0 && range.far_mm >= range.near_mm) ||
         !(range.min_tilt_deg >= 0 && range.max_tilt_deg >= range.min_tilt_deg && range.max_tilt_deg <= 80)) {
@@ -221,8 +223,9 @@ std::vector<BoardPose> calibration_poses(const calib::Target& target, const rig:
     return poses;
 }
 
-CalibrationViewTruth simulate_calibration_view(const calib::Target& target, const rig::Rig& rig, const BoardPose& pose,
-                                               const SimulationOptions& options, const std::filesystem::path& path) {
+CalibrationViewTruth simulate_calibration_view(const rig::CalibrationTarget& target, const rig::Rig& rig,
+                                               const BoardPose& pose, const SimulationOptions& options,
+                                               const std::filesystem::path& path) {
     options.sensor.check();
     if (!(options.duration_s > 0) || options.duration_s > 60) {
         throw std::invalid_argument(
@@ -292,7 +295,7 @@ CalibrationViewTruth simulate_calibration_view(const calib::Target& target, cons
     return calibration_truth(target, rig, pose);
 }
 
-CalibrationSet simulate_calibration_set(const calib::Target& target, const rig::Rig& rig, int poses,
+CalibrationSet simulate_calibration_set(const rig::CalibrationTarget& target, const rig::Rig& rig, int poses,
                                         const SimulationOptions& options, const std::filesystem::path& dir,
                                         const std::function<void(double)>& progress) {
     const std::vector<BoardPose> drawn = calibration_poses(target, rig, poses, options.seed);

@@ -8,8 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "common/files.hpp"
-#include "ergbd/frames/images.hpp"
+#include "ergbd/colour/srgb.hpp"
+#include "ergbd/image/colour_map.hpp"
+#include "ergbd/image/image_file.hpp"
+#include "ergbd/io/errors.hpp"
+#include "ergbd/io/text_file.hpp"
 #include "ergbd/io/writer.hpp"
 #include "ergbd/pattern/dmd.hpp"
 #include "ergbd/pattern/export.hpp"
@@ -18,21 +21,7 @@
 namespace ergbd::sim {
 namespace {
 
-using detail::write_image;
-using detail::write_text;
-
-// Linear RGB (0-1 after `scale`) to an 8-bit sRGB image in OpenCV's BGR order.
-cv::Mat3b to_srgb(const cv::Mat3f& linear, float scale) {
-    cv::Mat3b out(linear.size());
-    for (int y = 0; y < linear.rows; ++y) {
-        for (int x = 0; x < linear.cols; ++x) {
-            const cv::Vec3f& c = linear(y, x);
-            const auto s = linear_to_srgb(Eigen::Vector3f(c[0], c[1], c[2]) * scale);
-            out(y, x) = cv::Vec3b(static_cast<uchar>(s[2]), static_cast<uchar>(s[1]), static_cast<uchar>(s[0]));
-        }
-    }
-    return out;
-}
+using image::write_image;
 
 // The scale that maps the 99th percentile of the brightest channel to white: a preview exposed like a camera would.
 float auto_exposure(const cv::Mat3f& linear) {
@@ -70,8 +59,8 @@ public:
     [[nodiscard]] cv::Mat3b render() const {
         const double span = static_cast<double>(t1_ - t0_);
         const cv::Mat1f ms(first_on_ / 1000.0f);
-        cv::Mat3b out = frames::colour_mapped(ms, cv::Mat1b(first_on_ >= 0), 0, span / 1000.0,
-                                              fmt::format("first ON event (ms) in the scan from t = {} us", t0_));
+        cv::Mat3b out = image::colour_mapped(ms, cv::Mat1b(first_on_ >= 0), 0, span / 1000.0,
+                                             fmt::format("first ON event (ms) in the scan from t = {} us", t0_));
         for (int y = 0; y < first_on_.rows; ++y) {
             for (int x = 0; x < first_on_.cols; ++x) {
                 if (first_on_(y, x) < 0 && off_(y, x)) out(y, x) = cv::Vec3b(110, 110, 110);
@@ -152,7 +141,7 @@ std::vector<std::filesystem::path> write_ground_truth(const GroundTruth& truth, 
     }
     save("depth.png", depth_mm);
     save("depth.tiff", truth.depth);
-    save("albedo.png", to_srgb(truth.albedo, 1.0f));
+    save("albedo.png", colour::to_srgb8(truth.albedo));
     save("projector_x.tiff", projector_x);
     save("projector_y.tiff", projector_y);
     save("projector_column.png", column);
@@ -216,7 +205,7 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
     rig::save_rig(rig, add("rig.yaml"));
     for (const auto& f : write_ground_truth(sim.ground_truth(), dir)) run.files.push_back(f);
     const GroundTruth& truth = sim.ground_truth();
-    write_image(add("preview_scene.png"), to_srgb(truth.white_light, auto_exposure(truth.white_light)));
+    write_image(add("preview_scene.png"), colour::to_srgb8(truth.white_light, auto_exposure(truth.white_light)));
     write_image(add("preview_events.png"), preview.render());
     run.files.insert(run.files.end(), scan_files.begin(), scan_files.end());
 
@@ -255,7 +244,7 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
     for (const auto& f : run.files) files.push_back(std::filesystem::relative(f, dir).string());
     files.push_back("manifest.json");
     manifest["files"] = files;
-    write_text(add("manifest.json"), manifest.dump(2) + "\n");
+    write_text_file(add("manifest.json"), manifest.dump(2) + "\n");
     run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return run;
 }

@@ -13,7 +13,8 @@
 #include <assimp/Importer.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "ergbd/colour/response.hpp"
+#include "ergbd/colour/colorchecker.hpp"
+#include "ergbd/colour/srgb.hpp"
 
 namespace ergbd::sim {
 namespace {
@@ -189,23 +190,6 @@ Object make_cylinder(const std::string& name, const Eigen::Vector3d& base, const
     return o;
 }
 
-Eigen::Vector3f srgb_to_linear(const std::array<int, 3>& srgb) {
-    Eigen::Vector3f out;
-    for (int c = 0; c < 3; ++c) {
-        out[c] = static_cast<float>(colour::srgb_to_linear(srgb[static_cast<std::size_t>(c)] / 255.0));
-    }
-    return out;
-}
-
-std::array<int, 3> linear_to_srgb(const Eigen::Vector3f& linear) {
-    std::array<int, 3> out{};
-    for (int c = 0; c < 3; ++c) {
-        const double s = colour::linear_to_srgb(static_cast<double>(linear[c]));
-        out[static_cast<std::size_t>(c)] = static_cast<int>(std::lround(255 * s));
-    }
-    return out;
-}
-
 Object load_mesh(const std::string& name, const std::filesystem::path& path, double scale,
                  const Eigen::Vector3d& center, const Eigen::Vector3d& rotation, const Eigen::Vector3f& albedo) {
     Assimp::Importer importer;
@@ -284,7 +268,7 @@ Scene builtin_scene(const std::string& name, double depth_mm) {
             const double x = (i % 6 - 2.5) * 40.0;
             const double y = (i / 6 - 1.5) * 40.0;
             scene.objects.push_back(make_plane(fmt::format("patch {}", i + 1), {x, y, depth_mm}, toward_camera, 34, 34,
-                                               srgb_to_linear(patches[static_cast<std::size_t>(i)])));
+                                               colour::srgb_to_linear(patches[static_cast<std::size_t>(i)])));
         }
     } else if (name == "duck") {
         // A table top 90 mm below the optical axis, a wall behind, the bunny (150 mm tall) on the table left of
@@ -317,7 +301,7 @@ Scene builtin_scene(const std::string& name, double depth_mm) {
             const double x = 120 + (i % 6 - 2.5) * 22.0;
             const double y = chart_bottom - 45 + (i / 6 - 1.5) * 22.0;
             scene.objects.push_back(make_plane(fmt::format("patch {}", i + 1), {x, y, depth_mm - 21}, toward_camera, 19,
-                                               19, srgb_to_linear(patches[static_cast<std::size_t>(i)])));
+                                               19, colour::srgb_to_linear(patches[static_cast<std::size_t>(i)])));
         }
     } else if (name == "ball") {
         // A 40 mm ball thrown from the left across the view before a wall: up at 1.5 m/s, right at 1.2 m/s, falling
@@ -360,7 +344,7 @@ cv::Mat3f load_texture(const std::filesystem::path& path) {
     for (int y = 0; y < bgr.rows; ++y) {
         for (int x = 0; x < bgr.cols; ++x) {
             const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x);
-            const Eigen::Vector3f l = srgb_to_linear({c[2], c[1], c[0]});
+            const Eigen::Vector3f l = colour::srgb_to_linear({c[2], c[1], c[0]});
             linear(y, x) = cv::Vec3f(l.x(), l.y(), l.z());
         }
     }

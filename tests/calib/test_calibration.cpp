@@ -31,8 +31,9 @@ protected:
         try {
             sim::SimulationOptions o;
             o.duration_s = 0.03;  // 15 blink cycles
-            set_ = new sim::CalibrationSet(sim::simulate_calibration_set(Target{}, rig::default_rig(), 10, o, *dir_));
-            for (const auto& file : set_->recordings) views_->push_back(detect_view(file, Target{}));
+            set_ = new sim::CalibrationSet(
+                sim::simulate_calibration_set(rig::CalibrationTarget{}, rig::default_rig(), 10, o, *dir_));
+            for (const auto& file : set_->recordings) views_->push_back(detect_view(file, rig::CalibrationTarget{}));
         } catch (const std::exception& e) {
             setup_error_ = e.what();
         }
@@ -84,7 +85,7 @@ TEST_F(CalibrationSet, DetectionFindsTheCentresTheSimulatorProjectedInOrder) {
 }
 
 TEST_F(CalibrationSet, RecoversTheTrueRigWithinTheFloorsAndWritesItWithTheErrorsPerView) {
-    const Calibration c = calibrate(*views_, Target{});
+    const Calibration c = calibrate(*views_, rig::CalibrationTarget{});
     const rig::Rig truth = rig::default_rig();
     EXPECT_LE(c.camera_rms, 0.2);
     EXPECT_LE(c.projector_rms, 0.3);
@@ -119,7 +120,7 @@ TEST_F(CalibrationSet, RecoversTheTrueRigWithinTheFloorsAndWritesItWithTheErrors
 }
 
 TEST_F(CalibrationSet, DepthWithTheCalibratedRigIsWithinTwentyPercentOfTheTrueRigs) {
-    const Calibration c = calibrate(*views_, Target{});
+    const Calibration c = calibrate(*views_, rig::CalibrationTarget{});
     // A plane at 700 mm recorded with the true rig, reconstructed with each rig; the second scan, whose pixels did
     // not start at rest.
     const rig::Rig truth = rig::default_rig();
@@ -138,7 +139,7 @@ TEST_F(CalibrationSet, DepthWithTheCalibratedRigIsWithinTwentyPercentOfTheTrueRi
         reconstruct::Reconstructor rec(rig, {seq});
         for (const EventBatch& batch : batches) rec.push(batch);
         rec.finish();
-        for (const frames::Frame& f : rec.frames()) {
+        for (const frames::Frame& f : rec.take_frames()) {
             if (f.last_scan == 1) return eval::compare_depth(gt, f.depth).rmse_mm;
         }
         ADD_FAILURE() << "no second scan";
@@ -155,7 +156,7 @@ TEST_F(CalibrationSet, BadViewsAreSetAsideOrRefusedWithTheReason) {
     // others', it is set aside, and the rest still give the rig within the floors.
     std::vector<View> views = *views_;
     std::swap(views[3].leds[0], views[3].leds[11]);
-    const Calibration c = calibrate(views, Target{});
+    const Calibration c = calibrate(views, rig::CalibrationTarget{});
     EXPECT_NE(c.views[3].rejected.find("reprojection error"), std::string::npos) << c.views[3].rejected;
     for (std::size_t i = 0; i < c.views.size(); ++i) {
         if (i != 3) {
@@ -169,14 +170,14 @@ TEST_F(CalibrationSet, BadViewsAreSetAsideOrRefusedWithTheReason) {
     // Three views: one short of the minimum.
     const std::vector<View> three(views_->begin(), views_->begin() + 3);
     try {
-        static_cast<void>(calibrate(three, Target{}));
+        static_cast<void>(calibrate(three, rig::CalibrationTarget{}));
         FAIL();
     } catch (const CalibrationError& e) {
         EXPECT_NE(std::string(e.what()).find("3 of 3 views have both grids"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("at least 4"), std::string::npos) << e.what();
     }
     // A board said to have 7 rows of LEDs: found in no view, and each view says so.
-    Target wrong;
+    rig::CalibrationTarget wrong;
     wrong.led_rows = 7;
     const View v = detect_view(set_->recordings.front(), wrong);
     EXPECT_NE(v.rejected.find("LED grid 7x10 not found"), std::string::npos) << v.rejected;
@@ -195,7 +196,7 @@ TEST_F(CalibrationInput, FrontoParallelPosesAreRefusedAsDegenerate) {
     sim::PoseRange flat;
     flat.min_tilt_deg = 0;
     flat.max_tilt_deg = 0.5;
-    const Target target;
+    const rig::CalibrationTarget target;
     const auto poses = sim::calibration_poses(target, rig::default_rig(), 5, 3, flat);
     std::vector<View> views;
     for (std::size_t i = 0; i < poses.size(); ++i) {
@@ -224,7 +225,7 @@ TEST_F(CalibrationInput, ARecordingWithoutTheTriggerIsRejectedSayingSo) {
     }
     writer->write(batch);
     writer->close();
-    const View v = detect_view(path("no_trigger.raw"), Target{});
+    const View v = detect_view(path("no_trigger.raw"), rig::CalibrationTarget{});
     EXPECT_NE(v.rejected.find("0 blink cycles"), std::string::npos) << v.rejected;
     EXPECT_NE(v.rejected.find("trigger"), std::string::npos) << v.rejected;
 }
@@ -232,7 +233,7 @@ TEST_F(CalibrationInput, ARecordingWithoutTheTriggerIsRejectedSayingSo) {
 TEST(BlinkFrames, CountsCyclesNotEventsAndSplitsThePhasesByTheTrigger) {
     // Two cycles of 2000 us. Pixel (1, 0) fires three times in the circles' phase of the first cycle and once in
     // the second: it fired in both cycles. Pixel (2, 0) fires once in the LEDs' phase of the first.
-    const Target t;
+    const rig::CalibrationTarget t;
     BlinkFrames frames(t, 4, 1);
     EventBatch b;
     b.triggers = {{1, 1000, 0}, {0, 1500, 0}, {1, 3000, 0}, {0, 3500, 0}};

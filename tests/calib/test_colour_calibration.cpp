@@ -8,6 +8,7 @@
 
 #include "ergbd/calib/calibrate.hpp"
 #include "ergbd/calib/colour.hpp"
+#include "ergbd/colour/colorchecker.hpp"
 #include "ergbd/sim/output.hpp"
 #include "ergbd/sim/scene.hpp"
 

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "ergbd/colour/response.hpp"
+#include "ergbd/colour/srgb.hpp"
 
 namespace ergbd::colour {
 namespace {

@@ -1,16 +1,11 @@
-// ESL, the baseline: its time maps, its search against analytic geometry, its total variation, and the comparison
-// with E-RGB-D on a simulated plane.
+// ESL, the baseline: its time maps, its search against analytic geometry, its total variation.
 
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "ergbd/compare/compare.hpp"
 #include "ergbd/esl/esl.hpp"
-#include "ergbd/sim/output.hpp"
-#include "ergbd/sim/scene.hpp"
-#include "test_support.hpp"
 
 namespace ergbd {
 namespace {
@@ -62,7 +57,7 @@ TEST(EslTimeMap, ScalesFromTheFirstPatternsLightToTheLasts) {
         e.pattern = static_cast<std::int16_t>(pattern);
         e.sequence = 0;
         e.scan = 0;
-        e.reason = tag::Reason::Depth;
+        e.outcome = tag::Outcome::Depth;
         e.since_onset = static_cast<float>(t - onset(pattern - 1));
         return e;
     };
@@ -159,38 +154,6 @@ TEST(EslTotalVariation, SmoothsNoiseAndKeepsAStepAndTheHolesOut) {
     // Around the hole, the surface is not pulled towards 0.
     EXPECT_NEAR(out(25, 9), 600, 3);
     EXPECT_NEAR(out(25, 20), 600, 3);
-}
-
-class EslCompare : public test::ScratchDir {};
-
-TEST_F(EslCompare, BothMethodsRecoverASimulatedPlaneAndErgbdIsTheMoreAccurate) {
-    // 3.3 scans of M3L45 on a plane at 700 mm: the comparison end to end on one case.
-    const pattern::Sequence& seq = m3l45();
-    sim::SimulationOptions so;
-    so.duration_s = 1e-6 * (static_cast<double>(so.first_scan_us) + 3.3 * static_cast<double>(seq.duration_us));
-    sim::simulate_to_directory(sim::builtin_scene("plane", 700), rig::default_rig(), seq, so, dir_);
-    const compare::CaseResult c = compare::compare_folder(dir_, "plane");
-    EXPECT_EQ(c.sequence.rfind("M3L45", 0), 0u) << c.sequence;
-    EXPECT_FALSE(c.dynamic);
-    EXPECT_GE(c.scan, 1);
-    // ESL: most lit pixels within 1% of the plane (its refinement and regularisation lift ESL-init's fill rate), the
-    // median error a few millimetres.
-    EXPECT_GT(c.esl.depth.fill_rate, 0.75);
-    EXPECT_GT(c.esl.depth.fill_rate, c.esl_init.depth.fill_rate);
-    EXPECT_LT(c.esl.depth.median_abs_mm, 0.01 * 700);
-    // E-RGB-D to its floors, and at least as good as ESL on every measure the paper's table has.
-    EXPECT_LT(c.ergbd.depth.rmse_mm, 0.01 * c.ergbd.depth.mean_gt_mm);
-    EXPECT_GT(c.ergbd.depth.fill_rate, 0.85);
-    EXPECT_LE(c.ergbd.depth.rmse_mm, 1.1 * c.esl.depth.rmse_mm);
-    EXPECT_GE(c.ergbd.depth.fill_rate, 0.95 * c.esl.depth.fill_rate);
-    // The table has the case and every method's columns.
-    const std::string md = compare::table_markdown({c});
-    EXPECT_NE(md.find("| plane | " + c.sequence + " |"), std::string::npos) << md;
-    EXPECT_NE(md.find("ms/frame ESL-init"), std::string::npos);
-    const std::string csv = compare::table_csv({c});
-    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2);
-    const cv::Mat3b grid = compare::picture_grid({c});
-    EXPECT_EQ(grid.cols, 7 * c.truth.depth.cols);
 }
 
 }  // namespace

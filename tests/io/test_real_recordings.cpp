@@ -171,9 +171,10 @@ TEST_P(EveryRecording, BatchSizeDoesNotChangeTheEvents) {
     }
 }
 
-TEST_P(EveryRecording, MemorySourceGivesWhatTheFileGives) {
+TEST_P(EveryRecording, AMemoryReaderGivesWhatTheFileGives) {
     const Recording from_file = read_all(real_data(GetParam()));
-    auto reader = open_reader(make_owned_memory_source(test::read_bytes(real_data(GetParam())), "memory"));
+    const std::vector<std::uint8_t> bytes = test::read_bytes(real_data(GetParam()));
+    auto reader = open_memory_reader(bytes, "memory");
     const Recording from_memory = read_all(*reader);
     EXPECT_EQ(from_memory.cd, from_file.cd);
     EXPECT_EQ(from_memory.triggers, from_file.triggers);

@@ -57,11 +57,10 @@ std::vector<frames::Frame> reconstruct(const Simulated& sim, ReconstructOptions 
             rest.triggers.assign(b.triggers.begin() + static_cast<long>(t), b.triggers.end());
             rec.push(rest);
         }
-        for (auto& f : rec.frames()) frames.push_back(std::move(f));
-        rec.frames().clear();
+        for (auto& f : rec.take_frames()) frames.push_back(std::move(f));
     }
     rec.finish();
-    for (auto& f : rec.frames()) frames.push_back(std::move(f));
+    for (auto& f : rec.take_frames()) frames.push_back(std::move(f));
     return frames;
 }
 
@@ -175,14 +174,14 @@ TEST_F(Plane, AScanGivenAgainStartsAfreshAndTouchesOnlyItsOwnPixels) {
     for (const auto& te : scan) {
         if (te.x < 320) left.push_back(te);
     }
-    tag::Tagger tagger(plane_->rig, {plane_->sequence}, {});
-    frames::ScanAccumulator acc(tagger, {});
+    frames::ScanAccumulator acc(std::make_shared<depth::Lookups>(plane_->rig, std::vector{plane_->sequence}));
     acc.add(scan);
     acc.finish();
     acc.add(left);
     acc.finish();
-    ASSERT_EQ(acc.frames().size(), 2u);
-    const cv::Mat1f whole = acc.frames().front().depth, half = acc.frames().back().depth;
+    const std::vector<frames::Frame> made = acc.take_frames();
+    ASSERT_EQ(made.size(), 2u);
+    const cv::Mat1f whole = made.front().depth, half = made.back().depth;
     const auto lit_and_near = [](const cv::Mat1f& depth, int x0, int x1) {
         int lit = 0, near = 0;
         for (int y = 0; y < depth.rows; ++y) {
@@ -338,7 +337,7 @@ TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
         EXPECT_GT(rec.latency().latency_us, latency);
         EXPECT_LT(rec.latency().latency_us, latency + 60);
         estimates.push_back(rec.latency().latency_us);
-        const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(rec.frames()).depth);
+        const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(rec.take_frames()).depth);
         EXPECT_GE(m.fill_rate, 0.85) << "latency " << latency;
     }
     EXPECT_NEAR(estimates[1] - estimates[0], 100, 5);

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "ergbd/colour/srgb.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/rig/rig.hpp"
 #include "test_support.hpp"

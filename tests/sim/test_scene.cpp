@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ergbd/colour/srgb.hpp"
 #include "ergbd/sim/simulate.hpp"
 #include "ergbd/sim/view.hpp"
 #include "test_support.hpp"
@@ -123,7 +124,7 @@ TEST_F(SceneFiles, TexturesGiveTheirColourToThePixelsThatSeeThem) {
         const Eigen::Vector2d uv = rig.camera.project({x, y, 600});
         return view.albedo(static_cast<int>(std::lround(uv.y())), static_cast<int>(std::lround(uv.x())));
     };
-    const float c200 = srgb_to_linear({200, 0, 0}).x();
+    const float c200 = colour::srgb_to_linear({200, 0, 0}).x();
     const cv::Vec3f top_left = albedo_at(-100, -75);
     const cv::Vec3f top_right = albedo_at(100, -75);
     const cv::Vec3f bottom_left = albedo_at(-100, 75);

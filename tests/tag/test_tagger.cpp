@@ -1,4 +1,4 @@
-// The tagger on hand-made events and slots: which pattern, which reason.
+// The tagger on hand-made events and slots: which pattern, which outcome.
 
 #include <span>
 
@@ -11,17 +11,17 @@ namespace {
 
 TEST(Tagger, EventsBeforeAnySlotAreUntaggedAndLaterOnesFindTheirPattern) {
     const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3L23"));
-    Tagger tagger(rig::default_rig(), {seq}, {.range = {}, .latency_us = 200});
+    Tagger tagger(std::make_shared<depth::Lookups>(rig::default_rig(), std::vector{seq}), {.latency_us = 200});
     std::vector<TaggedEvent> out;
     // Nothing known yet: every event, whenever it is, has no pattern.
     const std::vector<EventCD> early{{10, 10, 1, 0}, {20, 20, 1, 500}, {30, 30, 0, 90'000}};
     tagger.tag(early, out);
     ASSERT_EQ(out.size(), 3u);
-    for (const auto& e : out) EXPECT_EQ(e.reason, Reason::NoPattern);
-    EXPECT_EQ(tagger.reasons()[static_cast<int>(Reason::NoPattern)], 3u);
+    for (const auto& e : out) EXPECT_EQ(e.outcome, Outcome::NoPattern);
+    EXPECT_EQ(tagger.outcomes()[static_cast<int>(Outcome::NoPattern)], 3u);
 
     // One scan from t = 100 ms. The offset is 200 - 235 / 2 = 83 us (rounded).
-    decode::Sequencer s({seq});
+    trigger::Sequencer s({seq});
     for (const auto& e : seq.trigger_edges(100'000, 1)) s.push({static_cast<std::int16_t>(e.rising), e.t, 0});
     s.finish();
     for (const auto& slot : s.slots()) tagger.add_slot(slot);
@@ -37,13 +37,13 @@ TEST(Tagger, EventsBeforeAnySlotAreUntaggedAndLaterOnesFindTheirPattern) {
     };
     tagger.tag(later, out);
     ASSERT_EQ(out.size(), 5u);
-    EXPECT_EQ(out[0].reason, Reason::Blank);
+    EXPECT_EQ(out[0].outcome, Outcome::Blank);
     EXPECT_EQ(out[1].pattern, 1);
-    EXPECT_TRUE(out[1].reason == Reason::Depth || out[1].reason == Reason::OutOfRange ||
-                out[1].reason == Reason::NoProjection);
-    EXPECT_EQ(out[2].reason, Reason::Off);
+    EXPECT_TRUE(out[1].outcome == Outcome::Depth || out[1].outcome == Outcome::OutOfRange ||
+                out[1].outcome == Outcome::NoProjection);
+    EXPECT_EQ(out[2].outcome, Outcome::Off);
     EXPECT_EQ(out[3].pattern, 1);
-    EXPECT_EQ(out[4].reason, Reason::Colour);
+    EXPECT_EQ(out[4].outcome, Outcome::Colour);
     EXPECT_EQ(out[4].channel, 0);
     EXPECT_EQ(seq.patterns[static_cast<std::size_t>(out[4].pattern)].label, "R");
 }
@@ -53,8 +53,8 @@ TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
     // at 60 a microsecond (a colour flash's backlog draining at a saturated bus's pace), then 3,000 at 10 a
     // microsecond (what a line's burst gives) on the same pixels.
     const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3D45"));
-    Tagger tagger(rig::default_rig(), {seq}, {.range = {}, .latency_us = 200});
-    decode::Sequencer s({seq});
+    Tagger tagger(std::make_shared<depth::Lookups>(rig::default_rig(), std::vector{seq}), {.latency_us = 200});
+    trigger::Sequencer s({seq});
     for (const auto& e : seq.trigger_edges(100'000, 1)) s.push({static_cast<std::int16_t>(e.rising), e.t, 0});
     s.finish();
     for (const auto& slot : s.slots()) tagger.add_slot(slot);
@@ -74,7 +74,7 @@ TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
     int backlog_fast = 0, backlog_slow = 0, backlog_late = 0;
     for (std::size_t i = 0; i < out.size(); ++i) {
         ASSERT_EQ(out[i].pattern, 1) << i;  // D1 for all: the window is 235 us
-        const bool b = out[i].reason == Reason::Backlog;
+        const bool b = out[i].outcome == Outcome::Backlog;
         (i < 3000 ? backlog_fast : backlog_slow) += b;
         backlog_late += b && i >= 3500;
     }
@@ -83,7 +83,7 @@ TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
     EXPECT_EQ(backlog_fast, 2000);
     EXPECT_LT(backlog_slow, 150);
     EXPECT_EQ(backlog_late, 0);
-    EXPECT_EQ(tagger.reasons()[static_cast<int>(Reason::Backlog)],
+    EXPECT_EQ(tagger.outcomes()[static_cast<int>(Outcome::Backlog)],
               static_cast<std::uint64_t>(backlog_fast + backlog_slow));
 }
 

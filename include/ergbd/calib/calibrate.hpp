@@ -1,7 +1,7 @@
 #pragma once
 // Calibrating the rig from events alone (the paper's procedure, section 5): recordings of the target of
-// calib/target.hpp in several poses in; the camera's and the projector's intrinsics and distortion and the pose
-// between them out, with the reprojection errors, per view too.
+// rig/calibration_target.hpp in several poses in; the camera's and the projector's intrinsics and distortion and the
+// pose between them out, with the reprojection errors, per view too.
 //
 //     std::vector<ergbd::calib::View> views;
 //     for (const auto& file : recordings) views.push_back(ergbd::calib::detect_view(file, target));
@@ -26,8 +26,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "ergbd/calib/target.hpp"
 #include "ergbd/io/events.hpp"
+#include "ergbd/rig/calibration_target.hpp"
 #include "ergbd/rig/rig.hpp"
 
 namespace ergbd::calib {
@@ -35,7 +35,7 @@ namespace ergbd::calib {
 /// Per-pixel blink activity, built from events batch by batch: memory is two images, whatever the recording.
 class BlinkFrames {
 public:
-    BlinkFrames(const Target& target, int width, int height);
+    BlinkFrames(const rig::CalibrationTarget& target, int width, int height);
     /// Events and trigger edges in time order, as a reader gives them.
     void add(const EventBatch& batch);
     /// Share of cycles (0-1) in which each pixel fired an ON event while the LEDs were lit.
@@ -50,7 +50,7 @@ private:
     void count(std::vector<int>& last, cv::Mat1w& counter, int index);
     [[nodiscard]] cv::Mat1f share(const cv::Mat1w& counter) const;
 
-    Target target_;
+    rig::CalibrationTarget target_;
     int width_, height_;
     cv::Mat1w led_count_, circle_count_;
     std::vector<int> led_last_, circle_last_;  // per pixel, the last cycle counted
@@ -78,7 +78,7 @@ struct View {
 
 /// Reads a recording (streaming) and finds both grids. A view without them comes back with `rejected` saying why;
 /// a file that cannot be read throws as open_reader() does.
-View detect_view(const std::filesystem::path& recording, const Target& target);
+View detect_view(const std::filesystem::path& recording, const rig::CalibrationTarget& target);
 
 /// The calibration cannot be made (too few views, degenerate poses): the message says what to change.
 class CalibrationError : public std::runtime_error {
@@ -108,14 +108,15 @@ struct Calibration {
 };
 
 /// Calibrates from the views (rejected ones are kept in the result, unused). Throws CalibrationError.
-Calibration calibrate(std::vector<View> views, const Target& target, const CalibrationOptions& options = {});
+Calibration calibrate(std::vector<View> views, const rig::CalibrationTarget& target,
+                      const CalibrationOptions& options = {});
 
 /// The rig (rig::save_rig's keys) and a `calibration` block: the RMS errors, and per view its name, whether it was
 /// used (or why not) and its errors.
 void save_calibration(const Calibration& calibration, const std::filesystem::path& path);
 
 /// One view's blink frames with the detected centres and their order (LEDs green, circles magenta), 2x.
-cv::Mat3b detection_picture(const View& view, const Target& target);
+cv::Mat3b detection_picture(const View& view, const rig::CalibrationTarget& target);
 /// The residuals of every used view as scatter plots (camera, projector), with circles at 0.1 px steps.
 cv::Mat3b residual_picture(const Calibration& calibration);
 

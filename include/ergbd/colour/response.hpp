@@ -69,12 +69,4 @@ struct Response {
     static Response white_reference(const std::vector<PixelAnswer>& white);
 };
 
-/// sRGB (0..1) to linear and back (IEC 61966-2-1).
-[[nodiscard]] double srgb_to_linear(double v);
-[[nodiscard]] double linear_to_srgb(double v);
-
-/// The 24 patches of an X-Rite ColorChecker Classic as 8-bit sRGB (R, G, B), row by row from dark skin to black
-/// (X-Rite's values for charts made after November 2014).
-const std::array<std::array<int, 3>, 24>& colorchecker_srgb();
-
 }  // namespace ergbd::colour

@@ -18,6 +18,8 @@ namespace ergbd::compare {
 
 struct MethodScore {
     eval::DepthMetrics depth;
+    eval::DepthMetrics
+        depth_esl_protocol;   ///< under ESL's own evaluation: 20 cm < depth < 1.2 m (compare_depth_within)
     double colour_rmse = -1;  ///< 8-bit RMSE; negative: the method gives no colour
     double ms_per_frame = 0;  ///< wall time per depth frame (on OpenCV's threads, as every method)
     cv::Mat1f depth_map;      ///< mm, 0 none
@@ -42,8 +44,9 @@ struct CompareOptions {
 CaseResult compare_folder(const std::filesystem::path& dir, const std::string& scene,
                           const CompareOptions& options = {});
 
-/// The table laid out like the paper's static-scene figure: per scene and sequence, colour RMSE, depth RMSE, fill
-/// rate and time per frame of each method, and how much faster E-RGB-D is than full ESL.
+/// The table laid out like the paper's static-scene figure: per scene and sequence, colour RMSE, depth RMSE, median
+/// error, fill rate and time per frame of each method, how much faster E-RGB-D is than full ESL, and the depth RMSE
+/// and fill rate of E-RGB-D and ESL under ESL's own evaluation.
 std::string table_markdown(const std::vector<CaseResult>& cases);
 std::string table_csv(const std::vector<CaseResult>& cases);
 /// One row per case: ground truth, E-RGB-D colour, depth by E-RGB-D, ESL-init and ESL, and the two error maps.

@@ -31,7 +31,7 @@
 #include "ergbd/depth/lookup.hpp"
 #include "ergbd/pattern/sequence.hpp"
 #include "ergbd/rig/rig.hpp"
-#include "ergbd/tag/tagger.hpp"
+#include "ergbd/tag/tagged_event.hpp"
 
 namespace ergbd::esl {
 

@@ -42,6 +42,12 @@ struct DepthMetrics {
     double completeness = 0;  ///< share of lit pixels with an estimate
 };
 DepthMetrics compare_depth(const GroundTruth& gt, const cv::Mat1f& estimate);
+/// The same under ESL's own evaluation (its evaluation.py): the ground truth (and so the lit pixels) and the estimate
+/// kept only where min_mm < depth < max_mm (20 cm and 1.2 m there), the estimate only where there is ground truth.
+/// (Its script also counts a pixel without an estimate as an error of its whole depth in the RMSE; here the RMSE
+/// stays over the pixels with both, as compare_depth's.)
+DepthMetrics compare_depth_within(const GroundTruth& gt, const cv::Mat1f& estimate, double min_mm = 200,
+                                  double max_mm = 1200);
 
 struct Patch {
     std::vector<cv::Point> pixels;  ///< inside, away from the edges

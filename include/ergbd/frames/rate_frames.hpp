@@ -5,43 +5,40 @@
 // share most pixels; slower, each frame holds the last window only.
 
 #include <cstdint>
-#include <deque>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
-#include "ergbd/frames/scan_frames.hpp"
+#include "ergbd/frames/frame.hpp"
+#include "ergbd/pattern/sequence.hpp"
+#include "ergbd/tag/tagged_event.hpp"
 
 namespace ergbd::frames {
 
 class RateFrames {
 public:
-    /// Throws std::invalid_argument unless 0 < rate_hz <= 1e6 and window_us > 0.
-    /// `depth_patterns`: the sequence's lines or dot sets (for the temporal map); `support`: as drop_unsupported()
-    /// takes it (4 for lines, 2 for dots).
-    RateFrames(int width, int height, double rate_hz, timestamp_us window_us, int depth_patterns,
-               Support support = kLineSupport);
+    /// `sequence`: what the depth events come from (its lines or dot sets make the temporal map and choose the
+    /// filters). Throws std::invalid_argument unless 0 < rate_hz <= 1e6 and window_us > 0.
+    RateFrames(int width, int height, const pattern::Sequence& sequence, double rate_hz, timestamp_us window_us);
+    ~RateFrames();
+    RateFrames(RateFrames&&) noexcept;
+    RateFrames& operator=(RateFrames&&) noexcept;
+
     /// Tagged events in time order; `colour` is the pixel colour to put in the frames (CV_32FC3, negative none).
     void add(std::span<const tag::TaggedEvent> events, const cv::Mat& colour);
     /// The frame due after the last event, if one is pending.
     void finish(const cv::Mat& colour);
-    [[nodiscard]] std::deque<Frame>& frames() { return frames_; }
+    /// The frames completed so far, handed over.
+    [[nodiscard]] std::vector<Frame> take_frames();
+    /// Frames made, and the depths their filters dropped (scans are not theirs to count: 0).
+    [[nodiscard]] const FrameStats& stats() const;
 
 private:
+    struct State;
     void emit(timestamp_us at, const cv::Mat& colour);
-    static constexpr timestamp_us kBurstGapUs = 1000;
-    int width_, height_, depth_patterns_;
-    Support support_;
-    timestamp_us period_us_, window_us_;
-    timestamp_us next_ = 0;
-    bool started_ = false;
-    timestamp_us last_t_ = 0;
-    std::int64_t scan_ = -1, first_scan_ = -1;
-    std::vector<timestamp_us> when_;  // per pixel: its latest depth event
-    cv::Mat1f depth_, temporal_;
-    cv::Mat3f points_;
-    std::deque<Frame> frames_;
+    std::unique_ptr<State> s_;
 };
 
 }  // namespace ergbd::frames

@@ -13,15 +13,14 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "ergbd/io/byte_source.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/io/events.hpp"
 #include "ergbd/io/formats.hpp"
-#include "ergbd/io/percent_header.hpp"
 
 namespace ergbd {
 
@@ -32,6 +31,12 @@ inline constexpr std::size_t kMaxBatchEvents = std::size_t{1} << 24;
 struct ReaderOptions {
     std::optional<EventFormat> format;  ///< read as this format instead of detecting it (e.g. headerless EVT data)
     std::optional<Geometry> geometry;   ///< use this geometry instead of the one the file states or implies
+};
+
+/// One "% key value" line of a RAW or DAT file's text header.
+struct HeaderField {
+    std::string key;
+    std::string value;
 };
 
 /// What a recording says about itself, before any event is decoded.
@@ -83,8 +88,15 @@ protected:
 /// not a recording ergbd can read.
 std::unique_ptr<EventReader> open_reader(const std::filesystem::path& path, const ReaderOptions& options = {});
 
-/// Opens a recording from any byte source (memory, for example). DAT and CSV trigger files beside it are not read.
-std::unique_ptr<EventReader> open_reader(std::unique_ptr<ByteSource> source, const ReaderOptions& options = {});
+/// Reads a recording already in memory (a file loaded, bytes received) as open_reader() reads a file, `name` in
+/// its messages. No copy: the bytes must outlive the reader. Trigger files beside a DAT or CSV file are not read.
+std::unique_ptr<EventReader> open_memory_reader(std::span<const std::uint8_t> bytes,
+                                                const std::string& name = "<memory>",
+                                                const ReaderOptions& options = {});
+/// The same, the reader sharing the bytes' ownership.
+std::unique_ptr<EventReader> open_memory_reader(std::shared_ptr<const std::vector<std::uint8_t>> bytes,
+                                                const std::string& name = "<memory>",
+                                                const ReaderOptions& options = {});
 
 /// A whole recording in memory: for small files and tests. Prefer the streaming reader for anything large.
 struct Recording {

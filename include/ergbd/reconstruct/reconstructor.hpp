@@ -4,26 +4,27 @@
 //     ergbd::reconstruct::Reconstructor rec(rig, {sequence});
 //     while (reader->read(batch)) {
 //         rec.push(batch);
-//         for (auto& frame : rec.frames()) { /* frame.depth, frame.colour, frame.points */ }
-//         rec.frames().clear();
+//         for (const auto& frame : rec.take_frames()) { /* frame.depth, frame.colour, frame.points */ }
 //     }
 //     rec.finish();
+//     for (const auto& frame : rec.take_frames()) { /* the last ones */ }
 //
 // Events wait until the sequencer knows which pattern was on when they were caused, and at the start until the
 // latency has been estimated from the first scans: memory is bounded by a few scans' events, whatever the length.
 
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
 
-#include "ergbd/decode/sequencer.hpp"
+#include "ergbd/depth/lookups.hpp"
 #include "ergbd/frames/rate_frames.hpp"
-#include "ergbd/frames/scan_frames.hpp"
+#include "ergbd/frames/scan_accumulator.hpp"
 #include "ergbd/io/events.hpp"
+#include "ergbd/tag/latency.hpp"
 #include "ergbd/tag/tagger.hpp"
+#include "ergbd/trigger/sequencer.hpp"
 
 namespace ergbd::reconstruct {
 
@@ -33,7 +34,7 @@ struct ReconstructOptions {
     int warmup_scans = 2;              ///< scans the estimate looks at
     depth::DepthRange range;
     frames::FrameOptions frames;
-    decode::SequencerOptions sequencer;
+    trigger::SequencerOptions sequencer;
     timestamp_us start_us = std::numeric_limits<timestamp_us>::min();  ///< CD events before are ignored
     timestamp_us end_us = std::numeric_limits<timestamp_us>::max();    ///< and from here on
     bool keep_tagged = false;         ///< keep each push's tagged events for the caller (tagged())
@@ -48,15 +49,19 @@ public:
     void push(const EventBatch& batch);
     void finish();
 
-    /// Completed frames; the caller takes them.
-    [[nodiscard]] std::deque<frames::Frame>& frames() { return rate_ ? rate_->frames() : accumulator_.frames(); }
+    /// The frames completed so far, handed over: one per scan (or per N scans), or at the fixed rate.
+    [[nodiscard]] std::vector<frames::Frame> take_frames();
     /// With keep_tagged: the events tagged by the last push() or finish() (they may be from earlier batches).
     [[nodiscard]] const std::vector<tag::TaggedEvent>& tagged() const { return tagged_; }
+    /// Each pixel's colour from the last closed scan (linear RGB, negative none): the colour of a tagged event.
+    [[nodiscard]] const cv::Mat& last_colour() const { return accumulator_.last_colour(); }
 
     [[nodiscard]] const tag::LatencyEstimate& latency() const { return latency_; }
-    [[nodiscard]] const decode::Sequencer& sequencer() const { return sequencer_; }
+    [[nodiscard]] const trigger::Sequencer& sequencer() const { return sequencer_; }
     [[nodiscard]] const tag::Tagger& tagger() const { return tagger_; }
-    [[nodiscard]] const frames::ScanAccumulator& accumulator() const { return accumulator_; }
+    [[nodiscard]] const depth::Lookups& tables() const { return *tables_; }
+    /// Scans closed, frames made, depth events rejected and depths filtered out.
+    [[nodiscard]] frames::FrameStats frame_stats() const;
     [[nodiscard]] std::uint64_t events_in() const { return events_in_; }
     [[nodiscard]] std::uint64_t events_tagged() const { return events_out_; }
     /// The most events held back at once (the memory bound in practice).
@@ -68,13 +73,14 @@ private:
     void estimate(timestamp_us before);
 
     ReconstructOptions options_;
-    decode::Sequencer sequencer_;
+    std::shared_ptr<depth::Lookups> tables_;
+    trigger::Sequencer sequencer_;
     tag::Tagger tagger_;
-    frames::ScanAccumulator accumulator_;
+    frames::ScanAccumulator accumulator_;  // with rate_: each scan's colour only
     std::unique_ptr<frames::RateFrames> rate_;
     std::vector<EventCD> pending_;
     std::size_t head_ = 0;  // pending_[head_..] are waiting
-    std::vector<decode::PatternSlot> warmup_slots_;
+    std::vector<trigger::PatternSlot> warmup_slots_;
     bool latency_known_ = false;
     tag::LatencyEstimate latency_;
     std::vector<tag::TaggedEvent> tagged_;

@@ -5,19 +5,29 @@
 //     ergbd::rig::load_rig("sim/rig.yaml"),
 //                                                            {ergbd::pattern::make_sequence(...)}, {}, "out", {});
 //
-// Writes the last complete frame as depth.png (16-bit mm), depth_preview.png, colour.png, temporal.png and
-// cloud.ply, every frame into frames/ if asked, the tagged events if asked, and summary.json.
+// Writes the last complete frame's files (frames/frame_files.hpp), every frame into frames/ if asked, the tagged
+// events if asked, and summary.json.
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ergbd/reconstruct/reconstructor.hpp"
 
 namespace ergbd::reconstruct {
+
+/// The run's report beside the frame's files.
+inline constexpr std::string_view kSummaryFile = "summary.json";
+/// The folder every frame goes into with OutputOptions::every_frame, each file named scan_NNNNN_<name>.
+inline constexpr std::string_view kEveryFrameFolder = "frames";
+
+/// What reconstruct_to_directory() writes, for a help text: the frame's files with what each holds, the summary,
+/// and the folder of every frame.
+std::string output_files_help();
 
 struct OutputOptions {
     bool every_frame = false;                     ///< also frames/scan_NNNNN_*.png and .ply for every frame
@@ -28,14 +38,11 @@ struct OutputOptions {
 struct ReconstructionRun {
     std::uint64_t events = 0;  ///< CD events read
     std::uint64_t triggers = 0;
-    std::array<std::uint64_t, tag::kReasons> reasons{};
-    decode::SequencerCounts sequencer;
+    tag::OutcomeCounts outcomes{};
+    trigger::SequencerCounts sequencer;
     std::vector<std::uint64_t> scans_per_sequence;
     tag::LatencyEstimate latency;
-    std::uint64_t frames = 0;
-    std::uint64_t rejected = 0;  ///< depth events that disagreed with their pixel
-    std::uint64_t isolated = 0;  ///< pixel depths no neighbour shared (dropped)
-    std::uint64_t scans_closed = 0;
+    frames::FrameStats frames;
     std::size_t peak_pending = 0;
     double seconds = 0;         ///< all of it
     double setup_seconds = 0;   ///< opening the recording and building the tables (each sequence's when first seen)

@@ -1,6 +1,6 @@
 #pragma once
-// Simulated calibration sets: the target of calib/target.hpp (a board of blinking LEDs, the projector's blinking
-// circle grid on it) in N poses over the working volume, one recording per pose, through the same pixels and
+// Simulated calibration sets: the target of rig/calibration_target.hpp (a board of blinking LEDs, the projector's
+// blinking circle grid on it) in N poses over the working volume, one recording per pose, through the same pixels and
 // readout as every other simulation, with the exact image positions of every LED and circle centre.
 //
 //     const auto poses = ergbd::sim::calibration_poses(target, rig, 12, seed);
@@ -14,7 +14,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core/types.hpp>
 
-#include "ergbd/calib/target.hpp"
+#include "ergbd/rig/calibration_target.hpp"
 #include "ergbd/rig/rig.hpp"
 #include "ergbd/sim/simulate.hpp"
 
@@ -34,7 +34,7 @@ struct CalibrationViewTruth {
 };
 
 /// The board (board coordinates, mm): the LED grid with the projected grid's area below it and a margin.
-cv::Rect2d board_rect(const calib::Target& target);
+cv::Rect2d board_rect(const rig::CalibrationTarget& target);
 
 /// Where calibration_poses() puts the board: distance of the circle area's middle from the camera, and tilt.
 struct PoseRange {
@@ -48,16 +48,18 @@ struct PoseRange {
 /// board that turns from pose to pose, rolled up to 10 degrees), each with every LED and every projected circle
 /// inside the camera's image, the circles on the board below the LEDs. Throws std::runtime_error if the rig cannot
 /// see the target so.
-std::vector<BoardPose> calibration_poses(const calib::Target& target, const rig::Rig& rig, int n, std::uint64_t seed,
-                                         const PoseRange& range = {});
+std::vector<BoardPose> calibration_poses(const rig::CalibrationTarget& target, const rig::Rig& rig, int n,
+                                         std::uint64_t seed, const PoseRange& range = {});
 
 /// The exact centres for a pose.
-CalibrationViewTruth calibration_truth(const calib::Target& target, const rig::Rig& rig, const BoardPose& pose);
+CalibrationViewTruth calibration_truth(const rig::CalibrationTarget& target, const rig::Rig& rig,
+                                       const BoardPose& pose);
 
 /// One recording of the target at `pose` (options.duration_s long, events and the projector's trigger edges) in
 /// EVT 2.0 at `path`. Returns the truth.
-CalibrationViewTruth simulate_calibration_view(const calib::Target& target, const rig::Rig& rig, const BoardPose& pose,
-                                               const SimulationOptions& options, const std::filesystem::path& path);
+CalibrationViewTruth simulate_calibration_view(const rig::CalibrationTarget& target, const rig::Rig& rig,
+                                               const BoardPose& pose, const SimulationOptions& options,
+                                               const std::filesystem::path& path);
 
 /// What simulate_calibration_set() wrote.
 struct CalibrationSet {
@@ -69,7 +71,7 @@ struct CalibrationSet {
 
 /// A calibration set in `dir`: `poses` views (calibration_poses() from options.seed), each options.duration_s long.
 /// `progress` is called with the share done.
-CalibrationSet simulate_calibration_set(const calib::Target& target, const rig::Rig& rig, int poses,
+CalibrationSet simulate_calibration_set(const rig::CalibrationTarget& target, const rig::Rig& rig, int poses,
                                         const SimulationOptions& options, const std::filesystem::path& dir,
                                         const std::function<void(double)>& progress = {});
 

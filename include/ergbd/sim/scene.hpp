@@ -82,10 +82,6 @@ Object make_sphere(const std::string& name, const Eigen::Vector3d& center, doubl
 Object make_cylinder(const std::string& name, const Eigen::Vector3d& base, const Eigen::Vector3d& axis, double radius,
                      double height, const Eigen::Vector3f& albedo, int segments = 128);
 
-/// sRGB (8-bit) to linear reflectance, and back.
-Eigen::Vector3f srgb_to_linear(const std::array<int, 3>& srgb);
-std::array<int, 3> linear_to_srgb(const Eigen::Vector3f& linear);
-
 /// Built-in scenes: "duck" (the default: the Stanford bunny on a table beside a colour checker, before a wall),
 /// "plane" (fronto-parallel at depth_mm), "tilted-plane" (30 degrees about the vertical), "spheres" (three spheres
 /// before a back wall), "colorchecker" (the 24 patches on a board at depth_mm), "ball" (a ball thrown across the

@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "ergbd/io/events.hpp"
-#include "ergbd/io/raw/time_high_counter.hpp"
+#include "ergbd/io/raw/detail/time_high_counter.hpp"
 
 namespace ergbd::raw {
 

@@ -1,4 +1,4 @@
-#include "ergbd/io/raw/header.hpp"
+#include "header.hpp"
 
 #include <array>
 

@@ -6,7 +6,7 @@
 #include "ergbd/io/raw/evt2.hpp"
 #include "ergbd/io/raw/evt21.hpp"
 #include "ergbd/io/raw/evt3.hpp"
-#include "ergbd/io/raw/header.hpp"
+#include "header.hpp"
 
 namespace ergbd::detail {
 namespace {

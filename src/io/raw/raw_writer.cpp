@@ -4,7 +4,7 @@
 #include "../writer_impl.hpp"
 #include "ergbd/io/raw/evt2.hpp"
 #include "ergbd/io/raw/evt3.hpp"
-#include "ergbd/io/raw/header.hpp"
+#include "header.hpp"
 
 namespace ergbd::detail {
 namespace {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "ergbd/io/raw/decoder.hpp"
-#include "ergbd/io/raw/time_high_counter.hpp"
+#include "ergbd/io/raw/detail/time_high_counter.hpp"
 
 namespace ergbd::raw::evt3 {
 

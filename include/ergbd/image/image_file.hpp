@@ -1,0 +1,13 @@
+#pragma once
+// Writing a picture, with an error that names the file.
+
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
+namespace ergbd::image {
+
+/// Any format OpenCV writes, from the extension. Throws FileError naming the path if it cannot.
+void write_image(const std::filesystem::path& path, const cv::Mat& image);
+
+}  // namespace ergbd::image
