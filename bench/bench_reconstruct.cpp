@@ -68,16 +68,21 @@ void count_events(benchmark::State& state, const Recording& r) {
         static_cast<double>(r.cd.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_Tag(benchmark::State& state) {
+// points: each depth event's 3D point (what a reader of the tagged events wants), or its depth alone (what the
+// frames need).
+void tag_events(benchmark::State& state, bool points) {
     const Recording& r = recording();
     const auto tables = std::make_shared<depth::Lookups>(r.rig, std::vector{r.sequence});
     static_cast<void>(tables->get(0));  // the tables, built once per rig and sequence
+    tag::TaggerOptions options;
+    options.latency_us = r.latency_us;
+    options.points = points;
     std::vector<tag::TaggedEvent> out;
     out.reserve(r.cd.size());
     for (auto _ : state) {
         state.PauseTiming();
         trigger::Sequencer seq({r.sequence});
-        tag::Tagger tagger(tables, {.latency_us = r.latency_us});
+        tag::Tagger tagger(tables, options);
         out.clear();
         state.ResumeTiming();
         seq.push(r.triggers);
@@ -88,7 +93,14 @@ void BM_Tag(benchmark::State& state) {
     }
     count_events(state, r);
 }
+void BM_Tag(benchmark::State& state) {
+    tag_events(state, true);
+}
 BENCHMARK(BM_Tag)->Unit(benchmark::kMillisecond)->UseRealTime();
+void BM_TagDepthAlone(benchmark::State& state) {
+    tag_events(state, false);
+}
+BENCHMARK(BM_TagDepthAlone)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The baseline: the same events copied into the same output records, nothing looked up.
 void BM_TagBaselineCopy(benchmark::State& state) {

@@ -1,35 +1,43 @@
-// The core of `ergbd reconstruct` in twenty lines: the recording examples/simulate writes (a plane 600 mm away,
-// one line, M2L1) back to depth, frame by frame, with the rig and sequence it was made with.
+// The core of `ergbd reconstruct` in twenty lines: a recording, the rig and the sequence it was made with, to a
+// frame per scan; the last one written as `ergbd reconstruct` writes it.
 //
-//     build/examples/reconstruct simulated.raw
+//     build/examples/reconstruct out/demo/sim/recording.raw out/demo/sim/rig.yaml M3L45 out/mine
 
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 
+#include "ergbd/frames/frame_files.hpp"
 #include "ergbd/io/reader.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
 
 int main(int argc, char** argv) {
-    auto reader = ergbd::open_reader(argc > 1 ? argv[1] : "simulated.raw");
-    const auto sequence = ergbd::pattern::make_sequence(ergbd::pattern::parse_sequence_name("M2L1"));
-    ergbd::reconstruct::Reconstructor rec(ergbd::rig::default_rig(), {sequence});
-    double sum = 0;
-    long points = 0, frames = 0;
-    const auto use = [&](const std::vector<ergbd::frames::Frame>& made) {
-        for (const auto& f : made) {  // depth (mm), points, colour, temporal map: one frame per scan
-            for (const float z : cv::Mat1f(f.depth)) {
-                sum += z;
-                points += z > 0;
-            }
+    if (argc != 5) {
+        std::fprintf(stderr, "usage: reconstruct RECORDING RIG SEQUENCE OUT\n");
+        return 1;
+    }
+    auto reader = ergbd::open_reader(argv[1]);  // RAW, DAT or CSV
+    const auto sequence = ergbd::pattern::make_sequence(ergbd::pattern::parse_sequence_name(argv[3]));
+    ergbd::reconstruct::Reconstructor rec(ergbd::rig::load_rig(argv[2]), {sequence});
+    std::optional<ergbd::frames::Frame> last;  // depth (mm), colour, points, temporal map
+    int frames = 0;
+    const auto take = [&] {
+        for (ergbd::frames::Frame& f : rec.take_frames()) {
+            last = std::move(f);
             ++frames;
         }
     };
     ergbd::EventBatch batch;
-    while (reader->read(batch)) {
-        rec.push(batch);
-        use(rec.take_frames());
+    while (reader->read(batch)) {  // in time order, memory bounded by the batch
+        rec.push(batch);           // triggers -> patterns, events -> depth or colour, scans -> frames
+        take();
     }
     rec.finish();
-    use(rec.take_frames());
-    std::printf("%ld frames, %ld points, mean depth %.1f mm, latency %.0f us\n", frames, points,
-                sum / static_cast<double>(points), rec.latency().latency_us);
+    take();
+    if (!last) return 1;  // no scan in the recording
+    std::filesystem::create_directories(argv[4]);
+    ergbd::frames::write_frame(*last, argv[4]);  // depth.png, colour.png, cloud.ply, ...
+    std::printf("%d frames; the last, scan %lld: %d pixels with depth, mean %.1f mm; written to %s\n", frames,
+                static_cast<long long>(last->last_scan), cv::countNonZero(last->depth),
+                cv::mean(last->depth, last->depth > 0)[0], argv[4]);
 }

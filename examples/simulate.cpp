@@ -1,9 +1,10 @@
 // The core of `ergbd simulate` in twenty lines: a plane 600 mm away, one line stepping across it (M2L1), 10 ms of
-// rig time through the default event-camera model, written as the camera would.
+// rig time through the default event-camera model, written as the camera would, and the rig beside it (rig.yaml).
 //
-//     build/examples/simulate out.raw
+//     build/examples/simulate out/simulated.raw
 
 #include <cstdio>
+#include <filesystem>
 
 #include "ergbd/io/writer.hpp"
 #include "ergbd/sim/simulate.hpp"
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
     ergbd::EventBatch batch;
     while (sim.next(batch)) writer->write(batch);  // one scan per batch, CD events and trigger edges in time order
     writer->close();
+    ergbd::rig::save_rig(rig, std::filesystem::path(path).parent_path() / "rig.yaml");
     const auto c = sim.counts();
     std::printf("%s: %llu CD events (%llu generated, %llu dropped by the bus), %llu trigger edges, %d scans\n", path,
                 static_cast<unsigned long long>(c.sensor.read_out), static_cast<unsigned long long>(c.sensor.generated),

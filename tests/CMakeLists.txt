@@ -7,6 +7,7 @@ add_executable(ergbd_tests
   colour/test_response.cpp
   compare/test_compare.cpp
   depth/test_lookup.cpp
+  docs/test_docs.cpp
   esl/test_esl.cpp
   eval/test_metrics.cpp
   frames/test_depth_filters.cpp

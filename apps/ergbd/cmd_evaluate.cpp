@@ -7,7 +7,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
-#include "ergbd/eval/metrics.hpp"
+#include "ergbd/eval/colour_metrics.hpp"
+#include "ergbd/eval/depth_metrics.hpp"
+#include "ergbd/eval/evaluation_picture.hpp"
 #include "ergbd/image/image_file.hpp"
 #include "ergbd/io/errors.hpp"
 

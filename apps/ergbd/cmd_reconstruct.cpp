@@ -35,49 +35,9 @@ struct ReconstructCliOptions {
     bool every_frame = false;
 };
 
-void run_reconstruct(const ReconstructCliOptions& o) {
-    const std::filesystem::path recording = o.recording;
-    std::filesystem::path rig_path = o.rig;
-    if (rig_path.empty()) {
-        rig_path = recording.parent_path() / "rig.yaml";
-        if (!std::filesystem::exists(rig_path)) {
-            throw std::invalid_argument(
-                fmt::format("--rig: not given, and there is no rig.yaml beside {}", o.recording));
-        }
-    }
-    rig::Rig rig = rig::load_rig(rig_path);
-    if (!o.camera_info.empty()) rig.camera = rig::load_camera_info(o.camera_info);
-    std::vector<pattern::Sequence> candidates;
-    std::string source;
-    for (const auto& s : o.sequences) {
-        candidates.push_back(pattern::make_sequence(pattern::sequence_spec_from_argument(s)));
-    }
-    if (candidates.empty()) {
-        candidates = reconstruct::default_candidates(recording, &source);
-    } else {
-        source = "--sequence";
-    }
-    reconstruct::ReconstructOptions options;
-    if (o.latency_us >= 0) options.latency_us = o.latency_us;
-    options.latency_prior_us = reconstruct::latency_prior_us(recording);
-    options.range = {o.min_depth, o.max_depth};
-    options.start_us = o.start_us;
-    options.end_us = o.end_us;
-    options.frames.average_scans = o.average;
-    options.rate_hz = o.rate_hz;
-    options.frames.subpixel = !o.no_subpixel;
-    options.frames.raw = o.raw;
-    options.sequencer.tolerance_us = o.tolerance_us;
-    reconstruct::OutputOptions output;
-    output.every_frame = o.every_frame;
-    if (!o.events.empty()) output.events = o.events;
-    ProgressLine bar(std::chrono::milliseconds(500));
-    output.progress = [&bar](double f) {
-        if (bar.due()) bar.show(bar.bar("reconstructing", f));
-    };
-    const auto run = reconstruct::reconstruct_to_directory(recording, rig, candidates, options, o.out, output);
-    bar.finish(bar.bar("reconstructing", 1.0));
-
+// What the run found, where its time went, and what it wrote.
+void report(const ReconstructCliOptions& o, const reconstruct::ReconstructionRun& run,
+            const std::vector<pattern::Sequence>& candidates, const std::string& source) {
     auto row = [](std::string_view label, const std::string& value) { fmt::print("  {:<11} {}\n", label, value); };
     fmt::print("reconstructed {} ({} of events)\n", o.recording, human_duration_us(run.last_t - run.first_t));
     row("sequences", source);
@@ -135,6 +95,51 @@ void run_reconstruct(const ReconstructCliOptions& o) {
         row("wrote", fmt::format("{}/{}: no scan was found", o.out, reconstruct::kSummaryFile));
     }
     if (o.every_frame) row("", fmt::format("every frame in {}/{}/", o.out, reconstruct::kEveryFrameFolder));
+}
+
+void run_reconstruct(const ReconstructCliOptions& o) {
+    const std::filesystem::path recording = o.recording;
+    std::filesystem::path rig_path = o.rig;
+    if (rig_path.empty()) {
+        rig_path = recording.parent_path() / "rig.yaml";
+        if (!std::filesystem::exists(rig_path)) {
+            throw std::invalid_argument(
+                fmt::format("--rig: not given, and there is no rig.yaml beside {}", o.recording));
+        }
+    }
+    rig::Rig rig = rig::load_rig(rig_path);
+    if (!o.camera_info.empty()) rig.camera = rig::load_camera_info(o.camera_info);
+    std::vector<pattern::Sequence> candidates;
+    std::string source;
+    for (const auto& s : o.sequences) {
+        candidates.push_back(pattern::make_sequence(pattern::sequence_spec_from_argument(s)));
+    }
+    if (candidates.empty()) {
+        candidates = reconstruct::default_candidates(recording, &source);
+    } else {
+        source = "--sequence";
+    }
+    reconstruct::ReconstructOptions options;
+    if (o.latency_us >= 0) options.latency_us = o.latency_us;
+    options.latency_prior_us = reconstruct::latency_prior_us(recording);
+    options.range = {o.min_depth, o.max_depth};
+    options.start_us = o.start_us;
+    options.end_us = o.end_us;
+    options.frames.average_scans = o.average;
+    options.rate_hz = o.rate_hz;
+    options.frames.subpixel = !o.no_subpixel;
+    options.frames.raw = o.raw;
+    options.sequencer.tolerance_us = o.tolerance_us;
+    reconstruct::OutputOptions output;
+    output.every_frame = o.every_frame;
+    if (!o.events.empty()) output.events = o.events;
+    ProgressLine bar(std::chrono::milliseconds(500));
+    output.progress = [&bar](double f) {
+        if (bar.due()) bar.show(bar.bar("reconstructing", f));
+    };
+    const auto run = reconstruct::reconstruct_to_directory(recording, rig, candidates, options, o.out, output);
+    bar.finish(bar.bar("reconstructing", 1.0));
+    report(o, run, candidates, source);
 }
 
 }  // namespace

@@ -40,6 +40,55 @@ struct ScanAccumulator::State {
         if (m.empty() || m.u->refcount > 1) m = cv::Mat(height, width, type);
         return m;
     }
+
+    // The open scan's frame, its images not yet emptied.
+    Frame open_frame() {
+        Frame f;
+        f.first_scan = f.last_scan = scan;
+        f.start = start;
+        f.end = end;
+        f.sequence = sequence;
+        last_colour.release();  // so that its image can be reused
+        f.colour = image(2, CV_32FC3);
+        if (options.depth) {
+            f.depth = image(0, CV_32F);
+            f.points = image(1, CV_32FC3);
+            f.temporal = image(3, CV_32F);
+        }
+        return f;
+    }
+
+    // The first pass: each stripe emptied, then its colour and its votes.
+    void colour_and_vote(Frame& f, const depth::DepthLookup& lookup, const Stripes& stripes) {
+        std::vector<std::uint64_t> rejected(static_cast<std::size_t>(stripes.count), 0);
+        stripes.run([&](int stripe, int y0, int y1) {
+            empty_rows(f, y0, y1);
+            colour_pixels(pixels, touched.rows(y0, y1), response, f.colour);
+            if (options.depth) {
+                rejected[static_cast<std::size_t>(stripe)] = vote(pixels, touched, y0, y1, lookup, votes);
+            }
+        });
+        for (const std::uint64_t count : rejected) f.rejected += count;
+    }
+
+    // The re-vote, the sub-pixel runs and the points, and the filters (--raw: the points alone).
+    void depth_from_votes(Frame& f, const depth::DepthLookup& lookup, const Stripes& stripes) {
+        if (!options.raw) {
+            revoted.resize(static_cast<std::size_t>(stripes.count));
+            stripes.run([&](int stripe, int y0, int y1) {
+                revote(pixels, touched, y0, y1, lookup, votes, revoted[static_cast<std::size_t>(stripe)]);
+            });
+            for (const auto& changes : revoted) {
+                for (const auto& [i, k] : changes) votes.best[i] = k;
+            }
+        }
+        const bool subpixel = options.subpixel && !options.raw;
+        stripes.run([&](int, int y0, int y1) {
+            if (subpixel) refine_subpixel(touched, y0, y1, lookup, votes);
+            triangulate(touched.rows(y0, y1), lookup, votes, f);
+        });
+        if (!options.raw) f.isolated = filter_depth(f, lookup.lines() ? kLineSupport : kDotSupport, touched, filter);
+    }
 };
 
 ScanAccumulator::ScanAccumulator(std::shared_ptr<depth::Lookups> tables, FrameOptions options)
@@ -124,53 +173,17 @@ void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
 
 void ScanAccumulator::close_scan() {
     State& s = *s_;
-    Frame scan;
-    scan.first_scan = scan.last_scan = s.scan;
-    scan.start = s.start;
-    scan.end = s.end;
-    scan.sequence = s.sequence;
     collect_touched(s.touched_bits, s.words_per_row, s.width, s.height, s.touched);
-    s.last_colour.release();  // so that its image can be reused
-    scan.colour = s.image(2, CV_32FC3);
-    if (s.options.depth) {
-        scan.depth = s.image(0, CV_32F);
-        scan.points = s.image(1, CV_32FC3);
-        scan.temporal = s.image(3, CV_32F);
-    }
+    Frame scan = s.open_frame();
     const depth::DepthLookup& lookup = s.tables->get(s.sequence);
     const Stripes stripes(s.height);
-    std::vector<std::uint64_t> rejected(static_cast<std::size_t>(stripes.count), 0);
-    stripes.run([&](int stripe, int y0, int y1) {
-        empty_rows(scan, y0, y1);
-        colour_pixels(s.pixels, s.touched.rows(y0, y1), s.response, scan.colour);
-        if (s.options.depth)
-            rejected[static_cast<std::size_t>(stripe)] = vote(s.pixels, s.touched, y0, y1, lookup, s.votes);
-    });
-    for (const std::uint64_t count : rejected) scan.rejected += count;
+    s.colour_and_vote(scan, lookup, stripes);
     if (s.options.on_scan_answers) {
         s.answers.assign(s.pixels.size(), colour::PixelAnswer{});
         for (const std::uint32_t i : s.touched.index) s.answers[i] = s.pixels[i].answer;
         s.options.on_scan_answers(s.scan, s.answers);
     }
-    if (s.options.depth) {
-        if (!s.options.raw) {
-            s.revoted.resize(static_cast<std::size_t>(stripes.count));
-            stripes.run([&](int stripe, int y0, int y1) {
-                revote(s.pixels, s.touched, y0, y1, lookup, s.votes, s.revoted[static_cast<std::size_t>(stripe)]);
-            });
-            for (const auto& changes : s.revoted) {
-                for (const auto& [i, k] : changes) s.votes.best[i] = k;
-            }
-        }
-        const bool subpixel = s.options.subpixel && !s.options.raw;
-        stripes.run([&](int, int y0, int y1) {
-            if (subpixel) refine_subpixel(s.touched, y0, y1, lookup, s.votes);
-            triangulate(s.touched.rows(y0, y1), lookup, s.votes, scan);
-        });
-        if (!s.options.raw) {
-            scan.isolated = filter_depth(scan, lookup.lines() ? kLineSupport : kDotSupport, s.touched, s.filter);
-        }
-    }
+    if (s.options.depth) s.depth_from_votes(scan, lookup, stripes);
     s.stats.rejected += scan.rejected;
     s.stats.isolated += scan.isolated;
     ++s.stats.scans;

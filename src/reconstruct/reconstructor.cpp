@@ -12,6 +12,13 @@ namespace {
 constexpr std::size_t kMaxWarmupEvents = std::size_t{1} << 24;
 constexpr std::size_t kMaxUnsyncedEvents = std::size_t{1} << 20;
 
+tag::TaggerOptions tagger_options(const ReconstructOptions& o) {
+    tag::TaggerOptions t;
+    t.latency_us = o.latency_us.value_or(o.latency_prior_us);
+    t.points = o.keep_tagged || o.rate_hz > 0;  // the scans' frames triangulate each pixel themselves
+    return t;
+}
+
 frames::FrameOptions scan_options(const ReconstructOptions& o) {
     frames::FrameOptions frames = o.frames;
     if (o.rate_hz > 0) frames.depth = false;  // the fixed-rate frames take only the scans' colour
@@ -23,7 +30,7 @@ Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence>
     : options_(options),
       tables_(std::make_shared<depth::Lookups>(rig, candidates, options.range)),
       sequencer_(std::move(candidates), options.sequencer),
-      tagger_(tables_, {.latency_us = options.latency_us.value_or(options.latency_prior_us)}),
+      tagger_(tables_, tagger_options(options)),
       accumulator_(tables_, scan_options(options)) {
     if (options_.rate_hz > 0) {
         const pattern::Sequence& seq = tables_->sequences().front();

@@ -58,10 +58,10 @@ double latency_prior_us(const std::filesystem::path& recording) {
 
 std::string output_files_help() {
     std::string help;
-    for (const frames::FrameFile& f : frames::kFrameFiles) help += fmt::format("{} ({}), ", f.name, f.content);
+    for (const frames::FrameFile& f : frames::kFrameFiles) help += fmt::format("{}: {}; ", f.name, f.content);
     return fmt::format(
-        "{}of the last complete frame; {} (what the run found and where its time went); with "
-        "--every-frame every frame's in {}/",
+        "{}all of the last complete frame. {}: what the run found and where its time went. With --every-frame, "
+        "every frame's files in {}/",
         help, kSummaryFile, kEveryFrameFolder);
 }
 

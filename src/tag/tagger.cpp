@@ -122,10 +122,11 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
                     bool ambiguous = false;
                     const float px = table->lines() ? table->line_x(pat->depth_index, index)
                                                     : table->dot_x(pat->depth_index, index, ambiguous);
-                    Eigen::Vector3f point;
+                    Eigen::Vector3f point = Eigen::Vector3f::Zero();
                     if (std::isnan(px)) {
                         te->outcome = ambiguous ? Outcome::AmbiguousDot : Outcome::NoProjection;
-                    } else if (!table->point(index, px, point)) {
+                    } else if (options_.points ? !table->point(index, px, point)
+                                               : !table->depth_z(index, px, point.z())) {
                         te->outcome = Outcome::OutOfRange;
                     } else {
                         te->outcome = Outcome::Depth;

@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "ergbd/calib/calibrate.hpp"
-#include "ergbd/eval/metrics.hpp"
+#include "ergbd/eval/depth_metrics.hpp"
 #include "ergbd/io/writer.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
 #include "ergbd/sim/calibration.hpp"

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "ergbd/compare/compare.hpp"
@@ -24,14 +26,20 @@ std::vector<std::string> cells_of(const std::string& line, char separator) {
 class ComparePlane : public test::ScratchDir {
 protected:
     // 3.3 scans of M3L45 on a plane at 700 mm, compared once for every test of the suite.
+    // ctest runs each test in a process of its own, several at once: a folder per process.
     static void SetUpTestSuite() {
-        const auto dir = std::filesystem::temp_directory_path() / "ergbd_test_ComparePlane";
+        const auto dir =
+            std::filesystem::temp_directory_path() / ("ergbd_test_ComparePlane_" + std::to_string(getpid()));
         std::filesystem::remove_all(dir);
         const pattern::Sequence seq = pattern::make_sequence(pattern::parse_sequence_name("M3L45"));
         sim::SimulationOptions so;
         so.duration_s = 1e-6 * (static_cast<double>(so.first_scan_us) + 3.3 * static_cast<double>(seq.duration_us));
         sim::simulate_to_directory(sim::builtin_scene("plane", 700), rig::default_rig(), seq, so, dir);
-        case_ = new CaseResult(compare_folder(dir, "plane"));
+        try {
+            case_ = new CaseResult(compare_folder(dir, "plane"));
+        } catch (const std::exception& e) {
+            ADD_FAILURE() << "the comparison failed: " << e.what();  // and every test below with it
+        }
         std::filesystem::remove_all(dir);
     }
     static void TearDownTestSuite() {
@@ -43,6 +51,7 @@ protected:
 CaseResult* ComparePlane::case_ = nullptr;
 
 TEST_F(ComparePlane, BothMethodsRecoverThePlaneAndErgbdIsTheMoreAccurate) {
+    ASSERT_NE(case_, nullptr);
     const CaseResult& c = *case_;
     EXPECT_EQ(c.sequence.rfind("M3L45", 0), 0u) << c.sequence;
     EXPECT_FALSE(c.dynamic);
@@ -60,6 +69,7 @@ TEST_F(ComparePlane, BothMethodsRecoverThePlaneAndErgbdIsTheMoreAccurate) {
 }
 
 TEST_F(ComparePlane, EslsOwnProtocolDropsOnlyWhatLiesOutsideTwentyToOneHundredTwentyCentimetres) {
+    ASSERT_NE(case_, nullptr);
     // The plane at 700 mm is inside the window: every pixel with both depths near it is kept, and only the outliers
     // beyond the window go, so the RMSE cannot grow and the fill rate (within 1% of the mean) stays.
     for (const MethodScore* m : {&case_->ergbd, &case_->esl_init, &case_->esl}) {
@@ -82,6 +92,7 @@ TEST_F(ComparePlane, EslsOwnProtocolDropsOnlyWhatLiesOutsideTwentyToOneHundredTw
 }
 
 TEST_F(ComparePlane, TheTablesHoldOneRowPerCaseWithItsScores) {
+    ASSERT_NE(case_, nullptr);
     const CaseResult& c = *case_;
     const std::string csv = table_csv({c, c});
     const auto lines = cells_of(csv, '\n');

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include "ergbd/eval/metrics.hpp"
+#include "ergbd/eval/colour_metrics.hpp"
+#include "ergbd/eval/depth_metrics.hpp"
+#include "ergbd/eval/evaluation_picture.hpp"
 
 namespace ergbd::eval {
 namespace {

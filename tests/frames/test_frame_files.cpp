@@ -1,14 +1,11 @@
-// A frame's files: the ones the list names, each holding what it says, and the docs naming every one.
+// A frame's files: the ones the list names, each holding what it says.
 
 #include <fstream>
-#include <sstream>
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "ergbd/frames/frame_files.hpp"
-#include "ergbd/reconstruct/run.hpp"
 #include "test_support.hpp"
 
 namespace ergbd::frames {
@@ -87,18 +84,6 @@ TEST_F(FrameFiles, TheCloudHoldsEveryPixelWithDepthAndGreyWhereThereIsNoColour) 
     EXPECT_EQ(v[1].x, -100.0f);
     EXPECT_EQ(v[1].r, 128);  // no colour: grey
     EXPECT_EQ(v[1].b, 128);
-}
-
-TEST(FrameFilesDocs, TheReconstructionPageAndTheToolsHelpNameEveryFile) {
-    std::ifstream in(std::filesystem::path(ERGBD_SOURCE_DIR) / "docs" / "reconstruction.md");
-    std::stringstream page;
-    page << in.rdbuf();
-    const std::string help = reconstruct::output_files_help();
-    for (const FrameFile& f : kFrameFiles) {
-        EXPECT_NE(page.str().find(fmt::format("`{}`", f.name)), std::string::npos) << f.name;
-        EXPECT_NE(help.find(fmt::format("{} ({})", f.name, f.content)), std::string::npos) << f.name;
-    }
-    EXPECT_NE(page.str().find(fmt::format("`{}`", reconstruct::kSummaryFile)), std::string::npos);
 }
 
 }  // namespace

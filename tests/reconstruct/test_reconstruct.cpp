@@ -6,7 +6,7 @@
 #include <fstream>
 #include <limits>
 
-#include "ergbd/eval/metrics.hpp"
+#include "ergbd/eval/depth_metrics.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/sim/simulate.hpp"
@@ -235,7 +235,7 @@ TEST(Reconstruct, DotPatternsMeetTheDepthFloorsWithoutADepthRangeAndTheirRefinem
 
 TEST(Reconstruct, DotsOnDarkSpheresIgnoreTheColourFlashesBacklog) {
     // The blue sphere is dark to the camera, bright under the blue pattern: that flash's backlog drains into the
-    // next scan's first dot pattern, which has a dot on every row. Those events get no depth (Reason::Backlog).
+    // next scan's first dot pattern, which has a dot on every row. Those events get no depth (Outcome::Backlog).
     const auto sim = simulate("spheres", 600, "M3D45", 0.026);
     const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(reconstruct(sim)).depth);
     EXPECT_LE(m.rmse_mm, 0.01 * m.mean_gt_mm);

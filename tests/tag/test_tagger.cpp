@@ -1,9 +1,11 @@
 // The tagger on hand-made events and slots: which pattern, which outcome.
 
+#include <cmath>
 #include <span>
 
 #include <gtest/gtest.h>
 
+#include "ergbd/sim/simulate.hpp"
 #include "ergbd/tag/tagger.hpp"
 
 namespace ergbd::tag {
@@ -85,6 +87,46 @@ TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
     EXPECT_EQ(backlog_late, 0);
     EXPECT_EQ(tagger.outcomes()[static_cast<int>(Outcome::Backlog)],
               static_cast<std::uint64_t>(backlog_fast + backlog_slow));
+}
+
+TEST(Tagger, WithoutPointsEveryEventHasTheSameOutcomeAndDepth) {
+    // A scan of M3L23 on a plane at 700 mm, tagged twice: with each depth event's point, and with its depth alone.
+    const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3L23"));
+    sim::SimulationOptions so;
+    so.duration_s = 0.01;
+    sim::Simulator sim(sim::builtin_scene("plane", 700), rig::default_rig(), seq, so);
+    std::vector<EventCD> cd;
+    trigger::Sequencer s({seq});
+    EventBatch b;
+    while (sim.next(b)) {
+        cd.insert(cd.end(), b.cd.begin(), b.cd.end());
+        s.push(b.triggers);
+    }
+    s.finish();
+    const auto tables = std::make_shared<depth::Lookups>(rig::default_rig(), std::vector{seq});
+    TaggerOptions without;
+    without.points = false;
+    Tagger with_points(tables), depth_alone(tables, without);
+    for (const auto& slot : s.slots()) {
+        with_points.add_slot(slot);
+        depth_alone.add_slot(slot);
+    }
+    std::vector<TaggedEvent> a, b2;
+    with_points.tag(cd, a);
+    depth_alone.tag(cd, b2);
+    ASSERT_EQ(a.size(), b2.size());
+    std::size_t depths = 0, on_plane = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        ASSERT_EQ(a[i].outcome, b2[i].outcome) << i;
+        if (a[i].outcome != Outcome::Depth) continue;
+        ++depths;
+        on_plane += std::abs(a[i].Z - 700) < 35;  // the rest: late and stray events, each with its own pattern
+        EXPECT_EQ(a[i].Z, b2[i].Z) << i;
+        EXPECT_EQ(b2[i].X, 0.0f);
+    }
+    EXPECT_GT(depths, 10000u);
+    EXPECT_GT(on_plane, depths * 3 / 4);
+    EXPECT_EQ(with_points.outcomes(), depth_alone.outcomes());
 }
 
 }  // namespace

@@ -20,7 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "ergbd/colour/response.hpp"
-#include "ergbd/eval/metrics.hpp"
+#include "ergbd/eval/colour_metrics.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
 
 namespace ergbd::calib {

@@ -12,7 +12,8 @@
 #include <opencv2/core.hpp>
 
 #include "ergbd/esl/esl.hpp"
-#include "ergbd/eval/metrics.hpp"
+#include "ergbd/eval/colour_metrics.hpp"
+#include "ergbd/eval/depth_metrics.hpp"
 
 namespace ergbd::compare {
 

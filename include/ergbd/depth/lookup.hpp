@@ -86,6 +86,16 @@ public:
         return out.z() >= min_mm_ && out.z() <= max_mm_;
     }
 
+    /// The camera-frame depth (Z) alone of that point, for what needs no more: the same value as point()'s out.z(),
+    /// for a third of its arithmetic.
+    [[nodiscard]] bool depth_z(std::uint32_t index, float projector_x, float& z_out) const {
+        const Eigen::Vector2f& uv = uv_[index];
+        const float z = fb_ / (uv.x() - projector_x);
+        if (!(z > 0)) return false;
+        z_out = back_.row(2).dot(Eigen::Vector3f((uv.x() - cx_) * inv_f_, (uv.y() - cy_) * inv_f_, 1.0f)) * z;
+        return z_out >= min_mm_ && z_out <= max_mm_;
+    }
+
     static constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
 
 private:

@@ -18,8 +18,10 @@
 //
 // Differences from ESL's published code, each to ESL's benefit: the refinement samples its interval densely and
 // takes the middle of the lowest plateau (the patch cost is piecewise constant; a bounded Brent search stops on any
-// plateau), the filters run on the refined depth (the published code filters ESL-init's by mistake), and the
-// total variation leaves pixels without a depth out of the data term (instead of pulling the surface to 0 there).
+// plateau), and the total variation leaves pixels without a depth out of the data term (instead of pulling the
+// surface to 0 there). The filters run on the refined depth, as ESL's code does since December 2021 (its commit
+// 9ec999d; its first version filtered ESL-init's). ESL's own evaluation keeps only depths between 20 cm and 1.2 m:
+// eval::compare_depth_within scores by that protocol.
 
 #include <cstdint>
 #include <deque>

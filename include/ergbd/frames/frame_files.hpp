@@ -21,11 +21,11 @@ struct FrameFile {
 
 /// What write_frame() writes, in this order: the one list the tool, its help and the docs take the names from.
 inline constexpr std::array<FrameFile, 6> kFrameFiles{{
-    {"depth.png", "depth, 16-bit PNG in mm, 0 none (the RealSense convention)"},
+    {"depth.png", "depth, 16-bit PNG in mm, 0 none: the RealSense convention"},
     {"depth.tiff", "depth, 32-bit float TIFF in mm, 0 none"},
     {"depth_preview.png", "depth colour-mapped, with its scale"},
     {"colour.png", "colour, 8-bit sRGB, black none"},
-    {"temporal.png", "which line or dot lit each pixel, in scan order (the paper's temporal map)"},
+    {"temporal.png", "which line or dot lit each pixel, in scan order: the paper's temporal map"},
     {"cloud.ply", "the coloured point cloud, binary PLY, camera frame, mm"},
 }};
 

@@ -19,7 +19,7 @@ struct TaggedEvent {
     Outcome outcome = Outcome::NoPattern;
     std::int32_t scan = -1;
     float since_onset = 0;      ///< us from its pattern's start to the event
-    float X = 0, Y = 0, Z = 0;  ///< camera frame, mm (depth events)
+    float X = 0, Y = 0, Z = 0;  ///< camera frame, mm (depth events; X and Y 0 unless the tagger makes points)
 };
 
 }  // namespace ergbd::tag

@@ -30,6 +30,9 @@ struct TaggerOptions {
     /// draining from a saturated bus (a Gen3 reads 50 a microsecond), not the pattern's light: no depth. A line or
     /// dot pattern gives a tenth of it.
     double backlog_ev_per_us = 40;
+    /// Each depth event's 3D point (X, Y, Z). False: its depth Z alone (what its outcome needs: the range), X and Y
+    /// 0, for a reader that makes frames only (the frames triangulate each pixel's refined x themselves).
+    bool points = true;
 };
 
 class Tagger {
