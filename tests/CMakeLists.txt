@@ -14,6 +14,7 @@ add_executable(ergbd_tests
   frames/test_frame_files.cpp
   frames/test_scan_accumulator.cpp
   frames/test_scan_passes.cpp
+  image/test_image.cpp
   io/test_bad_input.cpp
   io/test_evt2.cpp
   io/test_evt3.cpp
