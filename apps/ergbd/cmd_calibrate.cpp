@@ -153,8 +153,9 @@ void add_calibrate_command(CLI::App& app) {
                                        "blinking LED board and the projected circle grid");
     cmd->footer(
         "Each recording shows the target in one pose: a board of blinking LEDs and, below them, the projector's "
-        "blinking circle grid, one after the other in each cycle of the projector's trigger (include/ergbd/calib/"
-        "target.hpp; `ergbd simulate --scene calibration` makes a set). Writes the rig YAML with the reprojection "
+        "blinking circle grid, one after the other in each cycle of the projector's trigger (include/ergbd/rig/"
+        "calibration_target.hpp; `ergbd simulate --scene calibration` makes a set). Writes the rig YAML with the "
+        "reprojection "
         "errors per view, OUT_detections.png (one view's blink frames and centres) and OUT_residuals.png. Nothing is "
         "written when there are too few usable views or the poses cannot fix the focal length.\n\n"
         "Examples:\n  ergbd simulate --scene calibration --out out/calib\n"

@@ -74,12 +74,15 @@ void report(const ReconstructCliOptions& o, const reconstruct::ReconstructionRun
         row("", fmt::format("{:>12} {:5.1f}%  {}", with_commas(count), 100.0 * static_cast<double>(count) / n,
                             tag::kOutcomeNames[k]));
     }
-    row("",
-        fmt::format("{:>12}         depth events rejected by their pixel's others", with_commas(run.frames.rejected)));
+    const bool per_scan = o.rate_hz <= 0;  // fixed-rate frames have no votes, only the filters
+    if (per_scan) {
+        row("", fmt::format("{:>12}         depth events rejected by their pixel's others",
+                            with_commas(run.frames.rejected)));
+    }
     row("", fmt::format("{:>12}         pixel depths a {} dropped by the neighbourhood filter (on average)",
                         with_commas(run.frames.isolated /
-                                    std::max<std::uint64_t>(1, o.rate_hz > 0 ? run.frames.frames : run.frames.scans)),
-                        o.rate_hz > 0 ? "frame" : "scan"));
+                                    std::max<std::uint64_t>(1, per_scan ? run.frames.scans : run.frames.frames)),
+                        per_scan ? "scan" : "frame"));
     const double events_s = std::max(1e-9, run.event_seconds());
     row("time", fmt::format("{:.2f} s: {:.2f} s building tables, {:.2f} s the events, {:.2f} s writing files",
                             run.seconds, run.setup_seconds, run.event_seconds(), run.write_seconds));

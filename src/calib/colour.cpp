@@ -57,7 +57,8 @@ std::uint64_t for_each_chart_answer(const std::filesystem::path& recording, cons
                                     reconstruct::ReconstructOptions options, Take take) {
     const std::vector<std::int8_t> index = patch_index(chart, rig);
     std::uint64_t scans = 0;
-    options.frames.depth = false;  // the answers are all it reads
+    options.frames.depth = false;  // the answers are all it reads: no frames
+    options.rate_hz = 0;
     options.frames.on_scan_answers = [&](std::int32_t, const std::vector<colour::PixelAnswer>& answers) {
         ++scans;
         for (std::size_t i = 0; i < answers.size(); ++i) {

@@ -1,6 +1,7 @@
 #include "ergbd/frames/scan_accumulator.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "depth_filters.hpp"
 #include "scan_passes.hpp"
@@ -93,6 +94,7 @@ struct ScanAccumulator::State {
 
 ScanAccumulator::ScanAccumulator(std::shared_ptr<depth::Lookups> tables, FrameOptions options)
     : s_(std::make_unique<State>()) {
+    if (!tables) throw std::invalid_argument("scan accumulator: no depth tables");
     State& s = *s_;
     s.response = options.colour.value_or(tables->rig().colour);
     s.width = tables->rig().camera.width;

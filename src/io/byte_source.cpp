@@ -93,7 +93,9 @@ private:
 class SharedMemorySource final : public MemorySource {
 public:
     SharedMemorySource(std::shared_ptr<const std::vector<std::uint8_t>> bytes, std::string name)
-        : MemorySource(*bytes, std::move(name)), owner_(std::move(bytes)) {}
+        : MemorySource(bytes ? std::span<const std::uint8_t>(*bytes) : std::span<const std::uint8_t>(),
+                       std::move(name)),
+          owner_(std::move(bytes)) {}
 
 private:
     std::shared_ptr<const std::vector<std::uint8_t>> owner_;

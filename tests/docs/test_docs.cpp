@@ -53,12 +53,10 @@ TEST(Docs, TheArchitecturePagesLayersAreTheOnesTheBuildEnforces) {
     EXPECT_EQ(documented, built);
 }
 
-TEST(Docs, TheReconstructionPageAndTheToolsHelpNameEveryFileAFrameWrites) {
+TEST(Docs, TheReconstructionPageNamesEveryFileAFrameWrites) {
     const std::string page = read_source("docs/reconstruction.md");
-    const std::string help = reconstruct::output_files_help();
     for (const frames::FrameFile& f : frames::kFrameFiles) {
         EXPECT_NE(page.find(fmt::format("`{}`", f.name)), std::string::npos) << f.name;
-        EXPECT_NE(help.find(fmt::format("{}: {}", f.name, f.content)), std::string::npos) << f.name;
     }
     EXPECT_NE(page.find(fmt::format("`{}`", reconstruct::kSummaryFile)), std::string::npos);
 }

@@ -29,6 +29,29 @@ TEST(DepthMetrics, KnownErrorsGiveKnownRmseFillAndCompleteness) {
     EXPECT_NEAR(m.mean_gt_mm, 1000, 1e-9);
 }
 
+TEST(DepthMetrics, EslsProtocolKeepsTheTruthAndTheEstimateBetweenTwentyCentimetresAndOnePointTwoMetres) {
+    GroundTruth gt;
+    gt.depth = cv::Mat1f(10, 10, 1000.0f);
+    gt.depth.rowRange(5, 10).setTo(1500.0f);  // beyond 1.2 m: not in ESL's evaluation
+    gt.lit = cv::Mat1b(10, 10, 255);
+    cv::Mat1f est(10, 10, 0.0f);
+    est.rowRange(0, 3).setTo(1005.0f);   // 30 pixels 5 mm off
+    est(2, 0) = 150.0f;                  // nearer than 20 cm: dropped
+    est.rowRange(3, 4).setTo(1300.0f);   // beyond 1.2 m: dropped, though the truth there is in the window
+    est.rowRange(5, 10).setTo(1500.0f);  // exact, but where the truth is out of the window
+    const DepthMetrics own = compare_depth_within(gt, est);
+    EXPECT_EQ(own.lit, 50u);
+    EXPECT_EQ(own.compared, 29u);
+    EXPECT_NEAR(own.rmse_mm, 5.0, 1e-4);
+    EXPECT_NEAR(own.fill_rate, 29.0 / 50, 1e-12);
+    EXPECT_NEAR(own.mean_gt_mm, 1000, 1e-9);
+    // Our own evaluation keeps them all.
+    const DepthMetrics all = compare_depth(gt, est);
+    EXPECT_EQ(all.lit, 100u);
+    EXPECT_EQ(all.compared, 29u + 1 + 10 + 50);
+    EXPECT_NEAR(all.rmse_mm, std::sqrt((29 * 25.0 + 850.0 * 850 + 10 * 300.0 * 300) / 90), 1e-3);
+}
+
 TEST(ColourMetrics, PsnrOfAKnownOffset) {
     GroundTruth gt;
     gt.depth = cv::Mat1f(4, 4, 500.0f);

@@ -67,6 +67,25 @@ TEST(ScanAccumulator, AScanClosesWhenALaterScansEventComesAndItsFrameHasTheWinni
     EXPECT_EQ(acc.stats().scans, 2u);
 }
 
+TEST(ScanAccumulator, APixelsCountsStartAfreshInEachScan) {
+    // Scan 0 names line 20 at a pixel three times; scan 1 names line 30 there once. Were scan 0's counts left,
+    // line 20 would win scan 1 too.
+    const auto tables = m3l45();
+    FrameOptions raw;
+    raw.raw = true;
+    ScanAccumulator acc(tables, raw);
+    std::vector<tag::TaggedEvent> events;
+    for (int k = 0; k < 3; ++k) events.push_back(depth_event(0, 320, 240, 20, 1000 + k));
+    events.push_back(depth_event(1, 320, 240, 30, 14000));
+    acc.add(events);
+    acc.finish();
+    const std::vector<Frame> made = acc.take_frames();
+    ASSERT_EQ(made.size(), 2u);
+    EXPECT_FLOAT_EQ(made[0].temporal.at<float>(240, 320), 20.0f / 44.0f);
+    EXPECT_FLOAT_EQ(made[1].temporal.at<float>(240, 320), 30.0f / 44.0f);
+    EXPECT_EQ(made[1].rejected, 0u);  // nor does scan 0's line count against scan 1's
+}
+
 TEST(ScanAccumulator, FramesAverageTheNumberOfScansAsked) {
     FrameOptions two;
     two.raw = true;

@@ -25,7 +25,7 @@ struct LatencyEstimate {
 LatencyEstimate estimate_latency(std::span<const EventCD> events, std::span<const trigger::PatternSlot> slots,
                                  const std::vector<pattern::Sequence>& sequences, double prior_us);
 
-/// The exposure of the sequence's depth patterns (the period the latency's phase is measured in).
+/// The period of the sequence's depth patterns (exposure and dark gap), which the latency's phase is measured in.
 int depth_period_us(const pattern::Sequence& sequence);
 
 }  // namespace ergbd::tag
