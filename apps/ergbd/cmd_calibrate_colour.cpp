@@ -26,6 +26,7 @@ struct CalibrateColourOptions {
     std::vector<std::string> sequences;
     std::string check;
     std::string check_truth;
+    double latency_prior_us = reconstruct::ReconstructOptions{}.latency_prior_us;
 };
 
 std::array<cv::Point2d, 4> parse_corners(const std::string& text) {
@@ -79,15 +80,12 @@ void run_calibrate_colour(const CalibrateColourOptions& o) {
     const auto candidates_for = [&](const std::filesystem::path& file) {
         return candidates.empty() ? reconstruct::default_candidates(file, &source) : candidates;
     };
-    const auto options_for = [](const std::filesystem::path& file) {
-        reconstruct::ReconstructOptions r;
-        r.latency_prior_us = reconstruct::latency_prior_us(file);
-        return r;
-    };
+    reconstruct::ReconstructOptions reconstruct_options;
+    reconstruct_options.latency_prior_us = o.latency_prior_us;
     const std::vector<eval::Patch> chart = find_chart(o, o.truth, recording, rig);
 
     calib::ColourCalibrationOptions options;
-    options.reconstruct = options_for(recording);
+    options.reconstruct = reconstruct_options;
     calib::ColourCalibration fit;
     try {
         fit = calib::calibrate_colour(recording, rig, candidates_for(recording), chart, options);
@@ -104,7 +102,7 @@ void run_calibrate_colour(const CalibrateColourOptions& o) {
     // Before and after, on the recording fitted on and on another if given.
     const auto check = [&](const std::filesystem::path& file, const std::vector<eval::Patch>& patches,
                            const rig::Rig& r) {
-        return calib::check_colour(file, r, candidates_for(file), patches, options_for(file));
+        return calib::check_colour(file, r, candidates_for(file), patches, reconstruct_options);
     };
     const calib::ColourCheck before = check(recording, chart, rig), after = check(recording, chart, calibrated);
     print_table(before, after, chart);
@@ -171,6 +169,10 @@ void add_calibrate_colour_command(CLI::App& app) {
     cmd->add_option("--truth", o->truth, "A simulator's ground-truth folder showing the chart (albedo.png)")
         ->check(CLI::ExistingDirectory);
     cmd->add_option("--sequence", o->sequences, "Sequence name or file (default: found from the ID pulses)");
+    cmd->add_option("--latency-prior-us", o->latency_prior_us,
+                    "The camera's nominal pixel latency, within half a pattern of the truth (ergbd reconstruct's)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1e6));
     cmd->add_option("--check", o->check, "Another recording of the chart to report before and after on")
         ->check(CLI::ExistingFile);
     cmd->add_option("--check-truth", o->check_truth, "The ground truth showing the chart in the --check recording")

@@ -24,6 +24,7 @@ struct ReconstructCliOptions {
     std::string out;
     std::string events;
     double latency_us = -1;
+    double latency_prior_us = reconstruct::ReconstructOptions{}.latency_prior_us;
     double min_depth = 300, max_depth = 5000;
     timestamp_us start_us = std::numeric_limits<timestamp_us>::min();
     timestamp_us end_us = std::numeric_limits<timestamp_us>::max();
@@ -124,7 +125,7 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     }
     reconstruct::ReconstructOptions options;
     if (o.latency_us >= 0) options.latency_us = o.latency_us;
-    options.latency_prior_us = reconstruct::latency_prior_us(recording);
+    options.latency_prior_us = o.latency_prior_us;
     options.range = {o.min_depth, o.max_depth};
     options.start_us = o.start_us;
     options.end_us = o.end_us;
@@ -181,6 +182,11 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("--start-us", o->start_us, "Ignore CD events before this time");
     cmd->add_option("--end-us", o->end_us, "Ignore CD events from this time on");
     cmd->add_option("--latency-us", o->latency_us, "Pixel latency to use instead of estimating it");
+    cmd->add_option("--latency-prior-us", o->latency_prior_us,
+                    "The camera's nominal pixel latency: the estimate keeps the whole number of patterns nearest it, "
+                    "so it must be within half a pattern (117 us) of the truth")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1e6));
     cmd->add_option("--min-depth", o->min_depth, "Nearest depth kept, mm")->capture_default_str();
     cmd->add_option("--max-depth", o->max_depth, "Farthest depth kept, mm")->capture_default_str();
     cmd->add_option("--tolerance-us", o->tolerance_us, "On trigger pulse widths and times")->capture_default_str();

@@ -128,7 +128,6 @@ CaseResult compare_folder(const std::filesystem::path& dir, const std::string& s
 
     reconstruct::ReconstructOptions ro;
     ro.range = options.esl.range;  // both methods keep the same depths
-    ro.latency_prior_us = reconstruct::latency_prior_us(recording);
     const auto has_truth = [&](const frames::Frame& f) {
         return !result.dynamic ||
                std::filesystem::exists(dir / "scans" / fmt::format("scan_{:05d}_depth.png", f.first_scan));

@@ -43,19 +43,6 @@ std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& r
     return out;
 }
 
-double latency_prior_us(const std::filesystem::path& recording) {
-    const auto manifest = recording.parent_path() / "manifest.json";
-    try {
-        if (std::filesystem::exists(manifest)) {
-            std::ifstream in(manifest);
-            return nlohmann::json::parse(in).at("sensor").at("latency_us").get<double>();
-        }
-    } catch (const std::exception&) {
-        // Not a manifest this version understands.
-    }
-    return ReconstructOptions{}.latency_prior_us;
-}
-
 std::string output_files_help() {
     std::string help;
     for (const frames::FrameFile& f : frames::kFrameFiles) help += fmt::format("{}: {}; ", f.name, f.content);

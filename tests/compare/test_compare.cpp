@@ -1,6 +1,7 @@
 // The comparison with ESL: one simulated case end to end, and its table against the scores it holds.
 
 #include <algorithm>
+#include <optional>
 #include <sstream>
 
 #include <unistd.h>
@@ -36,22 +37,18 @@ protected:
         so.duration_s = 1e-6 * (static_cast<double>(so.first_scan_us) + 3.3 * static_cast<double>(seq.duration_us));
         sim::simulate_to_directory(sim::builtin_scene("plane", 700), rig::default_rig(), seq, so, dir);
         try {
-            case_ = new CaseResult(compare_folder(dir, "plane"));
+            case_ = compare_folder(dir, "plane");
         } catch (const std::exception& e) {
             ADD_FAILURE() << "the comparison failed: " << e.what();  // and every test below with it
         }
         std::filesystem::remove_all(dir);
     }
-    static void TearDownTestSuite() {
-        delete case_;
-        case_ = nullptr;
-    }
-    static CaseResult* case_;
+    static void TearDownTestSuite() { case_.reset(); }
+    static inline std::optional<CaseResult> case_;
 };
-CaseResult* ComparePlane::case_ = nullptr;
 
 TEST_F(ComparePlane, BothMethodsRecoverThePlaneAndErgbdIsTheMoreAccurate) {
-    ASSERT_NE(case_, nullptr);
+    ASSERT_TRUE(case_);
     const CaseResult& c = *case_;
     EXPECT_EQ(c.sequence.rfind("M3L45", 0), 0u) << c.sequence;
     EXPECT_FALSE(c.dynamic);
@@ -69,7 +66,7 @@ TEST_F(ComparePlane, BothMethodsRecoverThePlaneAndErgbdIsTheMoreAccurate) {
 }
 
 TEST_F(ComparePlane, EslsOwnProtocolDropsOnlyWhatLiesOutsideTwentyToOneHundredTwentyCentimetres) {
-    ASSERT_NE(case_, nullptr);
+    ASSERT_TRUE(case_);
     // The plane at 700 mm is inside the window: every pixel with both depths near it is kept, and only the outliers
     // beyond the window go, so the RMSE cannot grow and the fill rate (within 1% of the mean) stays.
     for (const MethodScore* m : {&case_->ergbd, &case_->esl_init, &case_->esl}) {
@@ -92,7 +89,7 @@ TEST_F(ComparePlane, EslsOwnProtocolDropsOnlyWhatLiesOutsideTwentyToOneHundredTw
 }
 
 TEST_F(ComparePlane, TheTablesHoldOneRowPerCaseWithItsScores) {
-    ASSERT_NE(case_, nullptr);
+    ASSERT_TRUE(case_);
     const CaseResult& c = *case_;
     const std::string csv = table_csv({c, c});
     const auto lines = cells_of(csv, '\n');

@@ -3,14 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 
 #include "ergbd/eval/depth_metrics.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/sim/simulate.hpp"
-#include "test_support.hpp"
 
 namespace ergbd::reconstruct {
 namespace {
@@ -343,22 +341,32 @@ TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
     EXPECT_NEAR(estimates[1] - estimates[0], 100, 5);
 }
 
-}  // namespace
-}  // namespace ergbd::reconstruct
-
-namespace ergbd::reconstruct {
-namespace {
-
-class LatencyPrior : public test::ScratchDir {};
-
-TEST_F(LatencyPrior, ComesFromTheSimulatorsManifestElseIsAGen3s) {
-    // The ideal preset has no latency: a prior of 200 us is most of a pattern off, and the estimate (which keeps the
-    // prior's whole number of patterns) would put every event one pattern late.
-    EXPECT_DOUBLE_EQ(latency_prior_us(path("recording.raw")), 200.0);
-    std::ofstream(path("manifest.json")) << R"({"sensor": {"latency_us": 0.0}})";
-    EXPECT_DOUBLE_EQ(latency_prior_us(path("recording.raw")), 0.0);
-    std::ofstream(path("manifest.json")) << "not json";
-    EXPECT_DOUBLE_EQ(latency_prior_us(path("recording.raw")), 200.0);
+TEST(Reconstruct, ThePriorPicksTheLatencysWholeNumberOfPatterns) {
+    // A slow camera, 500 us. Its phase within a pattern is measured; which pattern is the prior's choice: said
+    // (500 us), every event finds its own pattern; left at a Gen3's 200 us, more than half a pattern off, the
+    // estimate is a pattern short and every event lands on the pattern after its own.
+    sim::SensorModel sensor;
+    sensor.readout_rate_ev_per_s = std::numeric_limits<double>::infinity();
+    sensor.queue_capacity = std::numeric_limits<std::size_t>::max();
+    sensor.latency_us = 500;
+    const auto sim = simulate("plane", 700, "M3L23", 0.02, sensor);
+    const auto run = [&](double prior) {
+        ReconstructOptions o;
+        o.latency_prior_us = prior;
+        Reconstructor rec(sim.rig, {sim.sequence}, o);
+        for (const auto& b : sim.batches) rec.push(b);
+        rec.finish();
+        EXPECT_TRUE(rec.latency().estimated);
+        const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(rec.take_frames()).depth);
+        return std::pair{rec.latency().latency_us, m.fill_rate};
+    };
+    const auto [said, said_fill] = run(500);
+    EXPECT_GT(said, 500);
+    EXPECT_LT(said, 560);
+    EXPECT_GE(said_fill, 0.85);
+    const auto [left, left_fill] = run(200);
+    EXPECT_NEAR(said - left, sim.sequence.patterns[1].period_us, 1);
+    EXPECT_LT(left_fill, 0.5);
 }
 
 }  // namespace

@@ -60,9 +60,7 @@ public:
     /// cache: an event's cost is mostly this read.
     [[nodiscard]] const Eigen::Vector2f& rectified(std::uint32_t index) const { return uv_[index]; }
     /// The camera-frame point at rectified depth 1 on the ray of rectified point (u, v).
-    [[nodiscard]] Eigen::Vector3f ray(const Eigen::Vector2f& uv) const {
-        return back_ * Eigen::Vector3f((uv.x() - cx_) * inv_f_, (uv.y() - cy_) * inv_f_, 1.0f);
-    }
+    [[nodiscard]] Eigen::Vector3f ray(const Eigen::Vector2f& uv) const { return back_ * normalised(uv); }
 
     /// Rectified projector x of depth line k on this pixel's rectified row; NaN where the line does not reach it.
     [[nodiscard]] float line_x(int k, std::uint32_t index) const {
@@ -92,13 +90,17 @@ public:
         const Eigen::Vector2f& uv = uv_[index];
         const float z = fb_ / (uv.x() - projector_x);
         if (!(z > 0)) return false;
-        z_out = back_.row(2).dot(Eigen::Vector3f((uv.x() - cx_) * inv_f_, (uv.y() - cy_) * inv_f_, 1.0f)) * z;
+        z_out = back_.row(2).dot(normalised(uv)) * z;
         return z_out >= min_mm_ && z_out <= max_mm_;
     }
 
     static constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
 
 private:
+    // The rectified point (u, v) at rectified depth 1.
+    [[nodiscard]] Eigen::Vector3f normalised(const Eigen::Vector2f& uv) const {
+        return {(uv.x() - cx_) * inv_f_, (uv.y() - cy_) * inv_f_, 1.0f};
+    }
     int width_ = 0, height_ = 0;
     Rectification rect_;
     std::vector<Eigen::Vector2f> uv_;

@@ -30,8 +30,10 @@ namespace ergbd::reconstruct {
 
 struct ReconstructOptions {
     std::optional<double> latency_us;  ///< use this latency instead of estimating it
-    double latency_prior_us = 200;     ///< kept if too few events to estimate from
-    int warmup_scans = 2;              ///< scans the estimate looks at
+    /// Where the estimate starts: it picks the whole number of patterns, so it must be within half a pattern of the
+    /// truth; kept if too few events to estimate from. A Gen3's typical latency by default.
+    double latency_prior_us = 200;
+    int warmup_scans = 2;  ///< scans the estimate looks at
     depth::DepthRange range;
     frames::FrameOptions frames;
     trigger::SequencerOptions sequencer;

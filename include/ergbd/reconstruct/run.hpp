@@ -64,9 +64,4 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
 /// and the -gap variants of those with depth lines or dots in modes 3 and 4.
 std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& recording, std::string* source);
 
-/// Where the latency estimate starts (it must be within half a pattern of the truth): the sensor latency that a
-/// simulator's manifest.json beside the recording states (0 for the ideal preset), else ReconstructOptions'
-/// default, a Gen3's typical 200 us.
-double latency_prior_us(const std::filesystem::path& recording);
-
 }  // namespace ergbd::reconstruct

@@ -52,7 +52,6 @@ public:
     /// Events shift back by this before their pattern is looked up.
     [[nodiscard]] timestamp_us offset_us() const { return offset_; }
     [[nodiscard]] const OutcomeCounts& outcomes() const { return outcomes_; }
-    [[nodiscard]] const depth::Lookups& tables() const { return *tables_; }
 
 private:
     std::shared_ptr<depth::Lookups> tables_;
