@@ -1,5 +1,5 @@
 // The core of `ergbd reconstruct` in twenty lines: a recording, the rig and the sequence it was made with, to a
-// frame per scan; the last one written as `ergbd reconstruct` writes it.
+// frame per scan; the last complete one written as `ergbd reconstruct` writes it.
 //
 //     build/examples/reconstruct out/demo/sim/recording.raw out/demo/sim/rig.yaml M3L45 out/mine
 
@@ -32,12 +32,12 @@ int main(int argc, char** argv) {
         rec.push(batch);           // triggers -> patterns, events -> depth or colour, scans -> frames
         take();
     }
-    rec.finish();
-    take();
+    rec.finish();  // the scan the recording ends in may be cut short: keep the last complete frame
+    if (!last) take();
     if (!last) return 1;  // no scan in the recording
     std::filesystem::create_directories(argv[4]);
     ergbd::frames::write_frame(*last, argv[4]);  // depth.png, colour.png, cloud.ply, ...
-    std::printf("%d frames; the last, scan %lld: %d pixels with depth, mean %.1f mm; written to %s\n", frames,
+    std::printf("%d complete frames; the last, scan %lld: %d pixels with depth, mean %.1f mm; written to %s\n", frames,
                 static_cast<long long>(last->last_scan), cv::countNonZero(last->depth),
                 cv::mean(last->depth, last->depth > 0)[0], argv[4]);
 }
