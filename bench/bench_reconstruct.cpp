@@ -54,7 +54,7 @@ struct Recording {
         seq.push(triggers);
         seq.finish();
         slots.assign(seq.slots().begin(), seq.slots().end());
-        latency_us = tag::estimate_latency(cd, slots, {sequence}, 200).latency_us;
+        latency_us = tag::estimate_latency(cd, slots, {sequence}).latency_us;
     }
 };
 

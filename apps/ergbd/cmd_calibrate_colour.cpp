@@ -26,7 +26,6 @@ struct CalibrateColourOptions {
     std::vector<std::string> sequences;
     std::string check;
     std::string check_truth;
-    double latency_prior_us = reconstruct::ReconstructOptions{}.latency_prior_us;
 };
 
 std::array<cv::Point2d, 4> parse_corners(const std::string& text) {
@@ -81,7 +80,6 @@ void run_calibrate_colour(const CalibrateColourOptions& o) {
         return candidates.empty() ? reconstruct::default_candidates(file, &source) : candidates;
     };
     reconstruct::ReconstructOptions reconstruct_options;
-    reconstruct_options.latency_prior_us = o.latency_prior_us;
     const std::vector<eval::Patch> chart = find_chart(o, o.truth, recording, rig);
 
     calib::ColourCalibrationOptions options;
@@ -169,10 +167,6 @@ void add_calibrate_colour_command(CLI::App& app) {
     cmd->add_option("--truth", o->truth, "A simulator's ground-truth folder showing the chart (albedo.png)")
         ->check(CLI::ExistingDirectory);
     cmd->add_option("--sequence", o->sequences, "Sequence name or file (default: found from the ID pulses)");
-    cmd->add_option("--latency-prior-us", o->latency_prior_us,
-                    "The camera's nominal pixel latency, within half a pattern of the truth (ergbd reconstruct's)")
-        ->capture_default_str()
-        ->check(CLI::Range(0.0, 1e6));
     cmd->add_option("--check", o->check, "Another recording of the chart to report before and after on")
         ->check(CLI::ExistingFile);
     cmd->add_option("--check-truth", o->check_truth, "The ground truth showing the chart in the --check recording")

@@ -24,7 +24,6 @@ struct ReconstructCliOptions {
     std::string out;
     std::string events;
     double latency_us = -1;
-    double latency_prior_us = reconstruct::ReconstructOptions{}.latency_prior_us;
     double min_depth = 300, max_depth = 5000;
     timestamp_us start_us = std::numeric_limits<timestamp_us>::min();
     timestamp_us end_us = std::numeric_limits<timestamp_us>::max();
@@ -66,7 +65,8 @@ void report(const ReconstructCliOptions& o, const reconstruct::ReconstructionRun
                        ? fmt::format("{:.1f} us estimated from {} events (spread {:.1f} us)", run.latency.latency_us,
                                      with_commas(run.latency.events), run.latency.spread_us)
                        : fmt::format("{:.1f} us ({})", run.latency.latency_us,
-                                     o.latency_us >= 0 ? "--latency-us" : "prior: too few events to estimate"));
+                                     o.latency_us >= 0 ? "--latency-us"
+                                                     : "too few events to estimate: a Gen3's typical; give --latency-us"));
     const double n = std::max<double>(1.0, static_cast<double>(run.events));
     row("events", fmt::format("{} read", with_commas(run.events)));
     for (std::size_t k = 0; k < tag::kOutcomes; ++k) {
@@ -125,7 +125,6 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     }
     reconstruct::ReconstructOptions options;
     if (o.latency_us >= 0) options.latency_us = o.latency_us;
-    options.latency_prior_us = o.latency_prior_us;
     options.range = {o.min_depth, o.max_depth};
     options.start_us = o.start_us;
     options.end_us = o.end_us;
@@ -182,11 +181,6 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("--start-us", o->start_us, "Ignore CD events before this time");
     cmd->add_option("--end-us", o->end_us, "Ignore CD events from this time on");
     cmd->add_option("--latency-us", o->latency_us, "Pixel latency to use instead of estimating it");
-    cmd->add_option("--latency-prior-us", o->latency_prior_us,
-                    "The camera's nominal pixel latency: the estimate keeps the whole number of patterns nearest it, "
-                    "so it must be within half a pattern (117 us) of the truth")
-        ->capture_default_str()
-        ->check(CLI::Range(0.0, 1e6));
     cmd->add_option("--min-depth", o->min_depth, "Nearest depth kept, mm")->capture_default_str();
     cmd->add_option("--max-depth", o->max_depth, "Farthest depth kept, mm")->capture_default_str();
     cmd->add_option("--tolerance-us", o->tolerance_us, "On trigger pulse widths and times")->capture_default_str();

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -32,6 +33,7 @@ struct SimulateOptions {
     double render_step_us = 1000;
     bool off_events = false;
     bool no_off_events = false;
+    std::optional<double> latency_us;
     int poses = 16;
 };
 
@@ -62,6 +64,7 @@ void run_simulate(const SimulateOptions& o) {
     options.sensor = sim::SensorModel::preset(o.preset);
     if (o.off_events) options.sensor.off_events = true;
     if (o.no_off_events) options.sensor.off_events = false;
+    if (o.latency_us) options.sensor.latency_us = *o.latency_us;
     if (o.scene == "calibration") {
         run_simulate_calibration(o, options, rig);
         return;
@@ -155,6 +158,9 @@ void add_simulate_command(CLI::App& app) {
     cmd->add_flag("--no-off-events", o->no_off_events,
                   "No OFF events, as with OFF sensitivity at its minimum (default)")
         ->excludes(off);
+    cmd->add_option("--latency-us", o->latency_us,
+                    "The pixels' fixed latency, us, instead of the preset's (default 197, ideal 0)")
+        ->check(CLI::Range(0.0, 1e6));
     cmd->add_option("--poses", o->poses, "--scene calibration: board poses, one recording each")
         ->capture_default_str()
         ->check(CLI::Range(1, 1000));

@@ -7,14 +7,15 @@
 namespace ergbd::reconstruct {
 
 namespace {
-// Held back events beyond this: estimate the latency with what there is rather than hold more. Fewer if no scan
-// has begun at all (a recording without triggers, or a long stretch before the projector starts): the prior then.
+// Held back events beyond this: estimate the latency with what there is rather than hold more. Before any scan has
+// begun (a recording without triggers, a long stretch before the projector starts, a first scan not yet told from
+// the others), events beyond the second bound that no pattern to come can claim are passed on untagged.
 constexpr std::size_t kMaxWarmupEvents = std::size_t{1} << 24;
 constexpr std::size_t kMaxUnsyncedEvents = std::size_t{1} << 20;
 
 tag::TaggerOptions tagger_options(const ReconstructOptions& o) {
     tag::TaggerOptions t;
-    t.latency_us = o.latency_us.value_or(o.latency_prior_us);
+    t.latency_us = o.latency_us.value_or(tag::kTypicalLatencyUs);
     t.points = o.keep_tagged || o.rate_hz > 0;  // the scans' frames triangulate each pixel themselves
     return t;
 }
@@ -70,11 +71,33 @@ void Reconstructor::estimate(timestamp_us before) {
     const auto last =
         std::lower_bound(first, pending_.end(), before, [](const EventCD& e, timestamp_us t) { return e.t < t; });
     const std::span<const EventCD> events(pending_.data() + head_, static_cast<std::size_t>(last - first));
-    latency_ = tag::estimate_latency(events, warmup_slots_, tables_->sequences(), options_.latency_prior_us);
+    latency_ = tag::estimate_latency(events, warmup_slots_, tables_->sequences());
+    if (!latency_.estimated) latency_.latency_us = tag::kTypicalLatencyUs;
     tagger_.set_latency(latency_.latency_us);
     latency_known_ = true;
     warmup_slots_.clear();
     warmup_slots_.shrink_to_fit();
+}
+
+void Reconstructor::pass_unclaimed() {
+    // Patterns still to come start at resolved_until() or later, and no latency makes an event earlier than a
+    // pattern's start less half a period its event: those are tagged now (with no slot: no pattern known).
+    const timestamp_us before =
+        sequencer_.resolved_until() - tag::depth_period_us(tables_->sequences().front()) / 2 - 1;
+    std::size_t end = head_;
+    while (end < pending_.size() && pending_[end].t < before) ++end;
+    if (!options_.keep_tagged) tagged_.clear();
+    tagger_.tag(std::span<const EventCD>(pending_.data() + head_, end - head_), tagged_);
+    events_out_ += end - head_;
+    head_ = end;
+    compact();
+}
+
+void Reconstructor::compact() {
+    if (head_ > pending_.size() / 2) {
+        pending_.erase(pending_.begin(), pending_.begin() + static_cast<long>(head_));
+        head_ = 0;
+    }
 }
 
 void Reconstructor::process(timestamp_us before) {
@@ -89,10 +112,7 @@ void Reconstructor::process(timestamp_us before) {
     if (rate_) rate_->add(now, accumulator_.last_colour());
     events_out_ += end - head_;
     head_ = end;
-    if (head_ > pending_.size() / 2) {
-        pending_.erase(pending_.begin(), pending_.begin() + static_cast<long>(head_));
-        head_ = 0;
-    }
+    compact();
 }
 
 void Reconstructor::push(const EventBatch& batch) {
@@ -108,15 +128,17 @@ void Reconstructor::push(const EventBatch& batch) {
     if (!latency_known_) {
         // Enough once a slot of the scan after the warm-up scans has come: the estimate looks at what precedes it.
         const auto after = std::find_if(warmup_slots_.begin(), warmup_slots_.end(), [&](const auto& slot) {
-            return slot.scan - warmup_slots_.front().scan >= options_.warmup_scans;
+            return slot.scan - warmup_slots_.front().scan >= options_.warmup_scans &&
+                   slot.start - warmup_slots_.front().start >= options_.warmup_us;
         });
         if (after != warmup_slots_.end()) {
             const timestamp_us cut = after->start;
             warmup_slots_.erase(after, warmup_slots_.end());
             estimate(cut);
-        } else if (pending_.size() - head_ >= (warmup_slots_.empty() ? kMaxUnsyncedEvents : kMaxWarmupEvents)) {
+        } else if (!warmup_slots_.empty() && pending_.size() - head_ >= kMaxWarmupEvents) {
             estimate(std::numeric_limits<timestamp_us>::max());
         } else {
+            if (warmup_slots_.empty() && pending_.size() - head_ >= kMaxUnsyncedEvents) pass_unclaimed();
             return;
         }
     }

@@ -102,7 +102,6 @@ std::vector<pattern::Sequence> m4l23() {
 }
 reconstruct::ReconstructOptions simulated() {
     reconstruct::ReconstructOptions o;
-    o.latency_prior_us = 197;  // the default sensor's
     return o;
 }
 

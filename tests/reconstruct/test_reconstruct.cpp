@@ -341,32 +341,31 @@ TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
     EXPECT_NEAR(estimates[1] - estimates[0], 100, 5);
 }
 
-TEST(Reconstruct, ThePriorPicksTheLatencysWholeNumberOfPatterns) {
-    // A slow camera, 500 us. Its phase within a pattern is measured; which pattern is the prior's choice: said
-    // (500 us), every event finds its own pattern; left at a Gen3's 200 us, more than half a pattern off, the
-    // estimate is a pattern short and every event lands on the pattern after its own.
-    sim::SensorModel sensor;
-    sensor.readout_rate_ev_per_s = std::numeric_limits<double>::infinity();
-    sensor.queue_capacity = std::numeric_limits<std::size_t>::max();
-    sensor.latency_us = 500;
-    const auto sim = simulate("plane", 700, "M3L23", 0.02, sensor);
-    const auto run = [&](double prior) {
-        ReconstructOptions o;
-        o.latency_prior_us = prior;
-        Reconstructor rec(sim.rig, {sim.sequence}, o);
+TEST(Reconstruct, TheLatencyComesFromTheEventsAloneFromNoneToAMillisecond) {
+    // No prior: the whole number of patterns from where the flashes' and lines' events begin, the phase from where
+    // the depth events fall. On the default sensor (its bus saturated by every colour flash) and the ideal one
+    // (no jitter, no refractory period, OFF events), latencies far from a Gen3's 200 us: every event must still
+    // find its own pattern. The ideal sensor answers at once, the default one ~35 us after its latency (the
+    // photoreceptor and the refractory period's later events).
+    struct Case {
+        const char* preset;
+        double latency, lag_min, lag_max;
+    };
+    for (const Case c : {Case{"default", 0, 20, 60}, Case{"default", 400, 20, 60}, Case{"default", 1000, 20, 60},
+                         Case{"ideal", 0, -0.5, 0.5}, Case{"ideal", 700, -0.5, 0.5}}) {
+        SCOPED_TRACE(std::string(c.preset) + " " + std::to_string(c.latency));
+        sim::SensorModel sensor = sim::SensorModel::preset(c.preset);
+        sensor.latency_us = c.latency;
+        const auto sim = simulate("plane", 700, "M3L23", 0.03, sensor);
+        Reconstructor rec(sim.rig, {sim.sequence});
         for (const auto& b : sim.batches) rec.push(b);
         rec.finish();
-        EXPECT_TRUE(rec.latency().estimated);
+        ASSERT_TRUE(rec.latency().estimated);
+        EXPECT_GE(rec.latency().latency_us, c.latency + c.lag_min);
+        EXPECT_LE(rec.latency().latency_us, c.latency + c.lag_max);
         const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(rec.take_frames()).depth);
-        return std::pair{rec.latency().latency_us, m.fill_rate};
-    };
-    const auto [said, said_fill] = run(500);
-    EXPECT_GT(said, 500);
-    EXPECT_LT(said, 560);
-    EXPECT_GE(said_fill, 0.85);
-    const auto [left, left_fill] = run(200);
-    EXPECT_NEAR(said - left, sim.sequence.patterns[1].period_us, 1);
-    EXPECT_LT(left_fill, 0.5);
+        EXPECT_GE(m.fill_rate, 0.85);
+    }
 }
 
 }  // namespace

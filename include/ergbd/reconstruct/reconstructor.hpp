@@ -30,10 +30,8 @@ namespace ergbd::reconstruct {
 
 struct ReconstructOptions {
     std::optional<double> latency_us;  ///< use this latency instead of estimating it
-    /// Where the estimate starts: it picks the whole number of patterns, so it must be within half a pattern of the
-    /// truth; kept if too few events to estimate from. A Gen3's typical latency by default.
-    double latency_prior_us = 200;
-    int warmup_scans = 2;  ///< scans the estimate looks at
+    int warmup_scans = 2;              ///< scans the estimate looks at, and
+    timestamp_us warmup_us = 10'000;   ///< at least this long (a scan of M1 is under a millisecond)
     depth::DepthRange range;
     frames::FrameOptions frames;
     trigger::SequencerOptions sequencer;
@@ -73,6 +71,8 @@ private:
     void take_slots();
     void process(timestamp_us before);
     void estimate(timestamp_us before);
+    void pass_unclaimed();  // before any scan: the events no pattern to come can claim
+    void compact();         // drops the events already passed on
 
     ReconstructOptions options_;
     std::shared_ptr<depth::Lookups> tables_;
