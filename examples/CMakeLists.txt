@@ -21,13 +21,14 @@ add_executable(reconstruct reconstruct.cpp)
 target_link_libraries(reconstruct PRIVATE ergbd::ergbd)
 target_compile_options(reconstruct PRIVATE ${ERGBD_WARNINGS})
 if(ERGBD_BUILD_TESTS)
-  # The plane of examples/simulate is 600 mm away: a frame per scan whose line came before the end (18 of 19), the
-  # 17 before the recording's partial last one complete; the last of those written as ergbd reconstruct writes it.
+  # The plane of examples/simulate is 600 mm away: a frame per scan whose line came before the end (18 of 19), all
+  # complete (the latency, ~110 us, brings scan 17's last events before the recording ends); the last written as
+  # ergbd reconstruct writes it.
   add_test(NAME example_reconstruct COMMAND reconstruct ${CMAKE_CURRENT_BINARY_DIR}/simulated.raw
                                             ${CMAKE_CURRENT_BINARY_DIR}/rig.yaml M2L1
                                             ${CMAKE_CURRENT_BINARY_DIR}/reconstructed)
   set_tests_properties(example_reconstruct PROPERTIES DEPENDS example_simulate
-    PASS_REGULAR_EXPRESSION "17 complete frames; the last, scan 16: [0-9]+ pixels with depth, mean 600\\.[0-9] mm")
+    PASS_REGULAR_EXPRESSION "18 complete frames; the last, scan 17: [0-9]+ pixels with depth, mean 600\\.[0-9] mm")
   set_tests_properties(example_simulate PROPERTIES FIXTURES_SETUP simulated_raw)
   set_tests_properties(example_reconstruct PROPERTIES FIXTURES_REQUIRED simulated_raw)
 endif()

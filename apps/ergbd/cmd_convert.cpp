@@ -114,8 +114,14 @@ void run_convert(const ConvertOptions& o) {
 
     std::string files;
     for (const auto& p : writer->paths()) files += fmt::format("{}{}", files.empty() ? "" : " and ", p.string());
+    const std::uint64_t dropped = writer->triggers_not_written();
     fmt::print("wrote {} CD events and {} trigger edges as {} to {} ({:.2f} s)\n", with_commas(cd_written),
-               with_commas(triggers_written), format_description(format), files, progress.seconds());
+               with_commas(triggers_written - dropped), format_description(format), files, progress.seconds());
+    if (dropped > 0) {
+        fmt::print("  {} trigger edges not written: {} is no file to put a trigger file beside (RAW carries them in "
+                   "one file)\n",
+                   with_commas(dropped), o.output);
+    }
     if (problem) {
         fmt::print(stderr, "ergbd: error: {}\nergbd: kept the {} events decoded before byte {}\n", problem->what(),
                    with_commas(cd_written + triggers_written), problem->byte_offset().value_or(0));

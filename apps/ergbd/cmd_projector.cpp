@@ -1,11 +1,13 @@
 // ergbd projector upload: configure and start a sequence on a LightCrafter 4500 over USB.
 
+#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
 #include "ergbd/pattern/lightcrafter.hpp"
+#include "ergbd/pattern/session.hpp"
 
 namespace ergbd::cli {
 
@@ -14,6 +16,8 @@ void add_projector_command(CLI::App& app) {
     projector->require_subcommand(1);
     struct UploadOptions {
         std::string sequence;
+        std::string rig;
+        std::string session = std::string(pattern::kSessionFile);
         bool dry_run = false;
     };
     auto o = std::make_shared<UploadOptions>();
@@ -22,9 +26,13 @@ void add_projector_command(CLI::App& app) {
         "Stops the projector, sets pattern mode from flash, writes the pattern LUT and image LUT of SEQUENCE, "
         "validates and starts it. The flash must already hold the images `ergbd patterns` writes "
         "(lightcrafter/image_NN.bmp, at flash indices 0, 1, ...: load them with TI's LightCrafter 4500 GUI). "
-        "--dry-run prints the USB HID reports instead of sending them.\n\n"
+        "Then writes the session file (--session) that 'ergbd reconstruct' finds beside a recording: the sequence, "
+        "its ID and code pulses, the rig, the time; record into its folder. --dry-run prints the USB HID reports "
+        "instead of sending them, and writes no session.\n\n"
         "Examples:\n  ergbd projector upload M3L23 --dry-run\n  ergbd projector upload M4L23");
     upload->add_option("sequence", o->sequence, "A sequence name or a YAML file")->required();
+    upload->add_option("--rig", o->rig, "The rig file to name in the session (its path as given)");
+    upload->add_option("--session", o->session, "Where to write the session file")->capture_default_str();
     upload->add_flag("--dry-run", o->dry_run, "Print the reports (64 bytes each, hex) instead of sending them");
     upload->callback([o] {
         const pattern::Sequence seq = pattern::make_sequence(pattern::sequence_spec_from_argument(o->sequence));
@@ -38,6 +46,18 @@ void add_projector_command(CLI::App& app) {
         }
         pattern::lcr4500::upload(stream);
         fmt::print("{}: {} messages sent; the sequence is running\n", seq.name, stream.size());
+        // Files as the session's folder sees them; names as they are.
+        const auto folder = std::filesystem::absolute(o->session).parent_path();
+        const auto seen_from_session = [&](const std::string& file) {
+            return std::filesystem::relative(std::filesystem::absolute(file), folder).string();
+        };
+        const bool is_name = seq.name == o->sequence;
+        pattern::write_session(o->session, {.sequences = {is_name ? o->sequence : seen_from_session(o->sequence)},
+                                            .rig = o->rig.empty() ? std::string() : seen_from_session(o->rig),
+                                            .created = {},
+                                            .writer = "ergbd projector upload",
+                                            .folder = {}});
+        fmt::print("wrote {}: record into its folder, and 'ergbd reconstruct' finds it\n", o->session);
     });
 }
 

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "ergbd/frames/frame_files.hpp"
+#include "ergbd/io/errors.hpp"
 #include "ergbd/pattern/sequence.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/rig/rig.hpp"
@@ -103,13 +104,10 @@ void report(const ReconstructCliOptions& o, const reconstruct::ReconstructionRun
 
 void run_reconstruct(const ReconstructCliOptions& o) {
     const std::filesystem::path recording = o.recording;
-    std::filesystem::path rig_path = o.rig;
+    const std::filesystem::path rig_path = o.rig.empty() ? reconstruct::default_rig(recording) : std::filesystem::path(o.rig);
     if (rig_path.empty()) {
-        rig_path = recording.parent_path() / "rig.yaml";
-        if (!std::filesystem::exists(rig_path)) {
-            throw std::invalid_argument(
-                fmt::format("--rig: not given, and there is no rig.yaml beside {}", o.recording));
-        }
+        throw InputError(o.recording, std::nullopt,
+                         "--rig not given, and neither a session file nor a rig.yaml beside the recording names one");
     }
     rig::Rig rig = rig::load_rig(rig_path);
     if (!o.camera_info.empty()) rig.camera = rig::load_camera_info(o.camera_info);
@@ -162,13 +160,16 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("recording", o->recording, "RAW, DAT or CSV recording with trigger edges")
         ->required()
         ->check(CLI::ExistingFile);
-    cmd->add_option("--rig", o->rig, "Rig file: ours, or ESL's calib.yaml (default: rig.yaml beside the recording)");
+    cmd->add_option("--rig", o->rig,
+                    "Rig file: ours, or ESL's calib.yaml (default: the session file's, else rig.yaml beside the "
+                    "recording)");
     cmd->add_option("--camera-info", o->camera_info,
                     "The camera's intrinsics from a ROS camera_info YAML instead of the rig file's")
         ->check(CLI::ExistingFile);
     cmd->add_option("--sequence", o->sequences,
-                    "Sequence name or YAML file the projector shows; repeat for several (default: the one in "
-                    "manifest.json beside the recording, else the paper's, found from the ID pulses)");
+                    "Sequence name or YAML file the projector shows; repeat for several (default: those of the "
+                    "session.yaml beside the recording, else every sequence the project names, found from the "
+                    "trigger pulses)");
     cmd->add_option("--out", o->out, "The folder to write (created if needed)")->required();
     cmd->add_option("--events", o->events, "Also write every tagged event here (.csv: CSV, else binary)");
     cmd->add_option("--average", o->average, "Frames average this many scans (the paper's ground truth: 10)")

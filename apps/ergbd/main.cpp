@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #if defined(__GLIBC__)
@@ -26,6 +27,9 @@ int main(int argc, char** argv) {
         "ergbd"};
     app.set_version_flag("--version", std::string("ergbd ") + ergbd::kVersion);
     app.require_subcommand(1);
+    app.footer(
+        "Exit status: 0 success; 1 the run failed (a file could not be written, a result failed its checks); 2 bad "
+        "input (an option, a missing or malformed file, a recording that cannot be told apart).");
     app.get_formatter()->column_width(34);
     ergbd::cli::add_info_command(app);
     ergbd::cli::add_convert_command(app);
@@ -40,13 +44,17 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        const int code = app.exit(e);  // prints the help, the version or the error
+        return code == 0 ? 0 : 2;
     } catch (const ergbd::cli::ExitCode& e) {
         return e.code;
     } catch (const ergbd::pattern::SequenceError& e) {
         fmt::print(stderr, "ergbd: error: {}\n", e.what());
         return 2;
     } catch (const ergbd::InputError& e) {
+        fmt::print(stderr, "ergbd: error: {}\n", e.what());
+        return 2;
+    } catch (const std::invalid_argument& e) {  // options that cannot work together, sequences no trigger tells apart
         fmt::print(stderr, "ergbd: error: {}\n", e.what());
         return 2;
     } catch (const std::exception& e) {

@@ -4,11 +4,22 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "ergbd/io/errors.hpp"
+#include "ergbd/io/text_file.hpp"
 
 namespace ergbd::image {
 
 void write_image(const std::filesystem::path& path, const cv::Mat& image) {
-    if (!cv::imwrite(path.string(), image)) throw FileError(fmt::format("{}: cannot write the image", path.string()));
+    const auto partial = partial_path(path);
+    bool written = false;
+    try {
+        written = cv::imwrite(partial.string(), image);
+    } catch (const cv::Exception& e) {
+        std::error_code ec;
+        std::filesystem::remove(partial, ec);
+        throw FileError(fmt::format("{}: cannot write the image: {}", path.string(), e.what()));
+    }
+    if (!written) throw FileError(fmt::format("{}: cannot write the image", path.string()));
+    commit_partial(partial, path);
 }
 
 }  // namespace ergbd::image

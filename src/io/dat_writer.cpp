@@ -1,5 +1,6 @@
 // Writing DAT files: "<name>.dat" (or "<name>_cd.dat") for CD events, "<name>_trigger.dat" beside it.
 
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -55,7 +56,8 @@ class DatWriter final : public EventWriter {
 public:
     DatWriter(const std::filesystem::path& path, const WriterOptions& options)
         : cd_(path, dat::kEventCd, options.geometry, options.date),
-          triggers_(trigger_sibling_path(path), dat::kEventExtTrigger, {}, options.date),
+          trigger_path_(trigger_output_path(path, options)),
+          date_(options.date),
           geometry_(options.geometry) {}
 
     void write(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers) override {
@@ -69,25 +71,38 @@ public:
             cd_.put(e.t, std::uint32_t{e.x} | (std::uint32_t{e.y} << dat::kYShift) |
                              (static_cast<std::uint32_t>(e.p) << dat::kPolarityShift));
         }
+        if (triggers.empty()) return;
+        if (trigger_path_.empty()) {
+            not_written_ += triggers.size();
+            return;
+        }
+        if (!triggers_) triggers_.emplace(trigger_path_, dat::kEventExtTrigger, Geometry{}, date_);
         for (const EventExtTrigger& e : triggers) {
             if ((e.p != 0 && e.p != 1) || e.id < 0 || e.id > static_cast<int>(dat::kTriggerIdMask)) {
                 throw std::invalid_argument(
                     fmt::format("DAT cannot carry trigger (p={}, id={}): expected p 0 or 1, id 0-63", e.p, e.id));
             }
-            triggers_.put(e.t,
+            triggers_->put(e.t,
                           static_cast<std::uint32_t>(e.p) | (static_cast<std::uint32_t>(e.id) << dat::kTriggerIdShift));
         }
     }
     void close() override {
         cd_.close();
-        triggers_.close();
+        if (triggers_) triggers_->close();
     }
-    [[nodiscard]] std::vector<std::filesystem::path> paths() const override { return {cd_.path(), triggers_.path()}; }
+    [[nodiscard]] std::vector<std::filesystem::path> paths() const override {
+        if (!triggers_) return {cd_.path()};
+        return {cd_.path(), triggers_->path()};
+    }
+    [[nodiscard]] std::uint64_t triggers_not_written() const override { return not_written_; }
 
 private:
     DatFile cd_;
-    DatFile triggers_;
+    std::filesystem::path trigger_path_;
+    std::string date_;
+    std::optional<DatFile> triggers_;
     Geometry geometry_;
+    std::uint64_t not_written_ = 0;
 };
 
 }  // namespace

@@ -5,9 +5,16 @@
 
 #include <fmt/format.h>
 
+#include "ergbd/io/reader.hpp"
+#include "ergbd/io/text_file.hpp"
 #include "writer_impl.hpp"
 
 namespace ergbd {
+
+std::filesystem::path detail::trigger_output_path(const std::filesystem::path& path, const WriterOptions& options) {
+    if (options.trigger_path) return *options.trigger_path;
+    return partial_path(path) == path ? std::filesystem::path() : trigger_sibling_path(path);
+}
 
 namespace detail {
 

@@ -15,6 +15,8 @@ std::unique_ptr<EventWriter> make_raw_writer(const std::filesystem::path& path, 
                                              const WriterOptions& options);
 std::unique_ptr<EventWriter> make_dat_writer(const std::filesystem::path& path, const WriterOptions& options);
 std::unique_ptr<EventWriter> make_csv_writer(const std::filesystem::path& path, const WriterOptions& options);
+/// Where a DAT or CSV writer puts trigger edges (WriterOptions::trigger_path); empty: nowhere.
+std::filesystem::path trigger_output_path(const std::filesystem::path& path, const WriterOptions& options);
 
 /// "YYYY-MM-DD HH:MM:SS", UTC, for file headers.
 /// `date`, or the time now (UTC) if it is empty, as the headers write it.

@@ -28,6 +28,8 @@ std::string sequence_json(const Sequence& seq) {
     j["mode"] = seq.spec.mode;
     j["depth_kind"] = seq.spec.mode >= 2 ? std::string(kind_name(seq.spec.depth_kind)) : "none";
     j["spread"] = std::string(spread_name(seq.spec.spread));
+    j["id_exposure_us"] = seq.id_exposure_us();
+    j["code_exposure_us"] = seq.code_exposure_us();
     j["duration_us"] = seq.duration_us;
     j["scan_rate_hz"] = seq.scan_rate_hz();
     j["coverage_percentage"] = seq.coverage_percentage;

@@ -155,6 +155,8 @@ void build_patterns(const SequenceSpec& spec, Sequence& seq) {
     const int e = spec.exposure_us;
     const int g = spec.gap_us;
     seq.patterns.push_back(make_pattern("ID", Role::Id, PatternKind::Blank, -1, Led::White, id_exposure, g));
+    const int code = spec.code_exposure_us.value_or(code_exposure_for(variant_code(spec)));
+    if (code > 0) seq.patterns.push_back(make_pattern("CODE", Role::Id, PatternKind::Blank, -1, Led::White, code, g));
     const bool has_depth = spec.mode >= 2;
     if (has_depth && spec.mode != 4) {
         for (int m = 0; m < spec.count; ++m) {
@@ -247,6 +249,7 @@ void check_inputs(const SequenceSpec& spec) {
     }
     in("exposure_us", spec.exposure_us, 1, L::kMaxTimeUs);
     if (spec.id_exposure_us) in("id_exposure_us", *spec.id_exposure_us, 1, L::kMaxTimeUs);
+    if (spec.code_exposure_us) in("code_exposure_us", *spec.code_exposure_us, 0, L::kMaxTimeUs);
     in("gap_us", spec.gap_us, 0, L::kMaxTimeUs);
     for (const auto& [label, o] : spec.overrides) {
         if (o.exposure_us) in(fmt::format("{} exposure_us", label), *o.exposure_us, 1, L::kMaxTimeUs);
@@ -303,6 +306,15 @@ void check_limits(const Sequence& seq) {
 }
 
 }  // namespace
+
+int variant_code(const SequenceSpec& spec) {
+    const int gap = spec.gap_us > 0 ? 1 : 0;
+    if (spec.mode == 1) return 9 * gap;
+    const int kind = spec.depth_kind == PatternKind::Dots ? 1 : spec.depth_kind == PatternKind::RandomDots ? 2 : 0;
+    const int spread = spec.spread == Spread::Wide ? 1 : spec.spread == Spread::Dense ? 2 : 0;
+    const int colour = spec.colour_kind == PatternKind::DepthUnion ? 1 : 0;
+    return kind + 3 * spread + 9 * gap + 18 * colour;
+}
 
 std::string_view led_name(Led led) {
     switch (led) {
@@ -374,6 +386,13 @@ std::vector<TriggerEdge> Sequence::trigger_edges(timestamp_us t0, int scans) con
         }
     }
     return edges;
+}
+
+int Sequence::depth_pattern(int m) const {
+    for (std::size_t p = 0; p < patterns.size(); ++p) {
+        if (patterns[p].role == Role::Depth && patterns[p].depth_index == m) return static_cast<int>(p);
+    }
+    return -1;
 }
 
 bool Sequence::mirror_on(int p, int column, int row) const {
@@ -502,7 +521,7 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
     static const std::set<std::string> kKeys{
         "name",         "mode",           "depth",     "count",       "spread",      "line_width", "line_gap",
         "first_column", "dot_size",       "dot_pitch", "random_dots", "random_seed", "colour",     "depth_led",
-        "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region"};
+        "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region",     "code_exposure_us"};
     for (const auto& kv : root) {
         if (!kv.first.IsScalar()) {
             throw SequenceError(fmt::format("{}: line {}: expected a key such as 'mode', not a list or map", file,
@@ -515,7 +534,7 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
                 fmt::format("{}: unknown key (expected one of mode, depth, count, spread, "
                             "line_width, line_gap, first_column, region, dot_size, dot_pitch, "
                             "random_dots, random_seed, colour, depth_led, exposure_us, "
-                            "id_exposure_us, gap_us, overrides, name)",
+                            "id_exposure_us, code_exposure_us, gap_us, overrides, name)",
                             where));
         }
         try {
@@ -548,6 +567,7 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
             if (key == "depth_led") spec.depth_led = parse_led(v.as<std::string>(), where);
             if (key == "exposure_us") spec.exposure_us = v.as<int>();
             if (key == "id_exposure_us") spec.id_exposure_us = v.as<int>();
+            if (key == "code_exposure_us") spec.code_exposure_us = v.as<int>();
             if (key == "gap_us") spec.gap_us = v.as<int>();
             if (key == "overrides") {
                 if (!v.IsMap())

@@ -1,46 +1,53 @@
 #include "ergbd/reconstruct/run.hpp"
 
 #include <chrono>
-#include <fstream>
 #include <memory>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "ergbd/frames/frame_files.hpp"
 #include "ergbd/io/reader.hpp"
 #include "ergbd/io/text_file.hpp"
+#include "ergbd/pattern/session.hpp"
 #include "ergbd/tag/tagged_event_writer.hpp"
 
 namespace ergbd::reconstruct {
 
-std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& recording, std::string* source) {
-    const auto manifest = recording.parent_path() / "manifest.json";
-    if (std::filesystem::exists(manifest)) {
-        try {
-            std::ifstream in(manifest);
-            const auto j = nlohmann::json::parse(in);
-            const std::string name = j.at("sequence").at("name").get<std::string>();
-            auto spec = pattern::parse_sequence_name(name);
-            if (j.at("sequence").contains("spread")) {
-                const std::string spread = j["sequence"]["spread"].get<std::string>();
-                for (const auto s : {pattern::Spread::Wide, pattern::Spread::Normal, pattern::Spread::Dense}) {
-                    if (spread == pattern::spread_name(s)) spec.spread = s;
-                }
-            }
-            if (source) *source = fmt::format("{} (from {})", name, manifest.string());
-            return {pattern::make_sequence(spec)};
-        } catch (const std::exception&) {
-            // Not a manifest this version understands: fall back to the paper's sequences.
+std::vector<std::string> project_sequence_names() {
+    std::vector<std::string> names{"M1", "M1-gap"};
+    for (const char* base : {"M2L1", "M3L23", "M3L45", "M3D45", "M4L23"}) {
+        for (const char* spread : {"", "-wide", "-dense"}) {
+            for (const char* gap : {"", "-gap"}) names.push_back(fmt::format("{}{}{}", base, spread, gap));
         }
     }
+    return names;
+}
+
+std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& recording, std::string* source) {
+    const auto session = recording.parent_path() / pattern::kSessionFile;
+    if (std::filesystem::exists(session)) {
+        const auto s = pattern::load_session(session);
+        if (source) *source = fmt::format("{} (from {})", fmt::join(s.sequences, ", "), session.string());
+        return pattern::session_sequences(s);
+    }
     std::vector<pattern::Sequence> out;
-    for (const char* name :
-         {"M1", "M2L1", "M3L23", "M3L45", "M3D45", "M4L23", "M3L23-gap", "M3L45-gap", "M3D45-gap", "M4L23-gap"}) {
+    for (const std::string& name : project_sequence_names()) {
         out.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
     }
-    if (source) *source = "the paper's sequences and their -gap variants, found from the trigger pulses";
+    if (source) *source = "found from the trigger pulses among the project's named sequences (no session file)";
     return out;
+}
+
+std::filesystem::path default_rig(const std::filesystem::path& recording) {
+    const auto session = recording.parent_path() / pattern::kSessionFile;
+    if (std::filesystem::exists(session)) {
+        const auto rig = pattern::session_rig(pattern::load_session(session));
+        if (!rig.empty()) return rig;
+    }
+    const auto beside = recording.parent_path() / "rig.yaml";
+    return std::filesystem::exists(beside) ? beside : std::filesystem::path();
 }
 
 std::string output_files_help() {

@@ -16,6 +16,7 @@
 #include "ergbd/io/writer.hpp"
 #include "ergbd/pattern/dmd.hpp"
 #include "ergbd/pattern/export.hpp"
+#include "ergbd/pattern/session.hpp"
 #include "ergbd/version.hpp"
 
 namespace ergbd::sim {
@@ -111,6 +112,16 @@ nlohmann::json scene_json(const Scene& scene) {
             {"objects", objects}};
 }
 
+// Whether the sequence's name makes it again, exactly.
+bool named_sequence(const pattern::Sequence& seq) {
+    try {
+        const pattern::Sequence again = pattern::make_sequence(pattern::parse_sequence_name(seq.name));
+        return pattern::sequence_json(again) == pattern::sequence_json(seq);
+    } catch (const pattern::SequenceError&) {
+        return false;
+    }
+}
+
 }  // namespace
 
 std::vector<std::filesystem::path> write_ground_truth(const GroundTruth& truth, const std::filesystem::path& dir) {
@@ -203,6 +214,12 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
         return run.files.back();
     };
     rig::save_rig(rig, add("rig.yaml"));
+    // The session a rig would leave: the sequence by its name (a sequence from a file has none that says it all).
+    if (named_sequence(sequence)) {
+        pattern::write_session(add(std::string(pattern::kSessionFile)),
+                      {.sequences = {sequence.name}, .rig = "rig.yaml", .created = "1970-01-01T00:00:00Z",
+                       .writer = "ergbd simulate", .folder = {}});
+    }
     for (const auto& f : write_ground_truth(sim.ground_truth(), dir)) run.files.push_back(f);
     const GroundTruth& truth = sim.ground_truth();
     write_image(add("preview_scene.png"), colour::to_srgb8(truth.white_light, auto_exposure(truth.white_light)));

@@ -14,7 +14,10 @@ int depth_period_us(const pattern::Sequence& seq) {
     for (const auto& p : seq.patterns) {
         if (p.role == pattern::Role::Depth) return p.period_us;
     }
-    return seq.patterns.size() > 1 ? seq.patterns[1].period_us : seq.patterns.front().period_us;
+    for (const auto& p : seq.patterns) {
+        if (p.role != pattern::Role::Id) return p.period_us;
+    }
+    return seq.patterns.front().period_us;
 }
 
 namespace {

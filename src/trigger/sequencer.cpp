@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 namespace ergbd::trigger {
 
 namespace {
@@ -24,6 +26,18 @@ Sequencer::Sequencer(std::vector<pattern::Sequence> candidates, SequencerOptions
         }
         tl.duration = at;
         timelines_.push_back(std::move(tl));
+    }
+    for (std::size_t a = 0; a < candidates_.size(); ++a) {
+        for (std::size_t b = a + 1; b < candidates_.size(); ++b) {
+            if (timelines_[a].offset == timelines_[b].offset && timelines_[a].exposure == timelines_[b].exposure) {
+                throw AmbiguousSequences(fmt::format(
+                    "the sequences {} and {} have the same trigger pulses (ID {} us, code {}): a recording cannot tell "
+                    "them apart. Name the one the projector ran (--sequence, or the session file)",
+                    candidates_[a].name, candidates_[b].name, candidates_[a].id_exposure_us(),
+                    candidates_[a].code_exposure_us() > 0 ? fmt::format("{} us", candidates_[a].code_exposure_us())
+                                                          : std::string("none")));
+            }
+        }
     }
 }
 
@@ -221,7 +235,12 @@ void Sequencer::end_scan(timestamp_us t) {
             in_scan_ = false;
             return;
         }
-        if (exact.size() > 1) ++counts_.undecided;
+        if (exact.size() > 1) {
+            // Its missing edges leave it several sequences: no guess, the scan is left untagged.
+            ++counts_.undecided;
+            in_scan_ = false;
+            return;
+        }
         alive_.assign(1, exact.front());
         decide_if_one();
     }
@@ -242,10 +261,9 @@ void Sequencer::finish() {
         on_pulse({rise_, -1});
     }
     if (in_scan_ && decided_ < 0) {
-        // The recording ends inside an undecided scan: any candidate that fits what was seen.
-        if (alive_.size() > 1) ++counts_.undecided;
-        alive_.resize(1);
-        decide_if_one();
+        // The recording ends inside a scan that fits several candidates: no guess, it is left untagged.
+        ++counts_.undecided;
+        in_scan_ = false;
     }
     if (in_scan_) emit_until(known_);
     in_scan_ = false;

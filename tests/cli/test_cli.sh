@@ -22,7 +22,7 @@ run 0 "$ergbd" --version;            has "ergbd 0."
 run 0 "$ergbd" --help;               has "info"; has "convert"
 run 0 "$ergbd" info --help;          has "--json"; has "--geometry"
 run 0 "$ergbd" convert --help;       has "--start-us"; has "--end-us"; has "--format"
-run 106 "$ergbd"                     # no subcommand: CLI11's usage error
+run 2 "$ergbd"                       # no subcommand: bad input, as every usage error
 run 0 "$ergbd" info "$data/gen3_evt2_faery.raw"
 has "521,252 (ON 185,861, OFF 335,391)"; has "640x480 (from plugin hal_plugin_gen3_fx3)"; has "EVT_TIME_HIGH 5,992"
 
@@ -68,15 +68,15 @@ kept=$(($(wc -l < "$work/truncated.csv") - 1))
 run 2 "$ergbd" info "$work/empty.raw";                  has "empty file"
 echo "just some text" > "$work/text.raw"
 run 2 "$ergbd" info "$work/text.raw";                   has "text.raw: byte 0"
-run 105 "$ergbd" info "$work/does-not-exist.raw"        # CLI11: the file must exist
-run 1 "$ergbd" convert "$data/gen3_evt2_faery.raw" "$work/out.xyz";  has "--format"
+run 2 "$ergbd" info "$work/does-not-exist.raw"          # a missing file is bad input
+run 2 "$ergbd" convert "$data/gen3_evt2_faery.raw" "$work/out.xyz";  has "--format"
 run 2 "$ergbd" info --geometry 320x240 "$data/gen3_evt2_faery.raw";  has "outside the 320x240 sensor"
 
 # convert never replaces what it reads: the input itself, or the trigger file beside a DAT input.
 cp "$data/gen3_evt2_faery.raw" "$work/self.raw"
-run 1 "$ergbd" convert "$work/self.raw" "$work/self.raw";   has "would replace"
+run 2 "$ergbd" convert "$work/self.raw" "$work/self.raw";   has "would replace"
 run 0 "$ergbd" info "$work/self.raw";                        has "521,252"
-run 1 "$ergbd" convert "$work/trig_cd.dat" "$work/trig.dat"; has "trig_trigger.dat"
+run 2 "$ergbd" convert "$work/trig_cd.dat" "$work/trig.dat"; has "trig_trigger.dat"
 run 0 "$ergbd" info --json "$work/trig_cd.dat";              has '"falling": 1'
 
 # Sequences: the pattern set, and the projector's command stream without a projector.
@@ -119,7 +119,7 @@ run 0 "$ergbd" reconstruct "$work/plane/recording.raw" --camera-info "$work/came
 run 0 "$ergbd" evaluate --gt "$work/plane" --est "$work/rec_ci" --json
 python3 -c "import json,sys; d=json.loads(sys.argv[1])['depth']; assert d['fill_rate'] >= 0.85 and d['rmse_percent_of_mean'] <= 1, d" "$out" \
   || fail "reconstruct --camera-info: the plane misses the depth floors: $out"
-run 1 "$ergbd" reconstruct "$data/gen3_evt2_faery.raw" --out "$work/bad";  has "no rig.yaml beside"
+run 2 "$ergbd" reconstruct "$data/gen3_evt2_faery.raw" --out "$work/bad";  has "neither a session file nor a rig.yaml"
 run 2 "$ergbd" reconstruct "$data/imx636_evt3_trigger.raw" --rig "$work/plane/rig.yaml" --out "$work/bad"
 has "1280x720 but the rig's camera is 640x480"
 run 0 "$ergbd" reconstruct "$data/gen3_evt2_faery.raw" --rig "$work/plane/rig.yaml" --out "$work/none"
@@ -151,7 +151,7 @@ has "calibration not written"; has "view_01.raw: LED grid 7x10 not found"
 [[ ! -e "$work/cal/wrong.yaml" ]] || fail "a failed calibration wrote its file"
 run 1 "$ergbd" calibrate "$work/cal/view_01.raw" "$work/cal/view_02.raw" --out "$work/cal/few.yaml"
 has "2 of 2 views have both grids"; has "at least 4"
-run 1 "$ergbd" calibrate "$work/cal" --board 6by10 --out "$work/cal/x.yaml";  has "--board 6by10: expected ROWSxCOLS"
+run 2 "$ergbd" calibrate "$work/cal" --board 6by10 --out "$work/cal/x.yaml";  has "--board 6by10: expected ROWSxCOLS"
 run 1 "$ergbd" calibrate "$work/cal" --cycle-us 4000 --out "$work/cal/x.yaml"
 has "the trigger's period is 2000 us, the target's cycle 4000 us"
 
@@ -163,14 +163,28 @@ has "dark skin"; has "dE before"; has "mean CIEDE2000"; has "colour_chart.png"
 grep -q "colour_matrix" "$work/chart/colour.yaml" || fail "calibrate-color wrote no colour_matrix"
 [[ -f "$work/chart/colour_chart.png" ]] || fail "calibrate-color wrote no chart picture"
 run 0 "$ergbd" reconstruct "$work/chart/recording.raw" --rig "$work/chart/colour.yaml" --out "$work/chart/rec"
-run 1 "$ergbd" calibrate-color "$work/chart/recording.raw" --rig "$work/chart/rig.yaml" --out "$work/x.yaml" \
+run 2 "$ergbd" calibrate-color "$work/chart/recording.raw" --rig "$work/chart/rig.yaml" --out "$work/x.yaml" \
   --chart 1,2,3;  has "--chart 1,2,3: expected eight numbers"
-run 1 "$ergbd" calibrate-color "$work/faery.csv" --rig "$work/chart/rig.yaml" --out "$work/x.yaml"
+run 2 "$ergbd" calibrate-color "$work/faery.csv" --rig "$work/chart/rig.yaml" --out "$work/x.yaml"
 has "where is the chart?"
 run 0 "$ergbd" simulate --scene colorchecker --sequence M2L23 --duration 0.03 --out "$work/nocolour"
 run 1 "$ergbd" calibrate-color "$work/nocolour/recording.raw" --rig "$work/nocolour/rig.yaml" --out "$work/x.yaml"
 has "colour calibration not written: patch 1 (dark skin) answered the colour patterns 0 times"
 [[ ! -e "$work/x.yaml" ]] || fail "a failed colour calibration wrote its file"
+
+# A recording alone in an empty folder: no session, no manifest, no rig beside it. The rig must be named; the
+# triggers name the sequence (M3D45's code pulse after its ID), and an end cut short leaves M3L23 and M3L45 apart.
+run 0 "$ergbd" simulate --sequence M3D45 --duration 0.03 --out "$work/dots"
+mkdir -p "$work/alone" && cp "$work/dots/recording.raw" "$work/alone/"
+run 2 "$ergbd" reconstruct "$work/alone/recording.raw" --out "$work/alone/rec";  has "neither a session file"
+run 0 "$ergbd" reconstruct "$work/alone/recording.raw" --rig "$work/dots/rig.yaml" --out "$work/alone/rec"
+has "(3 M3D45)"; has "no session file"
+run 0 "$ergbd" reconstruct "$work/dots/recording.raw" --out "$work/dots/rec";  has "from $work/dots/session.yaml"
+printf 'mode: 3\ndepth: dots\ncount: 45\ncode_exposure_us: 0\n' > "$work/paper_dots.yaml"
+run 2 "$ergbd" reconstruct "$work/alone/recording.raw" --rig "$work/dots/rig.yaml" --sequence M3L45 \
+  --sequence "$work/paper_dots.yaml" --out "$work/alone/x";  has "M3L45 and paper_dots have the same trigger pulses"
+run 0 "$ergbd" patterns M3D45 --out "$work/dots/patterns";  has "ID 270 us, code 300 us"
+grep -q '"code_exposure_us": 300' "$work/dots/patterns/sequence.json" || fail "sequence.json has no code exposure"
 
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

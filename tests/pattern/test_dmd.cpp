@@ -61,7 +61,7 @@ TEST(Dmd, ALineOfNativeColumnsIsStraightOnTheSurface) {
     spec.first_column = 200;
     const Sequence seq = make_sequence(spec);
     for (int m = 0; m < 3; ++m) {
-        const cv::Mat1b native = render_native(seq, m + 1);
+        const cv::Mat1b native = render_native(seq, seq.depth_pattern(m));
         const double center = seq.lines[static_cast<std::size_t>(m)].center_x();
         EXPECT_DOUBLE_EQ(center, 2.0 * (200 + 103 * m) + 3 + 0.5);
         for (int row = 0; row < Dmd::kRows; row += 2) {
@@ -93,7 +93,7 @@ TEST(Dmd, DotCentroidsLandWhereTheyWereAsked) {
         const Sequence seq = make_sequence(parse_sequence_name(name));
         int checked = 0;
         for (int m = 0; m < seq.spec.count; ++m) {
-            const cv::Mat1b native = render_native(seq, m + 1);
+            const cv::Mat1b native = render_native(seq, seq.depth_pattern(m));
             for (const Dot& d : seq.dots[static_cast<std::size_t>(m)]) {
                 double sx = 0;
                 double sy = 0;

@@ -32,8 +32,9 @@ TEST(SequenceNames, ThePapersNamesParse) {
     const SequenceSpec gap = parse_sequence_name("M3D45-dense-gap");
     EXPECT_EQ(gap.gap_us, Dlpc350Limits::kMinDarkGapUs);
     EXPECT_EQ(gap.spread, Spread::Dense);
+    // 50 patterns (the ID, the code, 45 dot sets, R, G, B), and the gap variant's code 9 x 10 us longer.
     EXPECT_EQ(make_sequence(gap).duration_us,
-              make_sequence(parse_sequence_name("M3D45-dense")).duration_us + 49 * Dlpc350Limits::kMinDarkGapUs);
+              make_sequence(parse_sequence_name("M3D45-dense")).duration_us + 50 * Dlpc350Limits::kMinDarkGapUs + 90);
     for (const char* bad : {"M5L3", "M3", "M1L4", "M3X4", "m3l45-huge", "L45", "", "M3L45-gap-dense", "M3L45-gaps"}) {
         EXPECT_THROW(parse_sequence_name(bad), SequenceError) << bad;
     }
@@ -66,13 +67,14 @@ TEST(SequenceTiming, ScanDurationsAreTheSumOfThePeriods) {
     SequenceSpec gapped = parse_sequence_name("M2L3");
     gapped.gap_us = 300;
     const Sequence g = make_sequence(gapped);
-    EXPECT_EQ(g.duration_us, (260 + 300) + 3 * (235 + 300));
+    EXPECT_EQ(g.duration_us, (260 + 300) + (code_exposure_for(9) + 300) + 3 * (235 + 300));  // ID, code, D1..D3
     EXPECT_NEAR(g.scan_rate_hz(), 1e6 / static_cast<double>(g.duration_us), 1e-9);
 }
 
 TEST(SequenceTiming, TriggerEdgesRiseAtEachExposureAndFallAtItsEnd) {
     SequenceSpec spec = parse_sequence_name("M2L2");
     spec.gap_us = 240;
+    spec.code_exposure_us = 0;  // without its code: the ID, then D1 and D2
     const Sequence seq = make_sequence(spec);
     const auto edges = seq.trigger_edges(1000, 2);
     ASSERT_EQ(edges.size(), 2u * 3u * 2u);
@@ -228,6 +230,7 @@ colour: depth
 depth_led: green
 exposure_us: 300
 id_exposure_us: 330
+code_exposure_us: 0
 gap_us: 240
 overrides:
   D1: {exposure_us: 500, led: blue}

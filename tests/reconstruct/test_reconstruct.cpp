@@ -341,6 +341,26 @@ TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
     EXPECT_NEAR(estimates[1] - estimates[0], 100, 5);
 }
 
+TEST(Reconstruct, EveryNamedSequenceIsToldByItsTriggersAlone) {
+    // Three scans of each and the next one's ID, among all of the project's names: each is found, every scan, and
+    // nothing else (without the next ID, a last scan of M3L23 would still be M3L45's first 26 patterns).
+    std::vector<pattern::Sequence> all;
+    for (const auto& name : project_sequence_names()) {
+        all.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
+    }
+    for (std::size_t c = 0; c < all.size(); ++c) {
+        SCOPED_TRACE(all[c].name);
+        trigger::Sequencer s(all);  // refuses candidates with the same pulses
+        auto edges = all[c].trigger_edges(1000, 4);
+        edges.resize(3 * 2 * all[c].patterns.size() + 2);
+        for (const auto& e : edges) s.push({static_cast<std::int16_t>(e.rising), e.t, 0});
+        s.finish();
+        std::vector<std::uint64_t> expected(all.size(), 0);
+        expected[c] = 3;
+        EXPECT_EQ(s.scans_per_candidate(), expected);
+    }
+}
+
 TEST(Reconstruct, TheLatencyComesFromTheEventsAloneFromNoneToAMillisecond) {
     // No prior: the whole number of patterns from where the flashes' and lines' events begin, the phase from where
     // the depth events fall. On the default sensor (its bus saturated by every colour flash) and the ideal one

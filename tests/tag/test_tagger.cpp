@@ -51,7 +51,7 @@ TEST(Tagger, EventsBeforeAnySlotAreUntaggedAndLaterOnesFindTheirPattern) {
 }
 
 TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
-    // D1 of M3D45 from t = 100 ms + 270 us, its window shifted by the 83 us offset. 3,000 ON events in it: first
+    // D1 of M3D45 from t = 100 ms + 270 + 300 us (after the ID and the code), its window shifted by the 83 us offset. 3,000 ON events in it: first
     // at 60 a microsecond (a colour flash's backlog draining at a saturated bus's pace), then 3,000 at 10 a
     // microsecond (what a line's burst gives) on the same pixels.
     const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3D45"));
@@ -60,7 +60,7 @@ TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
     for (const auto& e : seq.trigger_edges(100'000, 1)) s.push({static_cast<std::int16_t>(e.rising), e.t, 0});
     s.finish();
     for (const auto& slot : s.slots()) tagger.add_slot(slot);
-    const timestamp_us d1 = 100'000 + seq.patterns[0].period_us + tagger.offset_us();
+    const timestamp_us d1 = 100'000 + seq.patterns[0].period_us + seq.patterns[1].period_us + tagger.offset_us();
     std::vector<EventCD> events;
     for (int i = 0; i < 3000; ++i) {
         events.push_back({static_cast<std::uint16_t>(i % 640), 200, 1, d1 + i / 60});
@@ -75,7 +75,7 @@ TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
     ASSERT_EQ(out.size(), events.size());
     int backlog_fast = 0, backlog_slow = 0, backlog_late = 0;
     for (std::size_t i = 0; i < out.size(); ++i) {
-        ASSERT_EQ(out[i].pattern, 1) << i;  // D1 for all: the window is 235 us
+        ASSERT_EQ(out[i].pattern, seq.depth_pattern(0)) << i;  // D1 for all: the window is 235 us
         const bool b = out[i].outcome == Outcome::Backlog;
         (i < 3000 ? backlog_fast : backlog_slow) += b;
         backlog_late += b && i >= 3500;

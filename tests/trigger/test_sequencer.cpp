@@ -44,6 +44,36 @@ void expect_scans(const std::vector<PatternSlot>& slots, const pattern::Sequence
     }
 }
 
+TEST(Sequencer, SequencesWithTheSamePulsesAreRefusedByName) {
+    // The paper's M3D45 (no code pulse) has M3L45's pulses: no recording could tell them apart.
+    pattern::SequenceSpec papers_dots = pattern::parse_sequence_name("M3D45");
+    papers_dots.code_exposure_us = 0;
+    papers_dots.name = "papers-M3D45";
+    try {
+        Sequencer s({seq("M3L45"), pattern::make_sequence(papers_dots)});
+        FAIL() << "accepted two sequences with the same pulses";
+    } catch (const AmbiguousSequences& e) {
+        EXPECT_NE(std::string(e.what()).find("M3L45 and papers-M3D45 have the same trigger pulses"), std::string::npos)
+            << e.what();
+    }
+    // Ours has a code pulse after the ID: the two are told apart at the second pulse.
+    Sequencer s({seq("M3L45"), seq("M3D45")});
+    run(s, edges_of(seq("M3D45"), 1000, 2));
+    EXPECT_EQ(s.scans_per_candidate(), (std::vector<std::uint64_t>{0, 2}));
+}
+
+TEST(Sequencer, AScanStillSeveralSequencesAtTheRecordingsEndIsNotGuessed) {
+    // One whole scan of M3L45 and the first 20 patterns of the next: M3L23 and M3L45 agree that far.
+    const auto m3l45 = seq("M3L45");
+    auto edges = edges_of(m3l45, 1000, 2);
+    edges.resize(edges.size() / 2 + 40);
+    Sequencer s({seq("M3L23"), m3l45});
+    const auto slots = run(s, edges);
+    EXPECT_EQ(s.scans_per_candidate(), (std::vector<std::uint64_t>{0, 1}));
+    EXPECT_EQ(s.counts().undecided, 1u);
+    EXPECT_EQ(slots.size(), m3l45.patterns.size());  // the first scan's only
+}
+
 TEST(Sequencer, FollowsCleanScansPatternByPattern) {
     const auto m3 = seq("M3L45");
     Sequencer s({m3});

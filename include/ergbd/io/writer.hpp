@@ -8,7 +8,9 @@
 // Any writer followed by the matching reader gives back the same events, in the same order.
 
 #include <filesystem>
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -21,6 +23,9 @@ struct WriterOptions {
     Geometry geometry;  ///< written into the header when known
     /// The header's date, "YYYY-MM-DD HH:MM:SS"; empty: now (UTC). A fixed date makes a file reproducible.
     std::string date{};
+    /// DAT and CSV: where trigger edges go. Default: NAME_trigger.dat / .csv beside the main file, created when the
+    /// first edge comes; none beside a device or a pipe (the edges are counted in triggers_not_written()).
+    std::optional<std::filesystem::path> trigger_path{};
 };
 
 class EventWriter {
@@ -35,8 +40,10 @@ public:
     /// Flushes and closes the files. Throws FileError if writing failed. The destructor closes too, silently.
     virtual void close() = 0;
 
-    /// The files this writer creates: the main file, then the trigger file for DAT and CSV.
+    /// The files this writer creates: the main file, then the trigger file for DAT and CSV if it has one.
     [[nodiscard]] virtual std::vector<std::filesystem::path> paths() const = 0;
+    /// Trigger edges that had no file to go to (DAT or CSV into a device or a pipe, without trigger_path).
+    [[nodiscard]] virtual std::uint64_t triggers_not_written() const { return 0; }
 };
 
 /// Creates (or replaces) the file(s) for `format`. EVT 2.1 is read-only: asking for it throws std::invalid_argument.

@@ -9,7 +9,10 @@
 //
 // Modes (the paper's figure of sequences): 1 colour only (ID, R, G, B); 2 depth only (ID, D1..Dn); 3 depth then
 // colour (ID, D1..Dn, R, G, B); 4 depth and colour (ID, D1..Dn in red, in green, in blue). The ID pattern is
-// blank; its exposure names the mode (250, 260, 270, 280 us by default).
+// blank; its exposure names the mode (250, 260, 270, 280 us by default). A variant of a mode other than its plain
+// form (lines, normal spread, no gap, solid colour: the paper's sequences but M3D45) follows the ID with a second
+// blank pattern, the code, whose exposure names the variant (variant_code(): 300 to 640 us), so that the trigger
+// pulses alone name every sequence the project defines (docs/sequences.md).
 
 #include <cstdint>
 #include <filesystem>
@@ -69,6 +72,7 @@ struct SequenceSpec {
     Led depth_led = Led::White;         ///< modes 2 and 3
     int exposure_us = 235;              ///< every pattern but the ID
     std::optional<int> id_exposure_us;  ///< else 240 + 10 * mode
+    std::optional<int> code_exposure_us;  ///< the code pattern's (0: none); else from the variant
     int gap_us = 0;                     ///< dark time after each pattern (0 or at least 230): period = exposure + gap
     /// Per-pattern changes, keyed by label ("ID", "D1".., "R", "G", "B"; in mode 4 "D1R", "D1G", "D1B"..).
     struct Override {
@@ -122,9 +126,15 @@ struct Sequence {
     timestamp_us duration_us = 0;        ///< one scan
     [[nodiscard]] double scan_rate_hz() const { return 1e6 / static_cast<double>(duration_us); }
     [[nodiscard]] int id_exposure_us() const { return patterns.front().exposure_us; }
+    /// The code pattern's exposure after the ID, 0 if it has none.
+    [[nodiscard]] int code_exposure_us() const {
+        return patterns.size() > 1 && patterns[1].label == "CODE" ? patterns[1].exposure_us : 0;
+    }
     /// TRIG_OUT_1 edges of `scans` scans starting at t0: a rising edge at each exposure's start, a falling edge at
     /// its end.
     [[nodiscard]] std::vector<TriggerEdge> trigger_edges(timestamp_us t0 = 0, int scans = 1) const;
+    /// The index in `patterns` of the first that shows depth pattern m (line or dot set, 0-based); -1 if none.
+    [[nodiscard]] int depth_pattern(int m) const;
     /// Whether native mirror (column, row) is on in pattern p.
     [[nodiscard]] bool mirror_on(int p, int column, int row) const;
 };
@@ -164,6 +174,15 @@ inline constexpr int kMinIdSeparationUs = 10;
 /// The default ID exposure of each mode.
 constexpr int default_id_exposure_us(int mode) {
     return 240 + 10 * mode;
+}
+/// The variant of a mode a sequence is, 0 for the plain form: depth kind (lines 0, dots 1, random dots 2) + 3 x
+/// spread (normal 0, wide 1, dense 2) + 9 x dark gap (0, 1) + 18 x colour (solid 0, the depth union 1); mode 1 has
+/// only the gap digit.
+int variant_code(const SequenceSpec& spec);
+/// The code pattern's exposure for a variant: 0 for the plain form, else 290 + 10 x code (300 to 640 us: clear of the
+/// IDs and the patterns' 235 us by the sequencer's 10).
+constexpr int code_exposure_for(int code) {
+    return code == 0 ? 0 : 290 + 10 * code;
 }
 
 }  // namespace ergbd::pattern

@@ -59,9 +59,16 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
                                            std::vector<pattern::Sequence> candidates, const ReconstructOptions& options,
                                            const std::filesystem::path& dir, const OutputOptions& output);
 
-/// The sequences to try when the user names none: the one a simulator's manifest.json beside the recording names,
-/// else the paper's (M1, M2L1, M3L23, M3L45, M3D45, M4L23; M3L45 and M3D45 cannot be told apart by their triggers)
-/// and the -gap variants of those with depth lines or dots in modes 3 and 4.
+/// Every sequence the project names, which their triggers tell apart: M1, and the paper's M2L1, M3L23, M3L45,
+/// M3D45 and M4L23 with their -wide, -dense and -gap variants (M1 and M1-gap too).
+std::vector<std::string> project_sequence_names();
+
+/// The sequences to try when the user names none: those of the session file beside the recording
+/// (pattern/session.hpp), else project_sequence_names(), told apart by their trigger pulses.
 std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& recording, std::string* source);
+
+/// The rig to use when the user names none: the session file's beside the recording, else rig.yaml beside it;
+/// empty if neither.
+std::filesystem::path default_rig(const std::filesystem::path& recording);
 
 }  // namespace ergbd::reconstruct

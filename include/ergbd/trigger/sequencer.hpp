@@ -14,11 +14,14 @@
 // is counted and, if it fits no pattern, ends the scan (the sequencer waits for the next ID). Before the first ID (a
 // recording that starts mid-sequence) nothing is known. Sequences may change from scan to scan: every scan is
 // identified by its own ID. Candidates that share an ID width and timing up to some pattern (M3L23 and M3L45) are told
-// apart by what follows, at the latest by where the next ID falls; until then the scan's patterns are held back.
+// apart by what follows, at the latest by where the next ID falls; until then the scan's patterns are held back. A
+// scan still several candidates at its end (edges missing, or the recording ends inside it) is left untagged, never
+// guessed; candidates with the same pulses throughout are refused at construction.
 
 #include <cstdint>
 #include <deque>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -52,14 +55,21 @@ struct SequencerCounts {
     std::uint64_t missed = 0;          ///< patterns filled in from the timeline, and unpaired edges
     std::uint64_t extra = 0;           ///< pulses at no pattern's time
     std::uint64_t unsynced = 0;        ///< pulses before the first ID or after the sync was lost
-    std::uint64_t undecided = 0;       ///< scans that fit several candidates to their end (the first was taken)
+    std::uint64_t undecided = 0;       ///< scans that fit several candidates to their end (left untagged)
     std::uint64_t rejected = 0;        ///< scans that fit no candidate
     std::uint64_t changes = 0;         ///< scans whose sequence differs from the scan before
 };
 
+/// Candidate sequences whose trigger pulses are the same throughout: no recording could tell them apart.
+class AmbiguousSequences : public std::invalid_argument {
+public:
+    using std::invalid_argument::invalid_argument;
+};
+
 class Sequencer {
 public:
-    /// `candidates`: every sequence the projector may show. Throws std::invalid_argument if none is given.
+    /// `candidates`: every sequence the projector may show. Throws std::invalid_argument if none is given, and
+    /// AmbiguousSequences if two have the same pulses.
     explicit Sequencer(std::vector<pattern::Sequence> candidates, SequencerOptions options = {});
 
     void push(const EventExtTrigger& edge);
