@@ -25,14 +25,16 @@ public:
 
     char* begin() { return scratch_.data(); }
 
-    // Appends v (non-negative) at p, returns the end.
+    // Appends v at p, returns the end: its digits counted first, then filled in from the last, two at a time.
     static char* put(char* p, std::uint64_t v) {
         static constexpr char kPairs[] =
             "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
             "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
             "8081828384858687888990919293949596979899";
-        char tmp[20];
-        char* q = tmp + sizeof tmp;
+        int digits = 1;
+        for (std::uint64_t bound = 10; digits < 20 && v >= bound; bound *= 10) ++digits;
+        char* q = p + digits;
+        char* const end = q;
         while (v >= 100) {
             const auto pair = static_cast<std::size_t>(v % 100) * 2;
             v /= 100;
@@ -45,9 +47,7 @@ public:
         } else {
             *--q = static_cast<char>('0' + v);
         }
-        const auto n = static_cast<std::size_t>(tmp + sizeof tmp - q);
-        std::memcpy(p, q, n);
-        return p + n;
+        return end;
     }
     static char* put_signed(char* p, std::int64_t v) {
         if (v < 0) {

@@ -78,6 +78,21 @@ std::unique_ptr<EventReader> open_for(const std::filesystem::path& recording, co
     return reader;
 }
 
+// A new run into a folder removes what an earlier one wrote there that this one would write: no stale depth.png
+// beside a new summary.json when this run finds no scan.
+void remove_earlier_outputs(const std::filesystem::path& dir, const OutputOptions& output) {
+    std::error_code ec;
+    for (const frames::FrameFile& f : frames::kFrameFiles) std::filesystem::remove(dir / f.name, ec);
+    std::filesystem::remove(dir / kSummaryFile, ec);
+    if (output.events) std::filesystem::remove(*output.events, ec);
+    const auto every = dir / kEveryFrameFolder;
+    if (output.every_frame && std::filesystem::is_directory(every, ec)) {
+        for (const auto& entry : std::filesystem::directory_iterator(every, ec)) {
+            if (entry.path().filename().string().starts_with("scan_")) std::filesystem::remove(entry.path(), ec);
+        }
+    }
+}
+
 // Where the stream's results go as they come: the tagged events, every frame if asked, and the frame for the top
 // of the folder (the last complete one: a frame made at the end may hold a scan cut short).
 class FolderOutput {
@@ -214,6 +229,7 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
     std::filesystem::create_directories(dir, ec);
     if (ec) throw FileError(fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message()));
     auto reader = open_for(recording, rig);
+    remove_earlier_outputs(dir, output);
     ReconstructOptions o = options;
     o.keep_tagged = output.events.has_value();
     Reconstructor rec(rig, std::move(candidates), o);

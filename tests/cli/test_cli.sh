@@ -36,7 +36,7 @@ has "521,252 CD events"
 [[ $(head -1 "$work/faery.csv") == "%geometry:640,480" ]] || fail "CSV geometry line: $(head -1 "$work/faery.csv")"
 [[ $(($(wc -l < "$work/faery.csv") - 1)) -eq 521252 ]] || fail "CSV line count"
 [[ $(sed -n 2p "$work/faery.csv") == "35,443,1,913716224" ]] || fail "first CSV line: $(sed -n 2p "$work/faery.csv")"
-[[ -f "$work/faery_trigger.csv" ]] || fail "no trigger file beside the CSV"
+[[ ! -e "$work/faery_trigger.csv" ]] || fail "a trigger file beside the CSV of a recording without triggers"
 run 0 "$ergbd" convert "$work/faery.csv" "$work/faery_back.raw" --format evt2
 run 0 "$ergbd" info "$work/faery_back.raw";  has "521,252 (ON 185,861, OFF 335,391)"
 
@@ -46,7 +46,7 @@ want=$(awk -F, -v s=$start -v e=$end 'NR > 1 && $4 >= s && $4 < e' "$work/faery.
 run 0 "$ergbd" convert "$data/gen3_evt2_faery.raw" "$work/cut.dat" --start-us $start --end-us $end
 run 0 "$ergbd" info --json "$work/cut.dat"
 has "\"total\": $want"
-[[ -f "$work/cut_trigger.dat" ]] || fail "no trigger file beside the DAT"
+[[ ! -e "$work/cut_trigger.dat" ]] || fail "a trigger file beside the DAT of a recording without triggers"
 
 # Triggers survive EVT3 -> DAT -> EVT3.
 run 0 "$ergbd" convert "$data/imx636_evt3_trigger.raw" "$work/trig_cd.dat"
@@ -185,6 +185,16 @@ run 2 "$ergbd" reconstruct "$work/alone/recording.raw" --rig "$work/dots/rig.yam
   --sequence "$work/paper_dots.yaml" --out "$work/alone/x";  has "M3L45 and paper_dots have the same trigger pulses"
 run 0 "$ergbd" patterns M3D45 --out "$work/dots/patterns";  has "ID 270 us, code 300 us"
 grep -q '"code_exposure_us": 300' "$work/dots/patterns/sequence.json" || fail "sequence.json has no code exposure"
+
+# A new run into a folder removes what an earlier one left that it would write: no stale depth.png beside a new
+# summary.json from a recording without scans.
+mkdir -p "$work/stale" && cp "$work/dots/rec/depth.png" "$work/stale/"
+run 0 "$ergbd" reconstruct "$data/gen3_evt2_faery.raw" --rig "$work/dots/rig.yaml" --out "$work/stale";  has "no scan"
+[[ ! -e "$work/stale/depth.png" ]] || fail "a stale depth.png was left beside the new summary.json"
+[[ -e "$work/stale/summary.json" ]] || fail "no summary.json written"
+# Converting into /dev/null makes no /dev/null_trigger file; the edges it could not write are said.
+run 0 "$ergbd" convert "$work/dots/recording.raw" /dev/null --format csv;  has "trigger edges not written"
+[[ ! -e /dev/null_trigger.csv ]] || fail "convert made /dev/null_trigger.csv"
 
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "ergbd/io/random_events.hpp"
 #include "ergbd/io/raw/evt2.hpp"
@@ -58,6 +59,43 @@ TEST_F(RoundTrip, GeneratedEventsWithTriggersThroughEveryFormat) {
     o.trigger_period_us = 1000;
     o.trigger_width_us = 270;
     for (const Target& t : kTargets) check(t, o, 5, 20'000);
+}
+
+TEST_F(RoundTrip, AWriterNotClosedLeavesNoFileThatLooksDone) {
+    // A run that fails before close(): neither the file nor its partial name is left, in any format.
+    RandomEvents generator({.geometry = {640, 480}, .trigger_period_us = 500});
+    EventBatch batch;
+    generator.next(batch, 10'000);
+    for (const Target& target : kTargets) {
+        {
+            auto writer = open_writer(path(target.file), target.format, {.geometry = {640, 480}});
+            writer->write(batch);
+        }
+        std::vector<std::string> left;
+        for (const auto& entry : std::filesystem::directory_iterator(dir_)) left.push_back(entry.path().string());
+        EXPECT_TRUE(left.empty()) << format_name(target.format) << ": " << fmt::format("{}", fmt::join(left, ", "));
+    }
+}
+
+TEST_F(RoundTrip, TriggerFilesOnlyWhenThereAreTriggersAndNeverBesideADevice) {
+    RandomEvents generator({.geometry = {640, 480}});  // no triggers
+    EventBatch batch;
+    generator.next(batch, 1000);
+    ASSERT_TRUE(batch.triggers.empty());
+    for (const auto& [format, file] : {std::pair{EventFormat::Csv, "a.csv"}, std::pair{EventFormat::Dat, "a.dat"}}) {
+        auto writer = open_writer(path(file), format, {.geometry = {640, 480}});
+        writer->write(batch);
+        writer->close();
+        EXPECT_EQ(writer->paths().size(), 1u);
+        EXPECT_FALSE(std::filesystem::exists(trigger_sibling_path(path(file)))) << file;
+    }
+    // Into /dev/null: the edges are counted, no /dev/null_trigger.csv is made.
+    batch.triggers.push_back({1, batch.cd.back().t, 0});
+    auto writer = open_writer("/dev/null", EventFormat::Csv, {.geometry = {640, 480}});
+    writer->write(batch);
+    writer->close();
+    EXPECT_EQ(writer->triggers_not_written(), 1u);
+    EXPECT_FALSE(std::filesystem::exists("/dev/null_trigger.csv"));
 }
 
 TEST_F(RoundTrip, LargeSensorThroughEveryFormat) {
