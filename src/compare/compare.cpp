@@ -14,6 +14,7 @@
 #include "ergbd/image/depth_image.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/io/reader.hpp"
+#include "ergbd/pattern/session.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
 #include "ergbd/reconstruct/run.hpp"
 
@@ -117,8 +118,8 @@ CaseResult compare_folder(const std::filesystem::path& dir, const std::string& s
     const rig::Rig rig = rig::load_rig(dir / "rig.yaml");
     const std::vector<pattern::Sequence> candidates = reconstruct::default_candidates(recording, nullptr);
     if (candidates.size() != 1) {
-        throw InputError((dir / "manifest.json").string(), std::nullopt,
-                         "expected the simulator's manifest naming the recording's sequence");
+        throw InputError((dir / pattern::kSessionFile).string(), std::nullopt,
+                         "expected the simulator's session file naming the recording's sequence");
     }
     const pattern::Sequence& sequence = candidates.front();
     CaseResult result;

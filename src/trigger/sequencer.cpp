@@ -195,8 +195,9 @@ void Sequencer::emit_until(timestamp_us known) {
         if (observed_[p] != kNotSeen) {
             slot.start = observed_[p];
         } else if (known > expected + tl.exposure[p] + options_.tolerance_us &&
-                   !(rise_pending_ && std::abs(rise_ - expected) <= options_.tolerance_us)) {
-            // Its whole pulse should have been seen by now.
+                   !(rise_pending_ && rise_ <= expected + options_.tolerance_us)) {
+            // Its whole pulse should have been seen by now, and no pulse still open at or before its time may be
+            // its own edge or a new scan's ID.
             slot.start = expected;
             slot.observed = false;
             ++counts_.missed;

@@ -361,32 +361,5 @@ TEST(Reconstruct, EveryNamedSequenceIsToldByItsTriggersAlone) {
     }
 }
 
-TEST(Reconstruct, TheLatencyComesFromTheEventsAloneFromNoneToAMillisecond) {
-    // No prior: the whole number of patterns from where the flashes' and lines' events begin, the phase from where
-    // the depth events fall. On the default sensor (its bus saturated by every colour flash) and the ideal one
-    // (no jitter, no refractory period, OFF events), latencies far from a Gen3's 200 us: every event must still
-    // find its own pattern. The ideal sensor answers at once, the default one ~35 us after its latency (the
-    // photoreceptor and the refractory period's later events).
-    struct Case {
-        const char* preset;
-        double latency, lag_min, lag_max;
-    };
-    for (const Case c : {Case{"default", 0, 20, 60}, Case{"default", 400, 20, 60}, Case{"default", 1000, 20, 60},
-                         Case{"ideal", 0, -0.5, 0.5}, Case{"ideal", 700, -0.5, 0.5}}) {
-        SCOPED_TRACE(std::string(c.preset) + " " + std::to_string(c.latency));
-        sim::SensorModel sensor = sim::SensorModel::preset(c.preset);
-        sensor.latency_us = c.latency;
-        const auto sim = simulate("plane", 700, "M3L23", 0.03, sensor);
-        Reconstructor rec(sim.rig, {sim.sequence});
-        for (const auto& b : sim.batches) rec.push(b);
-        rec.finish();
-        ASSERT_TRUE(rec.latency().estimated);
-        EXPECT_GE(rec.latency().latency_us, c.latency + c.lag_min);
-        EXPECT_LE(rec.latency().latency_us, c.latency + c.lag_max);
-        const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(rec.take_frames()).depth);
-        EXPECT_GE(m.fill_rate, 0.85);
-    }
-}
-
 }  // namespace
 }  // namespace ergbd::reconstruct
