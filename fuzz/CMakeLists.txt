@@ -28,12 +28,14 @@ endforeach()
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core)
 find_package(Eigen3 REQUIRED NO_MODULE)
-add_executable(fuzz_config fuzz_config.cpp ${ERGBD_ROOT}/src/pattern/sequence.cpp ${ERGBD_ROOT}/src/rig/rig.cpp)
+add_executable(fuzz_config fuzz_config.cpp ${ERGBD_ROOT}/src/pattern/sequence.cpp ${ERGBD_ROOT}/src/pattern/session.cpp
+               ${ERGBD_ROOT}/src/rig/rig.cpp)
 target_link_libraries(fuzz_config PRIVATE ergbd_fuzz_lib yaml-cpp opencv_core Eigen3::Eigen)
 target_link_options(fuzz_config PRIVATE -fsanitize=fuzzer)
 
 # The sequencer on arbitrary trigger streams.
-add_executable(fuzz_sequencer fuzz_sequencer.cpp ${ERGBD_ROOT}/src/trigger/sequencer.cpp ${ERGBD_ROOT}/src/pattern/sequence.cpp)
+add_executable(fuzz_sequencer fuzz_sequencer.cpp ${ERGBD_ROOT}/src/trigger/sequencer.cpp
+               ${ERGBD_ROOT}/src/pattern/sequence.cpp)
 target_link_libraries(fuzz_sequencer PRIVATE ergbd_fuzz_lib yaml-cpp opencv_core Eigen3::Eigen)
 target_link_options(fuzz_sequencer PRIVATE -fsanitize=fuzzer)
 
@@ -43,5 +45,6 @@ find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 file(GLOB ERGBD_COLOUR_SOURCES CONFIGURE_DEPENDS ${ERGBD_ROOT}/src/colour/*.cpp)
 add_executable(fuzz_scene fuzz_scene.cpp ${ERGBD_ROOT}/src/sim/scene.cpp ${ERGBD_COLOUR_SOURCES})
 target_compile_definitions(fuzz_scene PRIVATE ERGBD_BUNNY_PATH="")
-target_link_libraries(fuzz_scene PRIVATE ergbd_fuzz_lib yaml-cpp opencv_core opencv_imgcodecs Eigen3::Eigen assimp::assimp)
+target_link_libraries(fuzz_scene PRIVATE ergbd_fuzz_lib yaml-cpp opencv_core opencv_imgcodecs Eigen3::Eigen
+                      assimp::assimp)
 target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer)

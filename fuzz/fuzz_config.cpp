@@ -1,6 +1,7 @@
 // libFuzzer target: the text files users write or other tools export, from arbitrary bytes: a sequence file, a rig
-// file (ours or ESL's calib.yaml) and a ROS camera_info file. Each must end in a rig or sequence that passed its
-// checks, or in an exception that says what is wrong: never a crash, a hang or a rig the library cannot use.
+// file (ours or ESL's calib.yaml), a ROS camera_info file and a session file. Each must end in a rig or sequence that
+// passed its checks, or in an exception that says what is wrong: never a crash, a hang or a rig the library cannot
+// use.
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <unistd.h>
 
 #include "ergbd/pattern/sequence.hpp"
+#include "ergbd/pattern/session.hpp"
 #include "ergbd/rig/rig.hpp"
 
 namespace {
@@ -40,6 +42,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     refused_or_fine([] {
         const rig::Intrinsics k = rig::load_camera_info(path);
         if (!(k.fx > 0) || k.width < 1) __builtin_trap();
+    });
+    refused_or_fine([] {
+        const auto sequences = pattern::session_sequences(pattern::load_session(path));
+        if (sequences.empty()) __builtin_trap();  // a session names at least one
     });
     return 0;
 }

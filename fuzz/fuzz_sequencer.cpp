@@ -53,7 +53,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (std::size_t i = 0; i + 3 <= size; i += 3) {
         t += data[i] | (data[i + 1] << 8);
         const auto flags = data[i + 2];
-        sequencer.push(EventExtTrigger{static_cast<std::int16_t>(flags & 1), t, static_cast<std::int16_t>((flags >> 1) & 3)});
+        sequencer.push(
+            EventExtTrigger{static_cast<std::int16_t>(flags & 1), t, static_cast<std::int16_t>((flags >> 1) & 3)});
         if (flags & 8) sequencer.advance(t);
         check();
     }

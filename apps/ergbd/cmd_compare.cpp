@@ -63,8 +63,9 @@ void run_compare(const CompareCliOptions& o) {
     write_text_file(out / "comparison.csv", compare::table_csv(results));
     const auto picture = out / "comparison.png";
     image::write_image(picture, compare::picture_grid(results));
-    fmt::print("\nBoth methods use the simulator's true rig (rig.yaml beside each recording), as the paper's comparison"
-               " does: the figures are the methods', not a calibration's.\n");
+    fmt::print(
+        "\nBoth methods use the simulator's true rig (rig.yaml beside each recording), as the paper's comparison"
+        " does: the figures are the methods', not a calibration's.\n");
     fmt::print("\n{}\nwrote    {}, {}, {}\n", compare::table_markdown(results), (out / "comparison.md").string(),
                (out / "comparison.csv").string(), picture.string());
 }

@@ -118,9 +118,10 @@ void run_convert(const ConvertOptions& o) {
     fmt::print("wrote {} CD events and {} trigger edges as {} to {} ({:.2f} s)\n", with_commas(cd_written),
                with_commas(triggers_written - dropped), format_description(format), files, progress.seconds());
     if (dropped > 0) {
-        fmt::print("  {} trigger edges not written: {} is no file to put a trigger file beside (RAW carries them in "
-                   "one file)\n",
-                   with_commas(dropped), o.output);
+        fmt::print(
+            "  {} trigger edges not written: {} is no file to put a trigger file beside (RAW carries them in "
+            "one file)\n",
+            with_commas(dropped), o.output);
     }
     if (problem) {
         fmt::print(stderr, "ergbd: error: {}\nergbd: kept the {} events decoded before byte {}\n", problem->what(),

@@ -25,10 +25,9 @@ void print_summary(const pattern::Sequence& seq, const pattern::lcr4500::Program
                             : seq.spec.mode == 2 ? "depth only"
                             : seq.spec.mode == 3 ? "depth then colour"
                                                  : "depth and colour"));
-    row("patterns",
-        fmt::format("{} (ID {} us, {}then {} us each)", seq.patterns.size(), seq.id_exposure_us(),
-                    seq.code_exposure_us() > 0 ? fmt::format("code {} us, ", seq.code_exposure_us()) : "",
-                    seq.spec.exposure_us));
+    row("patterns", fmt::format("{} (ID {} us, {}then {} us each)", seq.patterns.size(), seq.id_exposure_us(),
+                                seq.code_exposure_us() > 0 ? fmt::format("code {} us, ", seq.code_exposure_us()) : "",
+                                seq.spec.exposure_us));
     row("scan",
         fmt::format("{:.3f} ms, {:.1f} scans/s", static_cast<double>(seq.duration_us) / 1000.0, seq.scan_rate_hz()));
     if (!seq.lines.empty()) {

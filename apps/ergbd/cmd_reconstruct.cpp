@@ -62,12 +62,13 @@ void report(const ReconstructCliOptions& o, const reconstruct::ReconstructionRun
                         "file)",
                         with_commas(s.extra + s.unknown_widths), with_commas(s.pulses), with_commas(s.missed)));
     }
-    row("latency", run.latency.estimated
-                       ? fmt::format("{:.1f} us estimated from {} events (spread {:.1f} us)", run.latency.latency_us,
-                                     with_commas(run.latency.events), run.latency.spread_us)
-                       : fmt::format("{:.1f} us ({})", run.latency.latency_us,
-                                     o.latency_us >= 0 ? "--latency-us"
-                                                     : "too few events to estimate: a Gen3's typical; give --latency-us"));
+    row("latency",
+        run.latency.estimated
+            ? fmt::format("{:.1f} us estimated from {} events (spread {:.1f} us)", run.latency.latency_us,
+                          with_commas(run.latency.events), run.latency.spread_us)
+            : fmt::format("{:.1f} us ({})", run.latency.latency_us,
+                          o.latency_us >= 0 ? "--latency-us"
+                                            : "too few events to estimate: a Gen3's typical; give --latency-us"));
     const double n = std::max<double>(1.0, static_cast<double>(run.events));
     row("events", fmt::format("{} read", with_commas(run.events)));
     for (std::size_t k = 0; k < tag::kOutcomes; ++k) {
@@ -104,7 +105,8 @@ void report(const ReconstructCliOptions& o, const reconstruct::ReconstructionRun
 
 void run_reconstruct(const ReconstructCliOptions& o) {
     const std::filesystem::path recording = o.recording;
-    const std::filesystem::path rig_path = o.rig.empty() ? reconstruct::default_rig(recording) : std::filesystem::path(o.rig);
+    const std::filesystem::path rig_path =
+        o.rig.empty() ? reconstruct::default_rig(recording) : std::filesystem::path(o.rig);
     if (rig_path.empty()) {
         throw InputError(o.recording, std::nullopt,
                          "--rig not given, and neither a session file nor a rig.yaml beside the recording names one");

@@ -3,9 +3,9 @@
 
 #include <algorithm>
 #include <cstring>
-#include <vector>
 #include <optional>
 #include <stdexcept>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -21,7 +21,7 @@ namespace {
 class CsvText {
 public:
     static constexpr std::size_t kRowBytes = 3 * 20 + 6 + 4;  // x, y (5 digits), p (2), t (20 with its sign)
-    static constexpr std::size_t kChunk = 16384;               // rows per piece
+    static constexpr std::size_t kChunk = 16384;              // rows per piece
 
     char* begin() { return scratch_.data(); }
 

@@ -82,8 +82,8 @@ public:
                 throw std::invalid_argument(
                     fmt::format("DAT cannot carry trigger (p={}, id={}): expected p 0 or 1, id 0-63", e.p, e.id));
             }
-            triggers_->put(e.t,
-                          static_cast<std::uint32_t>(e.p) | (static_cast<std::uint32_t>(e.id) << dat::kTriggerIdShift));
+            triggers_->put(
+                e.t, static_cast<std::uint32_t>(e.p) | (static_cast<std::uint32_t>(e.id) << dat::kTriggerIdShift));
         }
     }
     void close() override {

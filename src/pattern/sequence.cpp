@@ -519,9 +519,9 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
     SequenceSpec spec;
     spec.name = path.stem().string();
     static const std::set<std::string> kKeys{
-        "name",         "mode",           "depth",     "count",       "spread",      "line_width", "line_gap",
-        "first_column", "dot_size",       "dot_pitch", "random_dots", "random_seed", "colour",     "depth_led",
-        "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region",     "code_exposure_us"};
+        "name",         "mode",           "depth",     "count",       "spread",      "line_width",      "line_gap",
+        "first_column", "dot_size",       "dot_pitch", "random_dots", "random_seed", "colour",          "depth_led",
+        "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region",      "code_exposure_us"};
     for (const auto& kv : root) {
         if (!kv.first.IsScalar()) {
             throw SequenceError(fmt::format("{}: line {}: expected a key such as 'mode', not a list or map", file,

@@ -35,8 +35,8 @@ void write_session(const std::filesystem::path& path, const Session& session) {
     out << YAML::Comment("ergbd session: what the projector ran. 'ergbd reconstruct' reads it beside a recording.");
     out << YAML::BeginMap;
     const std::string created =
-        s.created.empty() ? fmt::format("{:%Y-%m-%dT%H:%M:%SZ}", std::chrono::floor<std::chrono::seconds>(
-                                                                      std::chrono::system_clock::now()))
+        s.created.empty() ? fmt::format("{:%Y-%m-%dT%H:%M:%SZ}",
+                                        std::chrono::floor<std::chrono::seconds>(std::chrono::system_clock::now()))
                           : s.created;
     out << YAML::Key << "created" << YAML::Value << created;
     if (!s.writer.empty()) out << YAML::Key << "writer" << YAML::Value << s.writer;
@@ -74,8 +74,8 @@ Session load_session(const std::filesystem::path& path) {
         if (root["writer"]) s.writer = root["writer"].as<std::string>();
         for (const auto& entry : root["sequences"]) {
             if (!entry.IsMap() || !entry["name"]) {
-                throw SequenceError(fmt::format("{}: line {}: expected a sequence entry with 'name'", file,
-                                                entry.Mark().line + 1));
+                throw SequenceError(
+                    fmt::format("{}: line {}: expected a sequence entry with 'name'", file, entry.Mark().line + 1));
             }
             const std::string name = entry["name"].as<std::string>();
             const Sequence seq = make_sequence(spec_of(s, name));

@@ -216,9 +216,11 @@ SimulationRun simulate_to_directory(const Scene& scene, const rig::Rig& rig, con
     rig::save_rig(rig, add("rig.yaml"));
     // The session a rig would leave: the sequence by its name (a sequence from a file has none that says it all).
     if (named_sequence(sequence)) {
-        pattern::write_session(add(std::string(pattern::kSessionFile)),
-                      {.sequences = {sequence.name}, .rig = "rig.yaml", .created = "1970-01-01T00:00:00Z",
-                       .writer = "ergbd simulate", .folder = {}});
+        pattern::write_session(add(std::string(pattern::kSessionFile)), {.sequences = {sequence.name},
+                                                                         .rig = "rig.yaml",
+                                                                         .created = "1970-01-01T00:00:00Z",
+                                                                         .writer = "ergbd simulate",
+                                                                         .folder = {}});
     }
     for (const auto& f : write_ground_truth(sim.ground_truth(), dir)) run.files.push_back(f);
     const GroundTruth& truth = sim.ground_truth();

@@ -182,7 +182,8 @@ LatencyEstimate estimate_latency(std::span<const EventCD> events, std::span<cons
             const auto& slot = slots[k];
             bool run = true;
             for (std::size_t j = k + 1 - run_length; j <= k; ++j) {
-                run = run && accepts(pattern_of(slots[j])) && (j == k || std::abs(slots[j + 1].start - slots[j].end) <= 10);
+                run = run && accepts(pattern_of(slots[j])) &&
+                      (j == k || std::abs(slots[j + 1].start - slots[j].end) <= 10);
             }
             if (!run) continue;
             const auto from = slot.start + static_cast<timestamp_us>(std::lround(centre)) - half;
@@ -200,9 +201,8 @@ LatencyEstimate estimate_latency(std::span<const EventCD> events, std::span<cons
         const double resultant = std::min(1.0, std::hypot(c, s) / static_cast<double>(e.events));
         const double phase = std::atan2(s, c) * period_us / (2 * std::numbers::pi);
         e.latency_us = phase + std::round((centre - phase) / period_us) * period_us;  // within half a period
-        e.spread_us = resultant > 0
-                          ? period_us / (2 * std::numbers::pi) * std::sqrt(-2 * std::log(resultant))
-                          : period_us;
+        e.spread_us =
+            resultant > 0 ? period_us / (2 * std::numbers::pi) * std::sqrt(-2 * std::log(resultant)) : period_us;
         return e;
     };
     const auto depth = [](const pattern::Pattern& p) { return p.role == pattern::Role::Depth; };

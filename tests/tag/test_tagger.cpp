@@ -51,9 +51,9 @@ TEST(Tagger, EventsBeforeAnySlotAreUntaggedAndLaterOnesFindTheirPattern) {
 }
 
 TEST(Tagger, EventsReadOutAtTheBusLimitDuringADotPatternAreABacklogNotDepth) {
-    // D1 of M3D45 from t = 100 ms + 270 + 300 us (after the ID and the code), its window shifted by the 83 us offset. 3,000 ON events in it: first
-    // at 60 a microsecond (a colour flash's backlog draining at a saturated bus's pace), then 3,000 at 10 a
-    // microsecond (what a line's burst gives) on the same pixels.
+    // D1 of M3D45 from t = 100 ms + 270 + 300 us (after the ID and the code), its window shifted by the 83 us offset.
+    // 3,000 ON events in it: first at 60 a microsecond (a colour flash's backlog draining at a saturated bus's pace),
+    // then 3,000 at 10 a microsecond (what a line's burst gives) on the same pixels.
     const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3D45"));
     Tagger tagger(std::make_shared<depth::Lookups>(rig::default_rig(), std::vector{seq}), {.latency_us = 200});
     trigger::Sequencer s({seq});

@@ -7,8 +7,8 @@
 //
 // Any writer followed by the matching reader gives back the same events, in the same order.
 
-#include <filesystem>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <span>

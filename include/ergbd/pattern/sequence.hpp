@@ -69,11 +69,11 @@ struct SequenceSpec {
     std::uint64_t random_seed = 1;
     /// Modes 1 and 3: Solid (the default) or DepthUnion. Modes 2 and 4 have no colour patterns of their own.
     std::optional<PatternKind> colour_kind;
-    Led depth_led = Led::White;         ///< modes 2 and 3
-    int exposure_us = 235;              ///< every pattern but the ID
-    std::optional<int> id_exposure_us;  ///< else 240 + 10 * mode
+    Led depth_led = Led::White;           ///< modes 2 and 3
+    int exposure_us = 235;                ///< every pattern but the ID
+    std::optional<int> id_exposure_us;    ///< else 240 + 10 * mode
     std::optional<int> code_exposure_us;  ///< the code pattern's (0: none); else from the variant
-    int gap_us = 0;                     ///< dark time after each pattern (0 or at least 230): period = exposure + gap
+    int gap_us = 0;                       ///< dark time after each pattern (0 or at least 230): period = exposure + gap
     /// Per-pattern changes, keyed by label ("ID", "D1".., "R", "G", "B"; in mode 4 "D1R", "D1G", "D1B"..).
     struct Override {
         std::optional<int> exposure_us;
