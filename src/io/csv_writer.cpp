@@ -2,6 +2,7 @@
 // "<name>_trigger.csv" beside it, created when the first edge comes.
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <optional>
 #include <stdexcept>
@@ -18,36 +19,37 @@ namespace {
 
 // Rows formatted by hand into a scratch buffer, a chunk of events at a time, and written in one piece: no locale,
 // no format string, no per-row allocation (about 8 times faster than fmt per event, 50+ Mev/s with the decoding).
+// "0000" .. "9999", and room for a 4-byte read past the last.
+struct FourDigits {
+    std::array<char, 4 * 10000 + 4> digits{};
+    constexpr FourDigits() {
+        for (int v = 0; v < 10000; ++v) {
+            for (int k = 0, x = v; k < 4; ++k, x /= 10) {
+                digits[static_cast<std::size_t>(4 * v + 3 - k)] = static_cast<char>('0' + x % 10);
+            }
+        }
+    }
+};
+constexpr FourDigits kFour{};
+
 class CsvText {
 public:
-    static constexpr std::size_t kRowBytes = 3 * 20 + 6 + 4;  // x, y (5 digits), p (2), t (20 with its sign)
+    static constexpr std::size_t kRowBytes = 3 * 20 + 6 + 8;  // x, y, p, t (20 with its sign), slack for put()
     static constexpr std::size_t kChunk = 16384;              // rows per piece
 
     char* begin() { return scratch_.data(); }
 
-    // Appends v at p, returns the end: its digits counted first, then filled in from the last, two at a time.
+    // Appends v at p, returns the end; may write up to 3 bytes beyond it (the scratch buffer has room). Four digits
+    // at a time from a table of 0000 to 9999: pixel coordinates are one look-up, timestamps two or three.
     static char* put(char* p, std::uint64_t v) {
-        static constexpr char kPairs[] =
-            "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
-            "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
-            "8081828384858687888990919293949596979899";
-        int digits = 1;
-        for (std::uint64_t bound = 10; digits < 20 && v >= bound; bound *= 10) ++digits;
-        char* q = p + digits;
-        char* const end = q;
-        while (v >= 100) {
-            const auto pair = static_cast<std::size_t>(v % 100) * 2;
-            v /= 100;
-            *--q = kPairs[pair + 1];
-            *--q = kPairs[pair];
+        if (v < 10000) {
+            const auto n = static_cast<std::size_t>(v < 10 ? 1 : v < 100 ? 2 : v < 1000 ? 3 : 4);
+            std::memcpy(p, kFour.digits.data() + 4 * v + 4 - n, 4);
+            return p + n;
         }
-        if (v >= 10) {
-            *--q = kPairs[v * 2 + 1];
-            *--q = kPairs[v * 2];
-        } else {
-            *--q = static_cast<char>('0' + v);
-        }
-        return end;
+        p = put(p, v / 10000);
+        std::memcpy(p, kFour.digits.data() + 4 * (v % 10000), 4);
+        return p + 4;
     }
     static char* put_signed(char* p, std::int64_t v) {
         if (v < 0) {
