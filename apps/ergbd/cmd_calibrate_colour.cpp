@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "ergbd/calib/calibrate.hpp"
 #include "ergbd/calib/colour.hpp"
+#include "ergbd/calib/find_chart.hpp"
 #include "ergbd/image/image_file.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/rig/rig.hpp"
@@ -41,21 +42,13 @@ std::array<cv::Point2d, 4> parse_corners(const std::string& text) {
     return {cv::Point2d(v[0], v[1]), cv::Point2d(v[2], v[3]), cv::Point2d(v[4], v[5]), cv::Point2d(v[6], v[7])};
 }
 
-// Where the chart's patches are: given corners, a ground-truth folder, or the simulator's ground truth beside the
-// recording.
+// Where the chart's patches are: given corners, a simulator's ground truth (--truth), or found in the events.
 std::vector<eval::Patch> find_chart(const CalibrateColourOptions& o, const std::string& truth,
                                     const std::filesystem::path& recording, const rig::Rig& rig) {
-    if (!o.chart.empty()) {
-        return calib::chart_from_corners(parse_corners(o.chart), {rig.camera.width, rig.camera.height}, o.patch_px);
-    }
-    const std::filesystem::path dir = truth.empty() ? recording.parent_path() : std::filesystem::path(truth);
-    if (truth.empty() && !std::filesystem::exists(dir / "albedo.png")) {
-        throw std::invalid_argument(fmt::format(
-            "where is the chart? give --chart with its corner patches' centres, or --truth with a simulator's ground "
-            "truth (there is no albedo.png beside {})",
-            recording.string()));
-    }
-    return calib::chart_from_ground_truth(dir);
+    const cv::Size image(rig.camera.width, rig.camera.height);
+    if (!o.chart.empty()) return calib::chart_from_corners(parse_corners(o.chart), image, o.patch_px);
+    if (!truth.empty()) return calib::chart_from_ground_truth(truth);
+    return calib::find_chart(recording, image);
 }
 
 void print_table(const calib::ColourCheck& before, const calib::ColourCheck& after,
@@ -146,8 +139,9 @@ void add_calibrate_colour_command(CLI::App& app) {
         "reconstruct uses it from then on. Prints CIEDE2000 per patch before (the rig's response) and after, and "
         "writes OUT_chart.png.\n\n"
         "Where the chart is: --chart with the centres of its corner patches (dark skin, bluish green, black, white, "
-        "clockwise from the top left, in camera pixels), or --truth with a simulator's ground truth (default: the "
-        "recording's folder, as 'ergbd simulate --scene colorchecker' writes it).\n\n"
+        "clockwise from the top left, in camera pixels), --truth with a simulator's ground truth, or (by default) "
+        "found in the recording's events: the patches fire far more ON events than the dark board (docs/"
+        "calibration.md).\n\n"
         "Example:\n"
         "  ergbd simulate --scene colorchecker --sequence M4L23 --duration 0.25 --out chart\n"
         "  ergbd simulate --scene colorchecker --sequence M4L23 --duration 0.25 --seed 2 --out chart2\n"

@@ -8,9 +8,11 @@
 
 #include "ergbd/calib/calibrate.hpp"
 #include "ergbd/calib/colour.hpp"
+#include "ergbd/calib/find_chart.hpp"
 #include "ergbd/colour/colorchecker.hpp"
 #include "ergbd/sim/output.hpp"
 #include "ergbd/sim/scene.hpp"
+#include "test_support.hpp"
 
 namespace ergbd::calib {
 namespace {
@@ -103,6 +105,37 @@ std::vector<pattern::Sequence> m4l23() {
 reconstruct::ReconstructOptions simulated() {
     reconstruct::ReconstructOptions o;
     return o;
+}
+
+TEST_F(SimulatedCharts, TheChartIsFoundInTheEventsWhereTheGroundTruthShowsIt) {
+    // From the recording alone, under M3L23's solid flashes (which light the whole chart; M4L23's lines only
+    // stripes of it, refused): every patch's square within 3 px of the centre of that patch in the simulator's
+    // albedo (black too, which fires too few events to be seen: the grid puts it), in reading order.
+    const auto centre = [](const eval::Patch& p) {
+        cv::Point2d c(0, 0);
+        for (const auto& q : p.pixels) c += cv::Point2d(q.x, q.y);
+        return c / static_cast<double>(p.pixels.size());
+    };
+    sim::SimulationOptions o;
+    o.duration_s = 0.03;
+    const auto flashes = *dir_ / "m3l23";
+    sim::simulate_to_directory(sim::builtin_scene("colorchecker"), rig::default_rig(),
+                               pattern::make_sequence(pattern::parse_sequence_name("M3L23")), o, flashes);
+    const auto truth = chart_from_ground_truth(flashes);
+    const auto found = find_chart(flashes / "recording.raw", {640, 480});
+    ASSERT_EQ(found.size(), 24u);
+    for (std::size_t p = 0; p < 24; ++p) {
+        EXPECT_LT(cv::norm(centre(found[p]) - centre(truth[p])), 3.0) << colorchecker_name(p);
+        EXPECT_EQ(found[p].colour, truth[p].colour);
+    }
+    EXPECT_THROW(static_cast<void>(find_chart(recording(1), {640, 480})), CalibrationError);  // M4L23: stripes
+    // A recording of no chart: refused, saying what it saw.
+    try {
+        static_cast<void>(find_chart(test::real_data("gen3_evt2_faery.raw"), {640, 480}));
+        FAIL() << "found a chart in a recording of none";
+    } catch (const CalibrationError& e) {
+        EXPECT_NE(std::string(e.what()).find("no colour checker found"), std::string::npos) << e.what();
+    }
 }
 
 TEST_F(SimulatedCharts, TheFittedResponseBringsTheChartsColoursCloserOnAnotherRecording) {

@@ -166,7 +166,7 @@ run 0 "$ergbd" reconstruct "$work/chart/recording.raw" --rig "$work/chart/colour
 run 2 "$ergbd" calibrate-color "$work/chart/recording.raw" --rig "$work/chart/rig.yaml" --out "$work/x.yaml" \
   --chart 1,2,3;  has "--chart 1,2,3: expected eight numbers"
 run 2 "$ergbd" calibrate-color "$work/faery.csv" --rig "$work/chart/rig.yaml" --out "$work/x.yaml"
-has "where is the chart?"
+has "no colour checker found"
 run 0 "$ergbd" simulate --scene colorchecker --sequence M2L23 --duration 0.03 --out "$work/nocolour"
 run 1 "$ergbd" calibrate-color "$work/nocolour/recording.raw" --rig "$work/nocolour/rig.yaml" --out "$work/x.yaml"
 has "colour calibration not written: patch 1 (dark skin) answered the colour patterns 0 times"
