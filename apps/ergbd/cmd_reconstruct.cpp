@@ -9,6 +9,7 @@
 #include "ergbd/frames/frame_files.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/pattern/sequence.hpp"
+#include "ergbd/pattern/session.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/rig/rig.hpp"
 #include "progress.hpp"
@@ -38,9 +39,10 @@ struct ReconstructCliOptions {
 
 // What the run found, where its time went, and what it wrote.
 void report(const ReconstructCliOptions& o, const reconstruct::ReconstructionRun& run,
-            const std::vector<pattern::Sequence>& candidates, const std::string& source) {
+            const std::vector<pattern::Sequence>& candidates, const std::string& source, const std::string& rig) {
     auto row = [](std::string_view label, const std::string& value) { fmt::print("  {:<11} {}\n", label, value); };
     fmt::print("reconstructed {} ({} of events)\n", o.recording, human_duration_us(run.last_t - run.first_t));
+    row("rig", rig);
     row("sequences", source);
     const auto& s = run.sequencer;
     std::string per;
@@ -142,7 +144,13 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     };
     const auto run = reconstruct::reconstruct_to_directory(recording, rig, candidates, options, o.out, output);
     bar.finish(bar.bar("reconstructing", 1.0));
-    report(o, run, candidates, source);
+    const auto session = recording.parent_path() / pattern::kSessionFile;
+    const bool from_session =
+        std::filesystem::exists(session) && !pattern::session_rig(pattern::load_session(session)).empty();
+    report(o, run, candidates, source,
+           o.rig.empty() ? fmt::format("{} (not given: {})", rig_path.string(),
+                                       from_session ? "the session file's" : "the rig.yaml beside the recording")
+                         : rig_path.string());
 }
 
 }  // namespace

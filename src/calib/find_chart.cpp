@@ -8,8 +8,8 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
-#include "ergbd/calib/calibrate.hpp"
 #include "ergbd/calib/colour.hpp"
+#include "ergbd/io/errors.hpp"
 #include "ergbd/io/reader.hpp"
 
 namespace ergbd::calib {
@@ -84,10 +84,12 @@ std::vector<eval::Patch> find_chart(const std::filesystem::path& recording, cv::
     const cv::Mat1f counts = on_event_counts(recording, image);
     const std::vector<Square> squares = bright_squares(counts);
     const auto refuse = [&](const std::string& why) {
-        throw CalibrationError(fmt::format(
-            "{}: no colour checker found ({}). It is found under solid colour flashes (modes 1 and 3, such as "
-            "M3L45), which light the whole chart; else give --chart with its corner patches' centres",
-            recording.string(), why));
+        throw InputError(
+            recording.string(), std::nullopt,
+            fmt::format("no colour checker found ({}). It is found under solid colour flashes (modes 1 and 3, such as "
+                        "M3L45), which light the whole chart; else give --chart with its corner patches' "
+                        "centres",
+                        why));
     };
     if (squares.size() < 16) refuse(fmt::format("{} bright squares, a chart shows 23 or 24", squares.size()));
     // The grid's pitch and direction: each square's nearest neighbour.

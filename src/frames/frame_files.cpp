@@ -10,6 +10,7 @@
 #include "ergbd/image/depth_image.hpp"
 #include "ergbd/image/image_file.hpp"
 #include "ergbd/io/errors.hpp"
+#include "ergbd/io/text_file.hpp"
 
 namespace ergbd::frames {
 
@@ -22,7 +23,8 @@ std::string frame_file_names() {
 std::size_t write_ply(const std::filesystem::path& path, const cv::Mat3f& points, const cv::Mat3f& colour) {
     std::size_t n = 0;
     for (auto it = points.begin(); it != points.end(); ++it) n += (*it)[2] > 0;
-    std::ofstream out(path, std::ios::binary);
+    const std::filesystem::path partial = partial_path(path);
+    std::ofstream out(partial, std::ios::binary);
     out << "ply\nformat binary_little_endian 1.0\ncomment ergbd: camera frame (x right, y down, z forward), mm\n"
         << "element vertex " << n
         << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
@@ -40,7 +42,13 @@ std::size_t write_ply(const std::filesystem::path& path, const cv::Mat3f& points
             out.write(record.data(), static_cast<std::streamsize>(record.size()));
         }
     }
-    if (!out) throw FileError(fmt::format("{}: cannot write", path.string()));
+    out.close();
+    if (!out) {
+        std::error_code ec;
+        std::filesystem::remove(partial, ec);
+        throw FileError(fmt::format("{}: cannot write", path.string()));
+    }
+    commit_partial(partial, path);
     return n;
 }
 

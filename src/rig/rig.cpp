@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "ergbd/io/errors.hpp"
+#include "ergbd/io/text_file.hpp"
 #include "ergbd/pattern/dmd.hpp"
 
 namespace ergbd::rig {
@@ -164,8 +165,8 @@ void check_rig(const Rig& rig, const std::string& file) {
 }  // namespace
 
 void save_rig(const Rig& rig, const std::filesystem::path& path) {
-    cv::FileStorage fs(path.string(), cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw FileError(fmt::format("{}: cannot open for writing", path.string()));
+    // Made in memory, written whole (io/text_file.hpp): a failed run leaves no rig that looks done.
+    cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
     fs << "units"
        << "mm";
     fs << "cam_size" << std::vector<int>{rig.camera.width, rig.camera.height};
@@ -196,6 +197,7 @@ void save_rig(const Rig& rig, const std::filesystem::path& path) {
         }
         fs << "colour_matrix" << m;
     }
+    write_text_file(path, fs.releaseAndGetString());
 }
 
 Rig load_rig(const std::filesystem::path& path) {

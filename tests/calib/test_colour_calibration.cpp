@@ -10,6 +10,7 @@
 #include "ergbd/calib/colour.hpp"
 #include "ergbd/calib/find_chart.hpp"
 #include "ergbd/colour/colorchecker.hpp"
+#include "ergbd/io/errors.hpp"
 #include "ergbd/sim/output.hpp"
 #include "ergbd/sim/scene.hpp"
 #include "test_support.hpp"
@@ -128,12 +129,12 @@ TEST_F(SimulatedCharts, TheChartIsFoundInTheEventsWhereTheGroundTruthShowsIt) {
         EXPECT_LT(cv::norm(centre(found[p]) - centre(truth[p])), 3.0) << colorchecker_name(p);
         EXPECT_EQ(found[p].colour, truth[p].colour);
     }
-    EXPECT_THROW(static_cast<void>(find_chart(recording(1), {640, 480})), CalibrationError);  // M4L23: stripes
+    EXPECT_THROW(static_cast<void>(find_chart(recording(1), {640, 480})), InputError);  // M4L23: stripes
     // A recording of no chart: refused, saying what it saw.
     try {
         static_cast<void>(find_chart(test::real_data("gen3_evt2_faery.raw"), {640, 480}));
         FAIL() << "found a chart in a recording of none";
-    } catch (const CalibrationError& e) {
+    } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("no colour checker found"), std::string::npos) << e.what();
     }
 }

@@ -158,7 +158,8 @@ has "the trigger's period is 2000 us, the target's cycle 4000 us"
 # Colour calibration: a simulated chart fitted and checked; the calibrated rig reconstructs; bad input writes nothing.
 run 0 "$ergbd" calibrate-color --help;  has "--chart"; has "--truth"; has "simulate --scene colorchecker"
 run 0 "$ergbd" simulate --scene colorchecker --sequence M4L23 --duration 0.06 --out "$work/chart"
-run 0 "$ergbd" calibrate-color "$work/chart/recording.raw" --rig "$work/chart/rig.yaml" --out "$work/chart/colour.yaml"
+run 0 "$ergbd" calibrate-color "$work/chart/recording.raw" --rig "$work/chart/rig.yaml" --out "$work/chart/colour.yaml" \
+  --truth "$work/chart"  # M4L23's lines light the chart in stripes: found from the ground truth
 has "dark skin"; has "dE before"; has "mean CIEDE2000"; has "colour_chart.png"
 grep -q "colour_matrix" "$work/chart/colour.yaml" || fail "calibrate-color wrote no colour_matrix"
 [[ -f "$work/chart/colour_chart.png" ]] || fail "calibrate-color wrote no chart picture"
@@ -168,7 +169,8 @@ run 2 "$ergbd" calibrate-color "$work/chart/recording.raw" --rig "$work/chart/ri
 run 2 "$ergbd" calibrate-color "$work/faery.csv" --rig "$work/chart/rig.yaml" --out "$work/x.yaml"
 has "no colour checker found"
 run 0 "$ergbd" simulate --scene colorchecker --sequence M2L23 --duration 0.03 --out "$work/nocolour"
-run 1 "$ergbd" calibrate-color "$work/nocolour/recording.raw" --rig "$work/nocolour/rig.yaml" --out "$work/x.yaml"
+run 1 "$ergbd" calibrate-color "$work/nocolour/recording.raw" --rig "$work/nocolour/rig.yaml" --out "$work/x.yaml" \
+  --truth "$work/nocolour"
 has "colour calibration not written: patch 1 (dark skin) answered the colour patterns 0 times"
 [[ ! -e "$work/x.yaml" ]] || fail "a failed colour calibration wrote its file"
 

@@ -19,7 +19,7 @@
 namespace ergbd::calib {
 
 /// The 24 patches (chart_from_corners' squares, half the grid's pitch wide, with X-Rite's values) where the
-/// recording shows them. Throws CalibrationError saying what was found instead when there is no chart to be seen.
+/// recording shows them. Throws InputError saying what was found instead when there is no chart to be seen.
 std::vector<eval::Patch> find_chart(const std::filesystem::path& recording, cv::Size image);
 
 /// The ON events per pixel over the whole recording (the picture find_chart looks at).
