@@ -153,7 +153,7 @@ LatencyEstimate estimate_latency(std::span<const EventCD> events, std::span<cons
         for (const Onset& o : onsets) {
             const timestamp_us at = o.start + latency;
             const double after = count(at, at + half);
-            sum += o.rise * (after - count(at - half, at)) + o.after * after;
+            sum += o.rise * (after - count(at - period, at) / 2) + o.after * after;
         }
         return sum;
     };

@@ -82,7 +82,10 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
         te->p = e.p;
         // The event kBurst events ago: if it is that recent, the bus is reading at its limit.
         timestamp_us& ring = recent_[seen_ % kBurst];
-        const bool backlog = seen_ >= kBurst && static_cast<double>(e.t - ring) < burst_span_us;
+        // Faster than ten times that, it is no bus reading out (a bus spaces its events) but pixels answering at
+        // once: a sensor with no bus limit, as the ideal preset.
+        const auto span = static_cast<double>(e.t - ring);
+        const bool backlog = seen_ >= kBurst && span < burst_span_us && span >= burst_span_us / 10;
         ring = e.t;
         ++seen_;
         const timestamp_us s = e.t - offset_;

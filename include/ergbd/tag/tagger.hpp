@@ -28,7 +28,8 @@ struct TaggerOptions {
     double latency_us = 200;
     /// Events of a dot pattern arriving faster than this (over the last 1,000 events) are a colour flash's backlog
     /// draining from a saturated bus (a Gen3 reads 50 a microsecond), not the pattern's light: no depth. A line or
-    /// dot pattern gives a tenth of it.
+    /// dot pattern gives a tenth of it. Ten times faster is no bus reading out but pixels answering at once (a
+    /// sensor with no bus limit).
     double backlog_ev_per_us = 40;
     /// Each depth event's 3D point (X, Y, Z). False: its depth Z alone (what its outcome needs: the range), X and Y
     /// 0, for a reader that makes frames only (the frames triangulate each pixel's refined x themselves).
