@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "ergbd/pattern/sequence.hpp"
+#include "ergbd/pattern/session.hpp"
 #include "test_support.hpp"
 
 namespace ergbd::pattern {
@@ -217,6 +218,52 @@ TEST(SequenceLimits, WhatTheHardwareCannotShowIsRefusedWithTheMargin) {
 }
 
 class SequenceFiles : public test::ScratchDir {};
+
+TEST_F(SequenceFiles, ASessionNamesItsSequencesAndRigAndRefusesOnesThatChanged) {
+    // Written with a name and a file (relative to the session's folder); read back to the same sequences.
+    std::ofstream(path("dots.yaml")) << "mode: 3\ndepth: dots\ncount: 30\n";
+    write_session(path("session.yaml"), {.sequences = {"M3L45", "dots.yaml"},
+                                         .rig = "rig.yaml",
+                                         .created = "2026-12-17T12:00:00Z",
+                                         .writer = "test",
+                                         .folder = {}});
+    const Session s = load_session(path("session.yaml"));
+    EXPECT_EQ(s.sequences, (std::vector<std::string>{"M3L45", "dots.yaml"}));
+    EXPECT_EQ(session_rig(s), path("rig.yaml"));
+    const auto sequences = session_sequences(s);
+    ASSERT_EQ(sequences.size(), 2u);
+    EXPECT_EQ(sequences[1].code_exposure_us(), code_exposure_for(1));  // dots: code 1
+    EXPECT_EQ(sequences[1].spec.count, 30);
+    // The file changed since (now lines): its code no longer matches what the projector ran.
+    std::ofstream(path("dots.yaml")) << "mode: 3\ndepth: lines\ncount: 30\n";
+    try {
+        static_cast<void>(load_session(path("session.yaml")));
+        FAIL() << "a session whose sequence changed was read";
+    } catch (const SequenceError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("session.yaml"), std::string::npos) << what;
+        EXPECT_NE(what.find("code_exposure_us is 300 in the session but 0"), std::string::npos) << what;
+    }
+}
+
+TEST(SequenceCodes, ThePapersSequencesKeepTheirPulsesAndEveryVariantHasACode) {
+    for (const char* name : {"M1", "M2L1", "M3L23", "M3L45", "M4L23"}) {
+        const Sequence seq = make_sequence(parse_sequence_name(name));
+        EXPECT_EQ(seq.code_exposure_us(), 0) << name;
+        EXPECT_EQ(seq.id_exposure_us(), default_id_exposure_us(seq.spec.mode)) << name;
+    }
+    const Sequence dots = make_sequence(parse_sequence_name("M3D45"));
+    EXPECT_EQ(dots.id_exposure_us(), 270);
+    EXPECT_EQ(dots.code_exposure_us(), 300);
+    EXPECT_EQ(dots.patterns[1].label, "CODE");
+    EXPECT_EQ(dots.duration_us, 270 + 300 + 48 * 235);
+    // Every digit of the code: kind + 3 spread + 9 gap + 18 colour.
+    EXPECT_EQ(make_sequence(parse_sequence_name("M3R30-dense-gap")).code_exposure_us(), 290 + 10 * (2 + 6 + 9));
+    SequenceSpec union_colour = parse_sequence_name("M3L23-wide");
+    union_colour.colour_kind = PatternKind::DepthUnion;
+    EXPECT_EQ(make_sequence(union_colour).code_exposure_us(), 290 + 10 * (3 + 18));
+    EXPECT_EQ(make_sequence(parse_sequence_name("M1-gap")).code_exposure_us(), 290 + 10 * 9);
+}
 
 TEST_F(SequenceFiles, AFileCanSetEverything) {
     std::ofstream(path("seq.yaml")) << R"(name: my-scan
