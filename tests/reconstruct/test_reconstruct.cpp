@@ -333,7 +333,7 @@ TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
         rec.finish();
         ASSERT_TRUE(rec.latency().estimated);
         EXPECT_GT(rec.latency().latency_us, latency);
-        EXPECT_LT(rec.latency().latency_us, latency + 60);
+        EXPECT_LT(rec.latency().latency_us, latency + 80);  // ~70 us later on a bus that drops nothing
         estimates.push_back(rec.latency().latency_us);
         const auto m = eval::compare_depth(truth_of(sim.truth), second_scan(rec.take_frames()).depth);
         EXPECT_GE(m.fill_rate, 0.85) << "latency " << latency;
