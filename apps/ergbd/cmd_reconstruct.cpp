@@ -9,7 +9,6 @@
 #include "ergbd/frames/frame_files.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/pattern/sequence.hpp"
-#include "ergbd/pattern/session.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/rig/rig.hpp"
 #include "progress.hpp"
@@ -107,8 +106,9 @@ void report(const ReconstructCliOptions& o, const reconstruct::ReconstructionRun
 
 void run_reconstruct(const ReconstructCliOptions& o) {
     const std::filesystem::path recording = o.recording;
+    std::string rig_source;
     const std::filesystem::path rig_path =
-        o.rig.empty() ? reconstruct::default_rig(recording) : std::filesystem::path(o.rig);
+        o.rig.empty() ? reconstruct::default_rig(recording, &rig_source) : std::filesystem::path(o.rig);
     if (rig_path.empty()) {
         throw InputError(o.recording, std::nullopt,
                          "--rig not given, and neither a session file nor a rig.yaml beside the recording names one");
@@ -144,13 +144,8 @@ void run_reconstruct(const ReconstructCliOptions& o) {
     };
     const auto run = reconstruct::reconstruct_to_directory(recording, rig, candidates, options, o.out, output);
     bar.finish(bar.bar("reconstructing", 1.0));
-    const auto session = recording.parent_path() / pattern::kSessionFile;
-    const bool from_session =
-        std::filesystem::exists(session) && !pattern::session_rig(pattern::load_session(session)).empty();
     report(o, run, candidates, source,
-           o.rig.empty() ? fmt::format("{} (not given: {})", rig_path.string(),
-                                       from_session ? "the session file's" : "the rig.yaml beside the recording")
-                         : rig_path.string());
+           o.rig.empty() ? fmt::format("{} (not given: {})", rig_path.string(), rig_source) : rig_path.string());
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "yaml_file.hpp"
+
 namespace ergbd::pattern {
 namespace {
 
@@ -507,14 +509,7 @@ PatternKind parse_kind(const std::string& v, const std::string& where) {
 
 SequenceSpec load_sequence_file(const std::filesystem::path& path) {
     const std::string file = path.string();
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(file);
-    } catch (const YAML::BadFile&) {
-        throw SequenceError(fmt::format("{}: cannot read the file (does it exist?)", file));
-    } catch (const YAML::Exception& e) {
-        throw SequenceError(fmt::format("{}: line {}: {}", file, e.mark.line + 1, e.msg));
-    }
+    const YAML::Node root = detail::load_yaml(path, "sequence file");
     if (!root.IsMap()) throw SequenceError(fmt::format("{}: expected a map of keys such as 'mode: 3'", file));
     SequenceSpec spec;
     spec.name = path.stem().string();

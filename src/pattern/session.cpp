@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "yaml_file.hpp"
+
 #include "ergbd/io/text_file.hpp"
 
 namespace ergbd::pattern {
@@ -55,14 +57,7 @@ void write_session(const std::filesystem::path& path, const Session& session) {
 
 Session load_session(const std::filesystem::path& path) {
     const std::string file = path.string();
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(file);
-    } catch (const YAML::BadFile&) {
-        throw SequenceError(fmt::format("{}: cannot read the session file", file));
-    } catch (const YAML::Exception& e) {
-        throw SequenceError(fmt::format("{}: line {}: {}", file, e.mark.line + 1, e.msg));
-    }
+    const YAML::Node root = detail::load_yaml(path, "session file");
     Session s;
     s.folder = path.parent_path();
     try {

@@ -40,13 +40,15 @@ std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& r
     return out;
 }
 
-std::filesystem::path default_rig(const std::filesystem::path& recording) {
+std::filesystem::path default_rig(const std::filesystem::path& recording, std::string* source) {
     const auto session = recording.parent_path() / pattern::kSessionFile;
     if (std::filesystem::exists(session)) {
         const auto rig = pattern::session_rig(pattern::load_session(session));
+        if (source) *source = "the session file's";
         if (!rig.empty()) return rig;
     }
     const auto beside = recording.parent_path() / "rig.yaml";
+    if (source) *source = "the rig.yaml beside the recording";
     return std::filesystem::exists(beside) ? beside : std::filesystem::path();
 }
 

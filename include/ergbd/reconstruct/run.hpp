@@ -68,7 +68,7 @@ std::vector<std::string> project_sequence_names();
 std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& recording, std::string* source);
 
 /// The rig to use when the user names none: the session file's beside the recording, else rig.yaml beside it;
-/// empty if neither.
-std::filesystem::path default_rig(const std::filesystem::path& recording);
+/// empty if neither. `source`, if given, says which.
+std::filesystem::path default_rig(const std::filesystem::path& recording, std::string* source = nullptr);
 
 }  // namespace ergbd::reconstruct
