@@ -16,7 +16,7 @@ inline YAML::Node load_yaml(const std::filesystem::path& path, std::string_view 
     try {
         return YAML::LoadFile(path.string());
     } catch (const YAML::BadFile&) {
-        throw SequenceError(fmt::format("{}: cannot read the {} (does it exist?)", path.string(), what));
+        throw SequenceError(fmt::format("{}: cannot read the file ({}: does it exist?)", path.string(), what));
     } catch (const YAML::Exception& e) {
         throw SequenceError(fmt::format("{}: line {}: {}", path.string(), e.mark.line + 1, e.msg));
     }
