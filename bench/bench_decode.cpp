@@ -1,6 +1,7 @@
 // Decoding speed: EVT 2.0 and EVT 3.0, from memory and from a file, on a generated recording of 10 million events
 // and on the real recordings. Events per second is the figure. Two baselines run beside: a memcpy of the same bytes
-// (decoding can never beat reading its input once) and, for EVT 3.0, the textbook switch-per-word decoder.
+// (decoding can never beat reading its input once) and, for EVT 3.0, the textbook switch-per-word decoder. And the
+// conversion to CSV, on one thread and with the decoding on a second.
 //
 //     make bench     (or build/bench/ergbd_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only)
 
@@ -12,6 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include "ergbd/io/random_events.hpp"
+#include "ergbd/io/read_ahead.hpp"
 #include "ergbd/io/reader.hpp"
 #include "ergbd/io/writer.hpp"
 
@@ -87,6 +89,19 @@ void decode_file(benchmark::State& state, const Input* in) {
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * in->events));
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * in->bytes.size()));
+}
+
+// `ergbd convert FILE /dev/null --format csv`: decoding and formatting on one thread, then with the decoding on a
+// thread of its own (read_ahead), as the command runs it.
+void convert_to_csv(benchmark::State& state, const Input* in, bool ahead) {
+    EventBatch batch;
+    for (auto _ : state) {
+        auto reader = ahead ? read_ahead(open_reader(in->path)) : open_reader(in->path);
+        auto writer = open_writer("/dev/null", EventFormat::Csv, {.geometry = reader->info().geometry});
+        while (reader->read(batch)) writer->write(batch);
+        writer->close();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * in->events));
 }
 
 // The baseline: copying the encoded bytes once, in the same chunks a reader takes.
@@ -180,6 +195,12 @@ int main(int argc, char** argv) {
             ->Unit(benchmark::kMillisecond);
         benchmark::RegisterBenchmark(("decode_file/" + in.name).c_str(), decode_file, &in)
             ->Unit(benchmark::kMillisecond);
+        if (in.name.starts_with("generated")) {
+            benchmark::RegisterBenchmark(("convert_csv_one_thread/" + in.name).c_str(), convert_to_csv, &in, false)
+                ->Unit(benchmark::kMillisecond);
+            benchmark::RegisterBenchmark(("convert_csv_read_ahead/" + in.name).c_str(), convert_to_csv, &in, true)
+                ->Unit(benchmark::kMillisecond);
+        }
     }
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

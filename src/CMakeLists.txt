@@ -43,7 +43,8 @@ add_library(ergbd_version INTERFACE)
 target_include_directories(ergbd_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
 # Bottom: events and files; pictures; colour spaces and the colour response.
-ergbd_stage(io PUBLIC fmt::fmt ergbd_version)
+find_package(Threads REQUIRED)
+ergbd_stage(io PUBLIC fmt::fmt ergbd_version PRIVATE Threads::Threads)
 ergbd_stage(image STAGES io PUBLIC opencv_core PRIVATE opencv_imgproc opencv_imgcodecs)
 ergbd_stage(colour PUBLIC opencv_core Eigen3::Eigen)
 # What the rig is: the projector's sequences, and the camera, the projector and the pose between them.

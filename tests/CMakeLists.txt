@@ -18,6 +18,7 @@ add_executable(ergbd_tests
   io/test_bad_input.cpp
   io/test_evt2.cpp
   io/test_evt3.cpp
+  io/test_read_ahead.cpp
   io/test_real_recordings.cpp
   io/test_recording_stats.cpp
   io/test_round_trip.cpp
@@ -38,8 +39,15 @@ target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest
 target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(ergbd_tests PRIVATE ${ERGBD_WARNINGS})
 target_compile_definitions(ergbd_tests PRIVATE ERGBD_REAL_DATA_DIR="${ERGBD_SHARED_DIR}/data/real"
-                                               ERGBD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(ergbd_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+                                               ERGBD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               ERGBD_CALIBRATED_RIG="${CMAKE_CURRENT_BINARY_DIR}/calibrated_rig/calibrated.yaml")
+
+# The rig a user would have: calibrated by `ergbd calibrate` on a simulated calibration set, once for every test that
+# reconstructs as a real rig would (test_support.hpp's calibrated_rig()).
+add_test(NAME calibrated_rig COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_calibrated_rig.sh $<TARGET_FILE:ergbd>
+                                     ${CMAKE_CURRENT_BINARY_DIR}/calibrated_rig)
+set_tests_properties(calibrated_rig PROPERTIES TIMEOUT 120 FIXTURES_SETUP calibrated_rig)
+gtest_discover_tests(ergbd_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED calibrated_rig)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:ergbd> ${ERGBD_SHARED_DIR}/data/real)
 set_tests_properties(cli PROPERTIES TIMEOUT 120)

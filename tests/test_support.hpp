@@ -5,10 +5,15 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "ergbd/pattern/sequence.hpp"
+#include "ergbd/reconstruct/run.hpp"
+#include "ergbd/rig/rig.hpp"
 
 namespace ergbd::test {
 
@@ -33,6 +38,31 @@ inline std::vector<std::uint8_t> bytes_of(const std::string& text) {
 template <class Word>
 void append(std::vector<std::uint8_t>& bytes, Word w) {
     for (std::size_t i = 0; i < sizeof w; ++i) bytes.push_back(static_cast<std::uint8_t>(w >> (8 * i)));
+}
+
+/// What a real rig gives in place of the simulator's true rig: one calibrated by `ergbd calibrate` on a simulated
+/// calibration set, made once by the ctest fixture `calibrated_rig` (tests/make_calibrated_rig.sh).
+inline const rig::Rig& calibrated_rig() {
+    static const rig::Rig rig = [] {
+        const std::filesystem::path path = ERGBD_CALIBRATED_RIG;
+        if (!std::filesystem::exists(path)) {
+            throw std::runtime_error(path.string() + " is missing: `ctest -R calibrated_rig` makes it");
+        }
+        return rig::load_rig(path);
+    }();
+    return rig;
+}
+
+/// What the projector may hold when nobody says: every sequence the project names, told apart by their triggers.
+inline const std::vector<pattern::Sequence>& every_sequence() {
+    static const std::vector<pattern::Sequence> all = [] {
+        std::vector<pattern::Sequence> out;
+        for (const auto& name : reconstruct::project_sequence_names()) {
+            out.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
+        }
+        return out;
+    }();
+    return all;
 }
 
 /// A fresh directory per test, removed afterwards.

@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "ergbd/io/errors.hpp"
+#include "ergbd/io/read_ahead.hpp"
 #include "ergbd/io/reader.hpp"
 #include "ergbd/io/writer.hpp"
 #include "input_options.hpp"
@@ -63,7 +64,8 @@ void check_not_overwriting(const RecordingInfo& input, const std::filesystem::pa
 }
 
 void run_convert(const ConvertOptions& o) {
-    auto reader = open_reader(o.input, o.input_options.reader_options());
+    // Decoding on one core, converting and writing on the other.
+    auto reader = read_ahead(open_reader(o.input, o.input_options.reader_options()));
     const RecordingInfo& info = reader->info();
     const EventFormat format = output_format(o, info.format);
     check_not_overwriting(info, o.output, format);

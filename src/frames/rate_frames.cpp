@@ -10,8 +10,9 @@ namespace ergbd::frames {
 
 struct RateFrames::State {
     static constexpr timestamp_us kBurstGapUs = 1000;
-    int width = 0, height = 0, depth_patterns = 0;
-    Support support;
+    int width = 0, height = 0;
+    std::vector<pattern::Sequence> sequences;
+    std::size_t running = 0;  // the sequence of the latest scan
     timestamp_us period_us = 0, window_us = 0;
     timestamp_us next = 0;
     bool started = false;
@@ -26,20 +27,26 @@ struct RateFrames::State {
     FrameStats stats;
 };
 
-RateFrames::RateFrames(int width, int height, const pattern::Sequence& sequence, double rate_hz, timestamp_us window_us)
+namespace {
+int depth_patterns(const pattern::Sequence& sequence) {
+    return static_cast<int>(sequence.lines.empty() ? sequence.dots.size() : sequence.lines.size());
+}
+}  // namespace
+
+RateFrames::RateFrames(int width, int height, std::vector<pattern::Sequence> sequences, double rate_hz,
+                       timestamp_us window_us)
     : s_(std::make_unique<State>()) {
     State& s = *s_;
-    const bool lines = !sequence.lines.empty();
     s.width = width;
     s.height = height;
-    s.depth_patterns = static_cast<int>(lines ? sequence.lines.size() : sequence.dots.size());
-    s.support = lines ? kLineSupport : kDotSupport;
+    s.sequences = std::move(sequences);
+    if (s.sequences.empty()) throw std::invalid_argument("fixed-rate frames: expected at least one sequence");
     s.period_us = rate_hz > 0 ? static_cast<timestamp_us>(std::llround(1e6 / rate_hz)) : 0;
     s.window_us = window_us;
     if (!(rate_hz > 0 && rate_hz <= 1e6) || s.period_us < 1) {
         throw std::invalid_argument("frame rate: expected more than 0 and at most 1,000,000 Hz");
     }
-    if (window_us <= 0) throw std::invalid_argument("frame window: expected more than 0 us");
+    if (window_us < 0) throw std::invalid_argument("frame window: expected 0 (one scan) or more us");
     s.when.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height),
                   std::numeric_limits<timestamp_us>::min());
     s.depth = cv::Mat1f(height, width, 0.0f);
@@ -77,6 +84,7 @@ void RateFrames::add(std::span<const tag::TaggedEvent> events, const cv::Mat& co
             s.scan = e.scan;
             if (s.first_scan < 0) s.first_scan = e.scan;
         }
+        if (e.sequence >= 0) s.running = static_cast<std::size_t>(e.sequence);
         if (e.outcome != tag::Outcome::Depth) continue;
         const std::size_t i = static_cast<std::size_t>(e.y) * static_cast<std::size_t>(s.width) + e.x;
         // A pixel's burst of events keeps its first: the later ones (refractory-spaced, jittered) are the ones that
@@ -86,15 +94,17 @@ void RateFrames::add(std::span<const tag::TaggedEvent> events, const cv::Mat& co
         if (same_burst) continue;
         s.depth(e.y, e.x) = e.Z;
         s.points(e.y, e.x) = {e.X, e.Y, e.Z};
+        const int patterns = depth_patterns(s.sequences[s.running]);
         s.temporal(e.y, e.x) =
-            s.depth_patterns > 1 ? static_cast<float>(e.depth_index) / static_cast<float>(s.depth_patterns - 1) : 0.0f;
+            patterns > 1 ? static_cast<float>(e.depth_index) / static_cast<float>(patterns - 1) : 0.0f;
     }
 }
 
 void RateFrames::emit(timestamp_us at, const cv::Mat& colour) {
     State& s = *s_;
+    const pattern::Sequence& running = s.sequences[s.running];
     Frame f;
-    f.start = at - s.window_us;
+    f.start = at - (s.window_us > 0 ? s.window_us : running.duration_us);
     f.end = at;
     f.first_scan = s.first_scan;
     f.last_scan = s.scan;
@@ -112,7 +122,7 @@ void RateFrames::emit(timestamp_us at, const cv::Mat& colour) {
             if (s.depth(y, x) > 0) add(i);
         }
     });
-    f.isolated = filter_depth(f, s.support, s.with_depth, s.filter);
+    f.isolated = filter_depth(f, running.lines.empty() ? kDotSupport : kLineSupport, s.with_depth, s.filter);
     f.colour = colour.clone();
     s.first_scan = s.scan;
     ++s.stats.frames;

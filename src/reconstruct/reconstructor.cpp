@@ -34,10 +34,8 @@ Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence>
       tagger_(tables_, tagger_options(options)),
       accumulator_(tables_, scan_options(options)) {
     if (options_.rate_hz > 0) {
-        const pattern::Sequence& seq = tables_->sequences().front();
-        const timestamp_us window = options_.rate_window_us > 0 ? options_.rate_window_us : seq.duration_us;
-        rate_ =
-            std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, seq, options_.rate_hz, window);
+        rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, tables_->sequences(),
+                                                     options_.rate_hz, options_.rate_window_us);
     }
     if (options_.latency_us) {
         latency_known_ = true;
@@ -83,7 +81,7 @@ void Reconstructor::pass_unclaimed() {
     // Patterns still to come start at resolved_until() or later, and no latency makes an event earlier than a
     // pattern's start less half a period its event: those are tagged now (with no slot: no pattern known).
     const timestamp_us before =
-        sequencer_.resolved_until() - tag::depth_period_us(tables_->sequences().front()) / 2 - 1;
+        sequencer_.resolved_until() - tag::shortest_depth_period_us(tables_->sequences()) / 2 - 1;
     std::size_t end = head_;
     while (end < pending_.size() && pending_[end].t < before) ++end;
     if (!options_.keep_tagged) tagged_.clear();

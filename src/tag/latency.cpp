@@ -20,6 +20,12 @@ int depth_period_us(const pattern::Sequence& seq) {
     return seq.patterns.front().period_us;
 }
 
+int shortest_depth_period_us(const std::vector<pattern::Sequence>& sequences) {
+    int shortest = std::numeric_limits<int>::max();
+    for (const auto& seq : sequences) shortest = std::min(shortest, depth_period_us(seq));
+    return shortest;
+}
+
 namespace {
 
 bool is_depth_kind(PatternKind k) {

@@ -40,7 +40,7 @@ Tagger::Tagger(std::shared_ptr<depth::Lookups> tables, TaggerOptions options)
 
 void Tagger::set_latency(double latency_us) {
     options_.latency_us = latency_us;
-    offset_ = static_cast<timestamp_us>(std::lround(latency_us - depth_period_us(tables_->sequences().front()) / 2.0));
+    offset_ = static_cast<timestamp_us>(std::lround(latency_us - shortest_depth_period_us(tables_->sequences()) / 2.0));
 }
 
 void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out) {

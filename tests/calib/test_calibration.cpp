@@ -14,7 +14,6 @@
 #include "ergbd/eval/depth_metrics.hpp"
 #include "ergbd/io/writer.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
-#include "ergbd/reconstruct/run.hpp"
 #include "ergbd/sim/calibration.hpp"
 #include "test_support.hpp"
 
@@ -151,60 +150,6 @@ TEST_F(CalibrationSet, DepthWithTheCalibratedRigIsWithinTwentyPercentOfTheTrueRi
     const double calibrated_rmse = rmse_with(c.rig);
     EXPECT_GT(true_rmse, 0);
     EXPECT_LE(calibrated_rmse, 1.2 * true_rmse) << calibrated_rmse << " mm against " << true_rmse << " mm";
-}
-
-TEST_F(CalibrationSet, ARecordingAloneWithTheCalibratedRigMeetsTheDepthFloorsAtAnyLatency) {
-    // What a real rig gives: the recording (its events and triggers), the sequences the projector holds (every one
-    // the project names: the triggers must say which) and the calibrated rig; no prior on the latency. On the
-    // default sensor (its bus saturated by each colour flash) and the ideal one (no jitter or refractory period,
-    // OFF events), for latencies far from a Gen3's 200 us: the latency found where the events arrive (the ideal
-    // sensor at once, the default ~35 us later: the photoreceptor and the refractory period's later events), and
-    // the second scan within the depth floors (RMSE 1% of the depth, fill rate 85%, completeness 95%).
-    const Calibration c = calibrate(*views_, rig::CalibrationTarget{});
-    std::vector<pattern::Sequence> every;
-    for (const auto& name : reconstruct::project_sequence_names()) {
-        every.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
-    }
-    const pattern::Sequence seq = pattern::make_sequence(pattern::parse_sequence_name("M3L23"));
-    struct Case {
-        const char* preset;
-        double latency, lag_min, lag_max;
-    };
-    for (const Case k : {Case{"default", 0, 20, 60}, Case{"default", 100, 20, 60}, Case{"default", 400, 20, 60},
-                         Case{"default", 700, 20, 60}, Case{"default", 1000, 20, 60}, Case{"ideal", 0, -0.5, 0.5},
-                         Case{"ideal", 100, -0.5, 0.5}, Case{"ideal", 400, -0.5, 0.5}, Case{"ideal", 700, -0.5, 0.5}}) {
-        SCOPED_TRACE(std::string(k.preset) + " sensor, latency " + std::to_string(k.latency) + " us");
-        sim::SimulationOptions o;
-        o.duration_s = 0.02;
-        o.sensor = sim::SensorModel::preset(k.preset);
-        o.sensor.latency_us = k.latency;
-        sim::Simulator s(sim::builtin_scene("plane", 700), rig::default_rig(), seq, o);
-        reconstruct::Reconstructor rec(c.rig, every);
-        EventBatch b;
-        while (s.next(b)) rec.push(b);
-        rec.finish();
-        const auto& per = rec.sequencer().scans_per_candidate();
-        const auto m3l23 = static_cast<std::size_t>(
-            std::find_if(every.begin(), every.end(), [](const auto& q) { return q.name == "M3L23"; }) - every.begin());
-        EXPECT_EQ(per[m3l23], rec.sequencer().counts().scans);  // every scan found to be M3L23
-        ASSERT_TRUE(rec.latency().estimated);
-        EXPECT_GE(rec.latency().latency_us, k.latency + k.lag_min);
-        EXPECT_LE(rec.latency().latency_us, k.latency + k.lag_max);
-        eval::GroundTruth gt;
-        gt.depth = s.ground_truth().depth.clone();
-        gt.lit = s.ground_truth().depth_pattern > 0;
-        gt.visible = s.ground_truth().visible;
-        bool found = false;
-        for (const frames::Frame& f : rec.take_frames()) {
-            if (f.last_scan != 1) continue;
-            found = true;
-            const auto m = eval::compare_depth(gt, f.depth);
-            EXPECT_LE(m.rmse_mm, 0.01 * m.mean_gt_mm);
-            EXPECT_GE(m.fill_rate, 0.85);
-            EXPECT_GE(m.completeness, 0.95);
-        }
-        EXPECT_TRUE(found) << "no second scan";
-    }
 }
 
 TEST_F(CalibrationSet, BadViewsAreSetAsideOrRefusedWithTheReason) {

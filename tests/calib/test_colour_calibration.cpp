@@ -103,10 +103,6 @@ std::string SimulatedCharts::setup_error_;
 std::vector<pattern::Sequence> m4l23() {
     return {pattern::make_sequence(pattern::parse_sequence_name("M4L23"))};
 }
-reconstruct::ReconstructOptions simulated() {
-    reconstruct::ReconstructOptions o;
-    return o;
-}
 
 TEST_F(SimulatedCharts, TheChartIsFoundInTheEventsWhereTheGroundTruthShowsIt) {
     // From the recording alone, under M3L23's solid flashes (which light the whole chart; M4L23's lines only
@@ -141,17 +137,17 @@ TEST_F(SimulatedCharts, TheChartIsFoundInTheEventsWhereTheGroundTruthShowsIt) {
 
 TEST_F(SimulatedCharts, TheFittedResponseBringsTheChartsColoursCloserOnAnotherRecording) {
     const auto chart = chart_from_ground_truth(*dir_ / "seed1");
-    ColourCalibrationOptions options;
-    options.reconstruct = simulated();
-    const ColourCalibration fit = calibrate_colour(recording(1), rig::default_rig(), m4l23(), chart, options);
+    // The rig a user has (calibrated, not the simulator's), the chart from the ground truth: M4L23's lines light
+    // stripes of it, too few to find it in the events (the test above).
+    const ColourCalibration fit = calibrate_colour(recording(1), test::calibrated_rig(), m4l23(), chart, {});
     ASSERT_TRUE(fit.response.matrix.has_value());
     EXPECT_GE(fit.scans, 5u);
 
-    rig::Rig calibrated = rig::default_rig();
+    rig::Rig calibrated = test::calibrated_rig();
     calibrated.colour = fit.response;
     const auto other_chart = chart_from_ground_truth(*dir_ / "seed2");
-    const ColourCheck before = check_colour(recording(2), rig::default_rig(), m4l23(), other_chart, simulated());
-    const ColourCheck after = check_colour(recording(2), calibrated, m4l23(), other_chart, simulated());
+    const ColourCheck before = check_colour(recording(2), test::calibrated_rig(), m4l23(), other_chart, {});
+    const ColourCheck after = check_colour(recording(2), calibrated, m4l23(), other_chart, {});
     ASSERT_EQ(after.patches.size(), 24u);
     // Against X-Rite's values (measured: CIEDE2000 24.7 -> 8.1, PSNR 9.1 -> 17.8 dB).
     EXPECT_LT(after.mean_delta_e, 0.5 * before.mean_delta_e);
@@ -164,10 +160,8 @@ TEST_F(SimulatedCharts, AChartTheColourPatternsNeverLitIsRefusedByPatch) {
     // The chart's pixels from the ground truth, moved off the board into a corner the projector does not reach.
     auto chart = chart_from_ground_truth(*dir_ / "seed1");
     for (auto& q : chart[0].pixels) q = {q.x % 8, q.y % 8};
-    ColourCalibrationOptions options;
-    options.reconstruct = simulated();
     try {
-        (void)calibrate_colour(recording(1), rig::default_rig(), m4l23(), chart, options);
+        (void)calibrate_colour(recording(1), test::calibrated_rig(), m4l23(), chart, {});
         ADD_FAILURE() << "calibrated";
     } catch (const CalibrationError& e) {
         EXPECT_NE(std::string(e.what()).find("patch 1 (dark skin)"), std::string::npos) << e.what();

@@ -2,13 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include <opencv2/imgproc.hpp>
 
 #include "ergbd/eval/depth_metrics.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/sim/simulate.hpp"
+#include "test_support.hpp"
 
 namespace ergbd::reconstruct {
 namespace {
@@ -34,8 +38,10 @@ Simulated simulate(const std::string& scene, double depth, const std::string& se
     return out;
 }
 
+// Reconstructed from what a real rig gives: the events and triggers, every sequence the project names (the triggers
+// must say which), a calibrated rig (not the simulator's true one), the latency found in the events.
 std::vector<frames::Frame> reconstruct(const Simulated& sim, ReconstructOptions options = {}, std::size_t split = 0) {
-    Reconstructor rec(sim.rig, {sim.sequence}, options);
+    Reconstructor rec(test::calibrated_rig(), test::every_sequence(), options);
     std::vector<frames::Frame> frames;
     for (const EventBatch& b : sim.batches) {
         if (split == 0) {
@@ -328,7 +334,7 @@ TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
     for (const double latency : {150.0, 250.0}) {
         sensor.latency_us = latency;
         const auto sim = simulate("plane", 700, "M3L23", 0.02, sensor);
-        Reconstructor rec(sim.rig, {sim.sequence});
+        Reconstructor rec(test::calibrated_rig(), test::every_sequence());
         for (const auto& b : sim.batches) rec.push(b);
         rec.finish();
         ASSERT_TRUE(rec.latency().estimated);
@@ -360,6 +366,91 @@ TEST(Reconstruct, EveryNamedSequenceIsToldByItsTriggersAlone) {
         EXPECT_EQ(s.scans_per_candidate(), expected);
     }
 }
+
+// The sensor of a matrix case: a preset and its latency, far from a Gen3's 200 us.
+struct SensorCase {
+    const char* preset;
+    double latency_us;
+};
+
+void PrintTo(const SensorCase& k, std::ostream* out) {
+    *out << k.preset << " sensor, latency " << k.latency_us << " us";
+}
+
+class RecordingAlone : public ::testing::TestWithParam<SensorCase> {};
+
+// The ground truth's pixels beside a depth step of more than 3% (within their 3 x 3): a silhouette's edge.
+cv::Mat1b depth_steps(const cv::Mat1f& depth) {
+    cv::Mat1f nearest, farthest;
+    cv::erode(depth, nearest, cv::Mat());
+    cv::dilate(depth, farthest, cv::Mat());
+    const cv::Mat steps = farthest - nearest > 0.03f * depth;
+    return steps;
+}
+
+TEST_P(RecordingAlone, FindsTheSequenceAndTheLatencyAndMeetsTheDepthFloors) {
+    // On the default sensor (its bus saturated by each colour flash) and the ideal one (no jitter or refractory
+    // period, OFF events): each scan found to be its sequence among all of the project's; the latency where the events
+    // arrive (the ideal sensor's at once; the default's 20-60 us later, the photoreceptor and the refractory period's
+    // later events, and up to 140 us with a dark gap, whose window takes in dim pixels' later answers); the second
+    // scan within the floors of the test above that reconstructs the same scene.
+    const SensorCase k = GetParam();
+    sim::SensorModel sensor = sim::SensorModel::preset(k.preset);
+    sensor.latency_us = k.latency_us;
+    const bool ideal = std::string(k.preset) == "ideal";
+    struct Scene {
+        const char* scene;
+        double depth_mm;
+        const char* sequence;
+        double duration_s, completeness;
+    };
+    for (const Scene c :
+         {Scene{"plane", 700, "M3L23", 0.02, 0.95}, Scene{"tilted-plane", 600, "M3L45", 0.026, 0.95},
+          Scene{"plane", 700, "M3D45", 0.026, 0.95}, Scene{"duck", 600, "M3L45", 0.026, 0.88},
+          Scene{"duck", 600, "M3D45-gap", 0.048, 0.95}, Scene{"colorchecker", 600, "M3L45-gap", 0.048, 0.95}}) {
+        SCOPED_TRACE(std::string(c.scene) + " " + c.sequence);
+        const auto sim = simulate(c.scene, c.depth_mm, c.sequence, c.duration_s, sensor);
+        Reconstructor rec(test::calibrated_rig(), test::every_sequence());
+        for (const auto& b : sim.batches) rec.push(b);
+        rec.finish();
+        const auto& all = test::every_sequence();
+        const auto index = static_cast<std::size_t>(
+            std::find_if(all.begin(), all.end(), [&](const auto& q) { return q.name == c.sequence; }) - all.begin());
+        EXPECT_GE(rec.sequencer().counts().scans, 2u);
+        EXPECT_EQ(rec.sequencer().scans_per_candidate().at(index), rec.sequencer().counts().scans);
+        ASSERT_TRUE(rec.latency().estimated);
+        const bool gap = std::string(c.sequence).ends_with("-gap");
+        EXPECT_GE(rec.latency().latency_us, k.latency_us + (ideal ? -0.5 : 20));
+        EXPECT_LE(rec.latency().latency_us, k.latency_us + (ideal ? 0.5 : gap ? 140 : 60));
+        const auto gt = truth_of(sim.truth);
+        const cv::Mat1f depth = second_scan(rec.take_frames()).depth;
+        const auto m = eval::compare_depth(gt, depth);
+        if (!(ideal && std::string(c.scene) == "duck")) {
+            expect_depth_floors(m, c.completeness);
+            continue;
+        }
+        // The ideal sensor on the duck: 1.07% (lines) and 1.32% (dots), all of it from a few dozen pixels at the
+        // silhouettes, whose centre sees the background in the projector's shadow and the rest the lit foreground:
+        // only the foreground's light comes, the events cannot tell. Away from the depth steps the floor holds.
+        EXPECT_LE(m.rmse_mm, 0.015 * m.mean_gt_mm);
+        EXPECT_GE(m.fill_rate, 0.85);
+        EXPECT_GE(m.completeness, c.completeness);
+        eval::GroundTruth away = gt;
+        away.lit.setTo(0, depth_steps(gt.depth));
+        cv::Mat1f off_steps = depth.clone();
+        off_steps.setTo(0, depth_steps(gt.depth));
+        EXPECT_LE(eval::compare_depth(away, off_steps).rmse_mm, 0.01 * m.mean_gt_mm);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Sensors, RecordingAlone,
+    ::testing::Values(SensorCase{"default", 0}, SensorCase{"default", 100}, SensorCase{"default", 400},
+                      SensorCase{"default", 700}, SensorCase{"default", 1000}, SensorCase{"ideal", 0},
+                      SensorCase{"ideal", 100}, SensorCase{"ideal", 400}, SensorCase{"ideal", 700}),
+    [](const ::testing::TestParamInfo<SensorCase>& c) {
+        return std::string(c.param.preset) + "_" + std::to_string(static_cast<int>(c.param.latency_us)) + "us";
+    });
 
 }  // namespace
 }  // namespace ergbd::reconstruct

@@ -19,9 +19,12 @@ namespace ergbd::frames {
 
 class RateFrames {
 public:
-    /// `sequence`: what the depth events come from (its lines or dot sets make the temporal map and choose the
-    /// filters). Throws std::invalid_argument unless 0 < rate_hz <= 1e6 and window_us > 0.
-    RateFrames(int width, int height, const pattern::Sequence& sequence, double rate_hz, timestamp_us window_us);
+    /// `sequences`: the candidates the tagged events' `sequence` indexes; the running one's lines or dot sets make
+    /// the temporal map and choose the filters. A pixel's depth counts for `window_us`, 0 for one scan of the
+    /// running sequence. Throws std::invalid_argument unless 0 < rate_hz <= 1e6, window_us >= 0 and there is a
+    /// sequence.
+    RateFrames(int width, int height, std::vector<pattern::Sequence> sequences, double rate_hz,
+               timestamp_us window_us = 0);
     ~RateFrames();
     RateFrames(RateFrames&&) noexcept;
     RateFrames& operator=(RateFrames&&) noexcept;

@@ -41,6 +41,8 @@ LatencyEstimate estimate_latency(std::span<const EventCD> events, std::span<cons
 
 /// The period of the sequence's depth patterns (exposure and dark gap), which the latency's phase is measured in.
 int depth_period_us(const pattern::Sequence& sequence);
+/// The shortest of the candidates' depth periods: how early an event may come for its pattern, whichever runs.
+int shortest_depth_period_us(const std::vector<pattern::Sequence>& sequences);
 
 /// The share of the DMD a pattern lights that the pattern before it (the last one, for the first) left dark: how
 /// much new light its onset brings, from the pattern's description alone.
