@@ -293,17 +293,23 @@ struct Simulator::Impl {
     [[nodiscard]] unsigned short depth_pattern_of(const float* light) const {
         const SensorModel& m = options.sensor;
         const double d = m.dark_irradiance;
-        const auto level = [&](int state) { return std::log(static_cast<double>(light[state]) + d); };
-        double filtered = level(dark), reference = filtered, best = 0;
+        // Each interval's target and its decay over the interval, the same in both passes.
+        thread_local std::vector<std::pair<double, double>> relax;
+        relax.resize(timeline.size());
+        for (std::size_t k = 0; k < timeline.size(); ++k) {
+            const int state = timeline[k].state;
+            const timestamp_us next = k + 1 < timeline.size() ? timeline[k + 1].offset : seq.duration_us;
+            const double duration = static_cast<double>(next - timeline[k].offset);
+            const double tau = m.tau_us * (1.0 + d) / (static_cast<double>(light[state]) + d);
+            relax[k] = {std::log(static_cast<double>(light[state]) + d), tau > 0 ? std::exp(-duration / tau) : 0.0};
+        }
+        double filtered = std::log(static_cast<double>(light[dark]) + d), reference = filtered, best = 0;
         unsigned short index = 0;
         for (int pass = 0; pass < 2; ++pass) {
             for (std::size_t k = 0; k < timeline.size(); ++k) {
                 const int state = timeline[k].state;
-                const timestamp_us next = k + 1 < timeline.size() ? timeline[k + 1].offset : seq.duration_us;
-                const double duration = static_cast<double>(next - timeline[k].offset);
-                const double target = level(state);
-                const double tau = m.tau_us * (1.0 + d) / (static_cast<double>(light[state]) + d);
-                const double after = tau > 0 ? target + (filtered - target) * std::exp(-duration / tau) : target;
+                const auto [target, decay] = relax[k];
+                const double after = target + (filtered - target) * decay;
                 if (after > reference + m.threshold_on) {
                     const auto& pat = seq.patterns[static_cast<std::size_t>(std::min(state, dark - 1))];
                     if (pass == 1 && state != dark && pat.role == pattern::Role::Depth && light[state] > best) {

@@ -239,7 +239,8 @@ void PatternLights::set_state(int s, const cv::Mat1b& native, pattern::Led led) 
     const unsigned char* mirrors = native.ptr<unsigned char>(0);
     const std::uint64_t bit = std::uint64_t{1} << (s % 64);
     const auto word = static_cast<std::size_t>(s / 64);
-    for (std::size_t m = 0; m < native.total(); ++m) {
+    const std::size_t mirror_count = native.total();
+    for (std::size_t m = 0; m < mirror_count; ++m) {
         if (mirrors[m] != 0) on_[m * words_ + word] |= bit;
     }
 }
