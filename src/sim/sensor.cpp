@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <opencv2/core/utility.hpp>
 
 namespace ergbd::sim {
 
@@ -297,7 +298,8 @@ void PixelArray::add_noise(double t1, std::vector<PendingEvent>& out) {
     }
 }
 
-void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out) {
+void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out,
+                       std::uint64_t& generated) const {
     if (!(until > px.t)) return;
     // A quiet pixel (not blind, its light within a threshold of its reference) fires nothing until the light
     // changes: its state (t, deviation) stays as it is, valid for any later time.
@@ -308,7 +310,7 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
         // discarded would); only ON events are sent.
         if (up || model_.off_events) {
             out.push_back(PendingEvent::make(arrival(t_fire, pixel, px.fired++), pixel, up));
-            ++generated_;
+            ++generated;
         }
         px.t = t_fire;
         if (refractory > 0) {
@@ -388,7 +390,7 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
         // discarded would); only ON events are sent.
         if (up || model_.off_events) {
             out.push_back(PendingEvent::make(arrival(t_fire, pixel, px.fired++), pixel, up));
-            ++generated_;
+            ++generated;
         }
         deviation = crossing - target;
         t = t_fire;
@@ -420,17 +422,36 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
     if (!started_) throw std::logic_error("PixelArray::advance before set_schedule");
     if (!(t1 >= now_)) throw std::invalid_argument(fmt::format("advance to {} us: before now, {} us", t1, now_));
     add_noise(t1, out);
-    const auto n = static_cast<std::uint32_t>(pixels_.size());
-    for (std::uint32_t j = 0; j < n; ++j) {
-        Pixel& px = pixels_[j];
-        const std::uint32_t pixel = pixel_of_[j];
-        while (px.step_at < t1) {
-            const double when = px.step_at;
-            relax(px, pixel, when, out);
-            take(px, lights_[first_[j] + px.step], when, true);
-            next_step(j, px);
+    // The slots in a fixed number of stripes, on OpenCV's threads, each stripe's events in a list of its own; the
+    // lists joined in stripe order are the events in slot order, the same whatever the number of threads.
+    const std::size_t n = pixels_.size();
+    const std::size_t stripes = std::min(kStripes, n);
+    stripe_events_.resize(stripes);
+    stripe_generated_.assign(stripes, 0);
+    cv::parallel_for_(cv::Range(0, static_cast<int>(stripes)), [&](const cv::Range& range) {
+        for (int s = range.start; s < range.end; ++s) {
+            const auto stripe = static_cast<std::size_t>(s);
+            std::vector<PendingEvent>& events = stripe_events_[stripe];
+            events.clear();
+            std::uint64_t generated = 0;
+            for (std::size_t j = stripe * n / stripes; j < (stripe + 1) * n / stripes; ++j) {
+                Pixel& px = pixels_[j];
+                const std::uint32_t pixel = pixel_of_[j];
+                const auto slot = static_cast<std::uint32_t>(j);
+                while (px.step_at < t1) {
+                    const double when = px.step_at;
+                    relax(px, pixel, when, events, generated);
+                    take(px, lights_[first_[slot] + px.step], when, true);
+                    next_step(slot, px);
+                }
+                relax(px, pixel, t1, events, generated);
+            }
+            stripe_generated_[stripe] = generated;
         }
-        relax(px, pixel, t1, out);
+    });
+    for (std::size_t s = 0; s < stripes; ++s) {
+        out.insert(out.end(), stripe_events_[s].begin(), stripe_events_[s].end());
+        generated_ += stripe_generated_[s];
     }
     now_ = t1;
 }

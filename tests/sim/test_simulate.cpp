@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include "ergbd/io/reader.hpp"
 #include "ergbd/sim/output.hpp"
@@ -122,6 +123,29 @@ TEST(Simulator, ASceneLitAllAtOnceSaturatesTheBusAndTheDropsAreCounted) {
         full += n == 50;
     }
     EXPECT_GT(full, 1000);
+}
+
+TEST(Simulator, TheSameSeedGivesTheSameEventsWhateverTheNumberOfThreads) {
+    // The pixels are solved in stripes on OpenCV's threads and their events joined in stripe order. Three threads
+    // first (once limited to one, TBB keeps the limit), then one: the same events, in the same order.
+    const int threads = cv::getNumThreads();
+    SimulationOptions options;
+    options.duration_s = 0.03;
+    const auto run = [&](int n) {
+        cv::setNumThreads(n);
+        Simulator sim(builtin_scene("duck"), rig::default_rig(),
+                      pattern::make_sequence(pattern::parse_sequence_name("M3L45")), options);
+        EventBatch events = simulate_all(sim);
+        return std::pair{std::move(events), sim.counts()};
+    };
+    const auto [three, three_counts] = run(3);
+    const auto [one, one_counts] = run(1);
+    cv::setNumThreads(threads);
+    ASSERT_GT(one.cd.size(), 100'000u);
+    ASSERT_EQ(one.cd.size(), three.cd.size());
+    EXPECT_TRUE(std::equal(one.cd.begin(), one.cd.end(), three.cd.begin()));
+    EXPECT_EQ(one_counts.sensor.generated, three_counts.sensor.generated);
+    EXPECT_EQ(one_counts.sensor.dropped, three_counts.sensor.dropped);
 }
 
 using test::read_bytes;

@@ -105,7 +105,8 @@ public:
     void set_schedule(const LightSchedule& schedule, double t0 = 0);
     /// Fires every event due before t1 and appends them to `out` with their arrival times at the readout: each
     /// pixel's in firing order, pixels in a fixed random order (so that no part of the sensor is favoured among
-    /// events arriving in the same microsecond). Advancing in one call or in several gives the same events.
+    /// events arriving in the same microsecond). Advancing in one call or in several gives the same events, on any
+    /// number of threads (the pixels are solved in stripes on OpenCV's).
     void advance(double t1, std::vector<PendingEvent>& out);
 
     [[nodiscard]] double now() const { return now_; }
@@ -158,7 +159,8 @@ private:
     /// Moves px to its following step.
     void next_step(std::uint32_t slot, Pixel& px) const;
     /// Fires the pixel's events under its current light until `until`, and brings its state there.
-    void relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out);
+    void relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out,
+               std::uint64_t& generated) const;
     void add_noise(double t1, std::vector<PendingEvent>& out);
     /// When an event fired at t_fire reaches the readout; the jitter is drawn from (seed, pixel, n), so that how
     /// time is cut into advance() calls changes nothing.
@@ -179,6 +181,11 @@ private:
     std::uint64_t seed_;
     Random noise_rng_;
     const Ziggurat& ziggurat_;
+    // advance()'s stripes of slots (a fixed number: the events' order does not depend on the threads) and what each
+    // fired.
+    static constexpr std::size_t kStripes = 32;
+    std::vector<std::vector<PendingEvent>> stripe_events_;
+    std::vector<std::uint64_t> stripe_generated_;
     double now_ = 0;
     double next_background_ = kNever;  // the next noise event of each merged Poisson process
     double next_hot_ = kNever;
