@@ -5,6 +5,7 @@
 
 #include <embree3/rtcore.h>
 #include <fmt/format.h>
+#include <opencv2/core/utility.hpp>
 
 #include "ergbd/pattern/dmd.hpp"
 
@@ -17,7 +18,7 @@ constexpr double kReferenceDistanceMm = 600;
 class RayScene {
 public:
     explicit RayScene(const Scene& scene) {
-        device_ = rtcNewDevice("threads=1");
+        device_ = rtcNewDevice(nullptr);
         if (device_ == nullptr) throw std::runtime_error("Embree could not start");
         scene_ = rtcNewScene(device_);
         for (const Object& o : scene.objects) {
@@ -154,20 +155,23 @@ CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_
         }
     };
 
-    for (int y = 0; y < view.height; ++y) {
-        for (int x = 0; x < view.width; ++x) {
-            Sample* pixel = &view.samples[(static_cast<std::size_t>(y) * view.width + x) * S * S];
-            for (int sy = 0; sy < S; ++sy) {
-                for (int sx = 0; sx < S; ++sx) {
-                    trace(x - 0.5 + (sx + 0.5) / S, y - 0.5 + (sy + 0.5) / S, pixel[sy * S + sx], nullptr, nullptr,
-                          nullptr, nullptr);
+    // Rows on OpenCV's threads: each pixel's rays write only that pixel (Embree's queries are thread-safe).
+    cv::parallel_for_(cv::Range(0, view.height), [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+            for (int x = 0; x < view.width; ++x) {
+                Sample* pixel = &view.samples[(static_cast<std::size_t>(y) * view.width + x) * S * S];
+                for (int sy = 0; sy < S; ++sy) {
+                    for (int sx = 0; sx < S; ++sx) {
+                        trace(x - 0.5 + (sx + 0.5) / S, y - 0.5 + (sy + 0.5) / S, pixel[sy * S + sx], nullptr,
+                              nullptr, nullptr, nullptr);
+                    }
                 }
+                Sample centre;
+                trace(x, y, centre, &view.depth(y, x), &view.albedo(y, x), &view.projector_x(y, x),
+                      &view.projector_y(y, x));
             }
-            Sample centre;
-            trace(x, y, centre, &view.depth(y, x), &view.albedo(y, x), &view.projector_x(y, x),
-                  &view.projector_y(y, x));
         }
-    }
+    });
     return view;
 }
 
