@@ -128,6 +128,7 @@ PixelArray::Light PixelArray::prepare(double offset, float irradiance) const {
     const double dark = model_.dark_irradiance;
     Light light;
     light.offset = offset;
+    light.irradiance = irradiance;
     light.target = std::log(static_cast<double>(irradiance) + dark);
     const double tau = model_.tau_us * (1.0 + dark) / (static_cast<double>(irradiance) + dark);
     light.tau = static_cast<float>(tau);
@@ -195,6 +196,21 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
                         schedule.origin_us, schedule.period_us));
     }
     if (!started_) now_ = t0;
+    if (!schedule.ambient.empty() &&
+        (schedule.ambient.size() != n || !(schedule.flicker_step_us >= 1) || !schedule.flicker_factor)) {
+        throw std::invalid_argument(fmt::format(
+            "light schedule's flicker: expected {} ambient values, a step of at least 1 us and a factor", n));
+    }
+    ambient_.clear();
+    base_irradiance_.clear();
+    flicker_step_us_ = schedule.flicker_step_us;
+    flicker_factor_ = schedule.flicker_factor;
+    if (!schedule.ambient.empty()) {
+        ambient_.resize(n);
+        base_irradiance_.resize(n);
+        for (std::uint32_t j = 0; j < n; ++j) ambient_[j] = schedule.ambient[pixel_of_[j]];
+        flicker_now_ = flicker_at(now_);
+    }
     origin_ = schedule.origin_us;
     period_ = schedule.period_us;
     base_period_ = period_ > 0 ? static_cast<std::int64_t>(std::floor((now_ - origin_) / period_)) - 1 : 0;
@@ -253,7 +269,11 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
             current = px.step;
             next_step(j, px);
         }
-        const Light& light = lights_[first_[j] + current];
+        Light light = lights_[first_[j] + current];
+        if (!ambient_.empty()) {
+            base_irradiance_[j] = light.irradiance;
+            light = prepare(now_, light.irradiance + static_cast<float>(flicker_now_ - 1) * ambient_[j]);
+        }
         if (!started_) {  // at rest
             px.t = now_;
             px.target = px.level = light.target;
@@ -426,6 +446,14 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
     // lists joined in stripe order are the events in slot order, the same whatever the number of threads.
     const std::size_t n = pixels_.size();
     const std::size_t stripes = std::min(kStripes, n);
+    flicker_steps_.clear();
+    if (!ambient_.empty()) {
+        for (auto k = static_cast<std::int64_t>(std::ceil(now_ / flicker_step_us_));; ++k) {
+            const double c = static_cast<double>(k) * flicker_step_us_;
+            if (!(c < t1)) break;
+            flicker_steps_.emplace_back(c, flicker_at(c));
+        }
+    }
     stripe_events_.resize(stripes);
     stripe_generated_.assign(stripes, 0);
     cv::parallel_for_(cv::Range(0, static_cast<int>(stripes)), [&](const cv::Range& range) {
@@ -438,11 +466,31 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
                 Pixel& px = pixels_[j];
                 const std::uint32_t pixel = pixel_of_[j];
                 const auto slot = static_cast<std::uint32_t>(j);
-                while (px.step_at < t1) {
-                    const double when = px.step_at;
-                    relax(px, pixel, when, events, generated);
-                    take(px, lights_[first_[slot] + px.step], when, true);
-                    next_step(slot, px);
+                if (ambient_.empty()) {
+                    while (px.step_at < t1) {
+                        const double when = px.step_at;
+                        relax(px, pixel, when, events, generated);
+                        take(px, lights_[first_[slot] + px.step], when, true);
+                        next_step(slot, px);
+                    }
+                } else {
+                    // The pixel's steps and the flicker's, in time order; the light after each is the step's plus
+                    // the ambient part scaled by the flicker.
+                    double factor = flicker_now_;
+                    std::size_t q = 0;
+                    while (true) {
+                        const double flicker = q < flicker_steps_.size() ? flicker_steps_[q].first : kNever;
+                        const double when = std::min(px.step_at, flicker);
+                        if (!(when < t1)) break;
+                        relax(px, pixel, when, events, generated);
+                        if (px.step_at <= flicker) {
+                            base_irradiance_[slot] = lights_[first_[slot] + px.step].irradiance;
+                            next_step(slot, px);
+                        }
+                        if (flicker <= when) factor = flicker_steps_[q++].second;
+                        const float ambient = static_cast<float>(factor - 1) * ambient_[slot];
+                        take(px, prepare(when, base_irradiance_[slot] + ambient), when, false);
+                    }
                 }
                 relax(px, pixel, t1, events, generated);
             }
@@ -453,7 +501,14 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
         out.insert(out.end(), stripe_events_[s].begin(), stripe_events_[s].end());
         generated_ += stripe_generated_[s];
     }
+    if (!flicker_steps_.empty()) flicker_now_ = flicker_steps_.back().second;
     now_ = t1;
+}
+
+double PixelArray::flicker_at(double t) const {
+    // The factor of the flicker step holding t, at the step's middle.
+    const double start = std::floor(t / flicker_step_us_) * flicker_step_us_;
+    return flicker_factor_(start + 0.5 * flicker_step_us_);
 }
 
 std::int64_t Readout::service_ps() const {

@@ -115,8 +115,8 @@ struct Simulator::Impl {
         auto native = [&](int state) { return state == dark ? off : pattern::render_native(seq, state); };
         const CameraView view =
             render_view(moving ? scene.at(0) : scene, rig, moving ? o.samples_per_side_dynamic : o.samples_per_side);
-        if (scene.dynamic()) {
-            // Re-lit (flicker) or re-rendered (motion) window by window: keep every state's image and light.
+        if (moving) {
+            // Re-rendered window by window (and re-lit, with flicker): keep every state's image and light.
             for (int state = 0; state <= dark; ++state) natives.push_back(native(state));
             irradiance = all_irradiance(view);
             truth = make_ground_truth(view, irradiance);
@@ -135,8 +135,10 @@ struct Simulator::Impl {
         schedule.start.resize(n);
         schedule.first.resize(n + 1);
         std::vector<float> light(static_cast<std::size_t>(dark) + 1);
+        std::vector<float> ambient(flicker_on() ? n : 0);
         for (std::size_t i = 0; i < n; ++i) {
             lights.pixel(i, light.data());
+            if (flicker_on()) ambient[i] = light[static_cast<std::size_t>(dark)];
             truth.depth_pattern(static_cast<int>(i)) = depth_pattern_of(light.data());
             // A step wherever a pattern switch changes the light; the scan starts where the one before ended.
             schedule.first[i] = static_cast<std::uint32_t>(schedule.steps.size());
@@ -149,6 +151,13 @@ struct Simulator::Impl {
             }
         }
         schedule.first[n] = static_cast<std::uint32_t>(schedule.steps.size());
+        if (flicker_on()) {
+            // Flicker on a still scene: the ambient part of each pixel's light (its light with every mirror off),
+            // scaled in the pixel model itself; the steps stay periodic.
+            schedule.ambient = std::move(ambient);
+            schedule.flicker_step_us = flicker_step_us();
+            schedule.flicker_factor = [this](double t_us) { return scene.ambient_factor(1e-6 * t_us); };
+        }
         pixels.set_schedule(schedule, 0.0);
     }
 
@@ -187,7 +196,7 @@ struct Simulator::Impl {
             }
         };
         if (moving) add_steps(options.render_step_us);
-        if (flicker_on()) add_steps(std::max(1.0, 1e6 / (20 * scene.flicker_hz)));
+        if (flicker_on()) add_steps(flicker_step_us());
         std::erase_if(cuts, [&](timestamp_us c) { return c < t0 || c > t1; });
         std::sort(cuts.begin(), cuts.end());
         cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
@@ -247,6 +256,8 @@ struct Simulator::Impl {
     }
 
     [[nodiscard]] bool flicker_on() const { return scene.flicker_hz > 0 && scene.flicker_depth > 0; }
+    // Flicker is followed in steps of a twentieth of its period.
+    [[nodiscard]] double flicker_step_us() const { return std::max(1.0, 1e6 / (20 * scene.flicker_hz)); }
 
     void view_at(double time_us) {
         if (step_view && step_view_us == time_us) return;
@@ -378,7 +389,7 @@ struct Simulator::Impl {
         do {
             if (!next_window(t0, t1)) return false;
         } while (t1 <= t0);  // no time before the first scan
-        if (scene.dynamic()) pixels.set_schedule(window_schedule(t0, t1), static_cast<double>(t0));
+        if (moving) pixels.set_schedule(window_schedule(t0, t1), static_cast<double>(t0));
         if (moving && scan > 0) {
             // The ground truth of the scan this window simulates, at its middle.
             view_at((std::floor(0.5 * static_cast<double>(t0 + t1) / options.render_step_us) + 0.5) *

@@ -214,7 +214,11 @@ TEST(MovingScenes, MainsFlickerMakesEventsInTheAmbientLightAtItsFrequency) {
         std::map<timestamp_us, int> by_period;  // ON events of a pixel the line never lights, per 10 ms
         while (sim.next(batch)) {
             for (const auto& e : batch.cd) {
-                if (e.x == 60 && e.y == 24 && e.p == 1) ++by_period[e.t / 10'000];
+                if (e.x != 60 || e.y != 24 || e.p != 1) continue;
+                ++by_period[e.t / 10'000];
+                // While the light rises: 1 + d cos(2 pi f t) grows from 5 to 10 ms of each cycle (the ideal
+                // sensor has no latency; the flicker is followed in steps of 500 us).
+                EXPECT_GE(e.t % 10'000, 5'000) << e.t;
             }
         }
         EXPECT_EQ(sim.ground_truth().depth_pattern(24, 60), 0);
@@ -223,13 +227,14 @@ TEST(MovingScenes, MainsFlickerMakesEventsInTheAmbientLightAtItsFrequency) {
     EXPECT_TRUE(on_events(scene).empty());
     scene.flicker_hz = 100;
     scene.flicker_depth = 0.3;
-    // Each cycle the ambient light swings by about ln(1.3 / 0.7) = 0.62 in log, two or three thresholds of 0.25,
-    // the same in every cycle.
+    // Each cycle the ambient light swings by about ln(1.3 / 0.7) = 0.62 in log. The reference ends each fall
+    // less than a threshold (0.25) above the lowest light and each rise less than one below the highest, and
+    // moves a threshold per event: one or two ON events a cycle, the same in every cycle.
     const auto by_period = on_events(scene);
     ASSERT_EQ(by_period.size(), 5u);
     const int n = by_period.rbegin()->second;
-    EXPECT_GE(n, 2);
-    EXPECT_LE(n, 3);
+    EXPECT_GE(n, 1);
+    EXPECT_LE(n, 2);
     for (const auto& [period, count] : by_period) {
         if (period > 0) {
             EXPECT_EQ(count, n) << period;

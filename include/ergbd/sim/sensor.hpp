@@ -13,6 +13,7 @@
 // finite queue: events are timestamped when read out (so a busy bus delays them) and dropped when the queue is full.
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <span>
 #include <string>
@@ -92,6 +93,13 @@ struct LightSchedule {
 
     /// Every pixel constant at `irradiance` from t on (the same value everywhere).
     static LightSchedule constant(std::size_t pixels, float irradiance);
+
+    /// Mains flicker of the ambient light, on top of the steps: per pixel its ambient part (empty: no flicker),
+    /// scaled by factor(t) - 1 and added, the factor held for `flicker_step_us` at a time at its value in the
+    /// middle of the step (steps at whole multiples of it, from time 0). The pixels' steps stay periodic.
+    std::vector<float> ambient;
+    double flicker_step_us = 0;
+    std::function<double(double t_us)> flicker_factor;
 };
 
 /// The pixels of one sensor, following a light schedule.
@@ -124,6 +132,7 @@ private:
     struct Light {
         double offset = 0;
         double target = 0;
+        float irradiance = 0;
         float tau = 0;  // 0: the pixel follows the light at once
         float refractory_decay = 0;
         float hold_decay = -1;  // the decay from this step to the next (-1: unknown), as relax() would compute it
@@ -181,6 +190,14 @@ private:
     std::uint64_t seed_;
     Random noise_rng_;
     const Ziggurat& ziggurat_;
+    // Flicker (LightSchedule::ambient): per slot its ambient part and its steps' light without flicker; the
+    // flicker's steps in advance()'s window, and its factor before them.
+    std::vector<float> ambient_, base_irradiance_;
+    double flicker_step_us_ = 0;
+    std::function<double(double)> flicker_factor_;
+    std::vector<std::pair<double, double>> flicker_steps_;
+    double flicker_now_ = 1;
+    [[nodiscard]] double flicker_at(double t) const;
     // advance()'s stripes of slots (a fixed number: the events' order does not depend on the threads) and what each
     // fired.
     static constexpr std::size_t kStripes = 32;
