@@ -438,6 +438,38 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
     px.at_step = false;
 }
 
+void PixelArray::solve(std::uint32_t slot, double t1, std::vector<PendingEvent>& events, std::uint64_t& generated) {
+    Pixel& px = pixels_[slot];
+    const std::uint32_t pixel = pixel_of_[slot];
+    if (ambient_.empty()) {
+        while (px.step_at < t1) {
+            const double when = px.step_at;
+            relax(px, pixel, when, events, generated);
+            take(px, lights_[first_[slot] + px.step], when, true);
+            next_step(slot, px);
+        }
+    } else {
+        // The pixel's steps and the flicker's, in time order; the light after each is the step's plus the ambient
+        // part scaled by the flicker.
+        double factor = flicker_now_;
+        std::size_t q = 0;
+        while (true) {
+            const double flicker = q < flicker_steps_.size() ? flicker_steps_[q].first : kNever;
+            const double when = std::min(px.step_at, flicker);
+            if (!(when < t1)) break;
+            relax(px, pixel, when, events, generated);
+            if (px.step_at <= flicker) {
+                base_irradiance_[slot] = lights_[first_[slot] + px.step].irradiance;
+                next_step(slot, px);
+            }
+            if (flicker <= when) factor = flicker_steps_[q++].second;
+            const float ambient = static_cast<float>(factor - 1) * ambient_[slot];
+            take(px, prepare(when, base_irradiance_[slot] + ambient), when, false);
+        }
+    }
+    relax(px, pixel, t1, events, generated);
+}
+
 void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
     if (!started_) throw std::logic_error("PixelArray::advance before set_schedule");
     if (!(t1 >= now_)) throw std::invalid_argument(fmt::format("advance to {} us: before now, {} us", t1, now_));
@@ -463,36 +495,7 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
             events.clear();
             std::uint64_t generated = 0;
             for (std::size_t j = stripe * n / stripes; j < (stripe + 1) * n / stripes; ++j) {
-                Pixel& px = pixels_[j];
-                const std::uint32_t pixel = pixel_of_[j];
-                const auto slot = static_cast<std::uint32_t>(j);
-                if (ambient_.empty()) {
-                    while (px.step_at < t1) {
-                        const double when = px.step_at;
-                        relax(px, pixel, when, events, generated);
-                        take(px, lights_[first_[slot] + px.step], when, true);
-                        next_step(slot, px);
-                    }
-                } else {
-                    // The pixel's steps and the flicker's, in time order; the light after each is the step's plus
-                    // the ambient part scaled by the flicker.
-                    double factor = flicker_now_;
-                    std::size_t q = 0;
-                    while (true) {
-                        const double flicker = q < flicker_steps_.size() ? flicker_steps_[q].first : kNever;
-                        const double when = std::min(px.step_at, flicker);
-                        if (!(when < t1)) break;
-                        relax(px, pixel, when, events, generated);
-                        if (px.step_at <= flicker) {
-                            base_irradiance_[slot] = lights_[first_[slot] + px.step].irradiance;
-                            next_step(slot, px);
-                        }
-                        if (flicker <= when) factor = flicker_steps_[q++].second;
-                        const float ambient = static_cast<float>(factor - 1) * ambient_[slot];
-                        take(px, prepare(when, base_irradiance_[slot] + ambient), when, false);
-                    }
-                }
-                relax(px, pixel, t1, events, generated);
+                solve(static_cast<std::uint32_t>(j), t1, events, generated);
             }
             stripe_generated_[stripe] = generated;
         }

@@ -170,6 +170,9 @@ private:
     /// Fires the pixel's events under its current light until `until`, and brings its state there.
     void relax(Pixel& px, std::uint32_t pixel, double until, std::vector<PendingEvent>& out,
                std::uint64_t& generated) const;
+    /// Brings one pixel (its slot) to t1 through its light's steps (and the flicker's), firing what is due. Pixels
+    /// apart touch nothing in common: advance() runs them on several threads.
+    void solve(std::uint32_t slot, double t1, std::vector<PendingEvent>& events, std::uint64_t& generated);
     void add_noise(double t1, std::vector<PendingEvent>& out);
     /// When an event fired at t_fire reaches the readout; the jitter is drawn from (seed, pixel, n), so that how
     /// time is cut into advance() calls changes nothing.
