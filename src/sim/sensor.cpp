@@ -124,7 +124,7 @@ timestamp_us PixelArray::noise_arrival(double t_fire) {
     return static_cast<timestamp_us>((t_fire + latency) + 0.5);
 }
 
-PixelArray::Light PixelArray::prepare(double offset, float irradiance) const {
+PixelArray::Light PixelArray::prepare(double offset, float irradiance, bool lazy) const {
     const double dark = model_.dark_irradiance;
     Light light;
     light.offset = offset;
@@ -132,7 +132,11 @@ PixelArray::Light PixelArray::prepare(double offset, float irradiance) const {
     light.target = std::log(static_cast<double>(irradiance) + dark);
     const double tau = model_.tau_us * (1.0 + dark) / (static_cast<double>(irradiance) + dark);
     light.tau = static_cast<float>(tau);
-    light.refractory_decay = tau > 0 ? static_cast<float>(std::exp(-model_.refractory_us / tau)) : 0.0f;
+    if (lazy && tau > 0) {
+        light.refractory_decay = -1;  // relax() computes it if the pixel fires under this light
+    } else {
+        light.refractory_decay = tau > 0 ? static_cast<float>(std::exp(-model_.refractory_us / tau)) : 0.0f;
+    }
     return light;
 }
 
@@ -372,6 +376,9 @@ void PixelArray::relax(Pixel& px, std::uint32_t pixel, double until, std::vector
         px.at_step && until == px.step_at && px.hold_decay >= 0
             ? static_cast<double>(px.hold_decay)
             : static_cast<double>(std::exp(static_cast<float>(-(until - px.t) / px.tau)));  // float: ample
+    if (px.refractory_decay < 0) {
+        px.refractory_decay = static_cast<float>(std::exp(-model_.refractory_us / static_cast<double>(px.tau)));
+    }
     if (px.blind) {
         if (px.wake >= until) {
             px.deviation *= remaining;
@@ -464,7 +471,7 @@ void PixelArray::solve(std::uint32_t slot, double t1, std::vector<PendingEvent>&
             }
             if (flicker <= when) factor = flicker_steps_[q++].second;
             const float ambient = static_cast<float>(factor - 1) * ambient_[slot];
-            take(px, prepare(when, base_irradiance_[slot] + ambient), when, false);
+            take(px, prepare(when, base_irradiance_[slot] + ambient, true), when, false);
         }
     }
     relax(px, pixel, t1, events, generated);

@@ -160,7 +160,9 @@ private:
     };
     static constexpr double kNever = std::numeric_limits<double>::infinity();
 
-    [[nodiscard]] Light prepare(double offset, float irradiance) const;
+    /// `lazy`: the decay over a refractory period left for relax() to compute if it is needed (flicker's steps,
+    /// most of which fire nothing).
+    [[nodiscard]] Light prepare(double offset, float irradiance, bool lazy = false) const;
     /// The pixel takes a new light at time t; `next_step`: t is the step after the one it took last.
     static void take(Pixel& px, const Light& light, double t, bool next_step);
     /// Sets px.step_at from px.step and px.period.
