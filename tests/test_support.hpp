@@ -11,7 +11,6 @@
 
 #include <gtest/gtest.h>
 
-#include "ergbd/pattern/sequence.hpp"
 #include "ergbd/reconstruct/run.hpp"
 #include "ergbd/rig/rig.hpp"
 
@@ -55,13 +54,7 @@ inline const rig::Rig& calibrated_rig() {
 
 /// What the projector may hold when nobody says: every sequence the project names, told apart by their triggers.
 inline const std::vector<pattern::Sequence>& every_sequence() {
-    static const std::vector<pattern::Sequence> all = [] {
-        std::vector<pattern::Sequence> out;
-        for (const auto& name : reconstruct::project_sequence_names()) {
-            out.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
-        }
-        return out;
-    }();
+    static const std::vector<pattern::Sequence> all = reconstruct::project_sequences();
     return all;
 }
 

@@ -10,8 +10,14 @@ namespace ergbd::frames {
 
 struct RateFrames::State {
     static constexpr timestamp_us kBurstGapUs = 1000;
+    // What each candidate's depth events need: how many depth patterns it has, lines or dots, a scan's duration.
+    struct Kind {
+        int depth_patterns = 0;
+        bool lines = true;
+        timestamp_us duration_us = 0;
+    };
     int width = 0, height = 0;
-    std::vector<pattern::Sequence> sequences;
+    std::vector<Kind> kinds;
     std::size_t running = 0;  // the sequence of the latest scan
     timestamp_us period_us = 0, window_us = 0;
     timestamp_us next = 0;
@@ -27,20 +33,17 @@ struct RateFrames::State {
     FrameStats stats;
 };
 
-namespace {
-int depth_patterns(const pattern::Sequence& sequence) {
-    return static_cast<int>(sequence.lines.empty() ? sequence.dots.size() : sequence.lines.size());
-}
-}  // namespace
-
-RateFrames::RateFrames(int width, int height, std::vector<pattern::Sequence> sequences, double rate_hz,
+RateFrames::RateFrames(int width, int height, const std::vector<pattern::Sequence>& sequences, double rate_hz,
                        timestamp_us window_us)
     : s_(std::make_unique<State>()) {
     State& s = *s_;
     s.width = width;
     s.height = height;
-    s.sequences = std::move(sequences);
-    if (s.sequences.empty()) throw std::invalid_argument("fixed-rate frames: expected at least one sequence");
+    if (sequences.empty()) throw std::invalid_argument("fixed-rate frames: expected at least one sequence");
+    for (const pattern::Sequence& q : sequences) {
+        const bool lines = !q.lines.empty();
+        s.kinds.push_back({static_cast<int>(lines ? q.lines.size() : q.dots.size()), lines, q.duration_us});
+    }
     s.period_us = rate_hz > 0 ? static_cast<timestamp_us>(std::llround(1e6 / rate_hz)) : 0;
     s.window_us = window_us;
     if (!(rate_hz > 0 && rate_hz <= 1e6) || s.period_us < 1) {
@@ -94,7 +97,7 @@ void RateFrames::add(std::span<const tag::TaggedEvent> events, const cv::Mat& co
         if (same_burst) continue;
         s.depth(e.y, e.x) = e.Z;
         s.points(e.y, e.x) = {e.X, e.Y, e.Z};
-        const int patterns = depth_patterns(s.sequences[s.running]);
+        const int patterns = s.kinds[s.running].depth_patterns;
         s.temporal(e.y, e.x) =
             patterns > 1 ? static_cast<float>(e.depth_index) / static_cast<float>(patterns - 1) : 0.0f;
     }
@@ -102,7 +105,7 @@ void RateFrames::add(std::span<const tag::TaggedEvent> events, const cv::Mat& co
 
 void RateFrames::emit(timestamp_us at, const cv::Mat& colour) {
     State& s = *s_;
-    const pattern::Sequence& running = s.sequences[s.running];
+    const State::Kind& running = s.kinds[s.running];
     Frame f;
     f.start = at - (s.window_us > 0 ? s.window_us : running.duration_us);
     f.end = at;
@@ -122,7 +125,7 @@ void RateFrames::emit(timestamp_us at, const cv::Mat& colour) {
             if (s.depth(y, x) > 0) add(i);
         }
     });
-    f.isolated = filter_depth(f, running.lines.empty() ? kDotSupport : kLineSupport, s.with_depth, s.filter);
+    f.isolated = filter_depth(f, running.lines ? kLineSupport : kDotSupport, s.with_depth, s.filter);
     f.colour = colour.clone();
     s.first_scan = s.scan;
     ++s.stats.frames;

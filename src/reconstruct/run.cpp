@@ -25,6 +25,14 @@ std::vector<std::string> project_sequence_names() {
     return names;
 }
 
+std::vector<pattern::Sequence> project_sequences() {
+    std::vector<pattern::Sequence> out;
+    for (const std::string& name : project_sequence_names()) {
+        out.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
+    }
+    return out;
+}
+
 std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& recording, std::string* source) {
     const auto session = recording.parent_path() / pattern::kSessionFile;
     if (std::filesystem::exists(session)) {
@@ -32,12 +40,8 @@ std::vector<pattern::Sequence> default_candidates(const std::filesystem::path& r
         if (source) *source = fmt::format("{} (from {})", fmt::join(s.sequences, ", "), session.string());
         return pattern::session_sequences(s);
     }
-    std::vector<pattern::Sequence> out;
-    for (const std::string& name : project_sequence_names()) {
-        out.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
-    }
     if (source) *source = "found from the trigger pulses among the project's named sequences (no session file)";
-    return out;
+    return project_sequences();
 }
 
 std::filesystem::path default_rig(const std::filesystem::path& recording, std::string* source) {

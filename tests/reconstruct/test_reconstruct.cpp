@@ -350,10 +350,7 @@ TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {
 TEST(Reconstruct, EveryNamedSequenceIsToldByItsTriggersAlone) {
     // Three scans of each and the next one's ID, among all of the project's names: each is found, every scan, and
     // nothing else (without the next ID, a last scan of M3L23 would still be M3L45's first 26 patterns).
-    std::vector<pattern::Sequence> all;
-    for (const auto& name : project_sequence_names()) {
-        all.push_back(pattern::make_sequence(pattern::parse_sequence_name(name)));
-    }
+    const std::vector<pattern::Sequence>& all = test::every_sequence();
     for (std::size_t c = 0; c < all.size(); ++c) {
         SCOPED_TRACE(all[c].name);
         trigger::Sequencer s(all);  // refuses candidates with the same pulses

@@ -23,7 +23,7 @@ public:
     /// the temporal map and choose the filters. A pixel's depth counts for `window_us`, 0 for one scan of the
     /// running sequence. Throws std::invalid_argument unless 0 < rate_hz <= 1e6, window_us >= 0 and there is a
     /// sequence.
-    RateFrames(int width, int height, std::vector<pattern::Sequence> sequences, double rate_hz,
+    RateFrames(int width, int height, const std::vector<pattern::Sequence>& sequences, double rate_hz,
                timestamp_us window_us = 0);
     ~RateFrames();
     RateFrames(RateFrames&&) noexcept;

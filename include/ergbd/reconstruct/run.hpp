@@ -62,6 +62,8 @@ ReconstructionRun reconstruct_to_directory(const std::filesystem::path& recordin
 /// Every sequence the project names, which their triggers tell apart: M1, and the paper's M2L1, M3L23, M3L45,
 /// M3D45 and M4L23 with their -wide, -dense and -gap variants (M1 and M1-gap too).
 std::vector<std::string> project_sequence_names();
+/// Those sequences, made.
+std::vector<pattern::Sequence> project_sequences();
 
 /// The sequences to try when the user names none: those of the session file beside the recording
 /// (pattern/session.hpp), else project_sequence_names(), told apart by their trigger pulses.
