@@ -170,10 +170,10 @@ struct Simulator::Impl {
         return out;
     }
 
-    // What the projector shows at time t.
+    // What the projector shows at time t. It runs continuously: before the first scan, the scans before it.
     [[nodiscard]] int state_at(timestamp_us time) const {
-        if (time < options.first_scan_us) return timeline.back().state;  // the end of the scan before
-        const timestamp_us offset = (time - options.first_scan_us) % seq.duration_us;
+        const timestamp_us offset =
+            ((time - options.first_scan_us) % seq.duration_us + seq.duration_us) % seq.duration_us;
         int state = timeline.front().state;
         for (const Interval& interval : timeline) {
             if (interval.offset <= offset) state = interval.state;
@@ -185,8 +185,11 @@ struct Simulator::Impl {
     // rendered at each step's middle) and flicker steps (a twentieth of its period).
     [[nodiscard]] LightSchedule window_schedule(timestamp_us t0, timestamp_us t1) {
         std::vector<timestamp_us> cuts{t0, t1};
-        for (int k = scan - 1; k <= scan + 1; ++k) {
-            if (k < 0) continue;
+        const auto scan_of = [&](timestamp_us time) {  // the scan showing at `time`, negative before the first
+            return static_cast<int>(
+                std::floor(static_cast<double>(time - options.first_scan_us) / static_cast<double>(seq.duration_us)));
+        };
+        for (int k = scan_of(t0); k <= scan_of(t1); ++k) {
             for (const Interval& interval : timeline) cuts.push_back(scan_start(k) + interval.offset);
         }
         auto add_steps = [&](double step) {

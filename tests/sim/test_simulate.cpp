@@ -1,6 +1,7 @@
 // The whole simulator: events against the geometry, triggers against the sequence's timeline, the bus's limits,
 // the written recording against the simulated events, and reproducibility.
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -146,6 +147,46 @@ TEST(Simulator, TheSameSeedGivesTheSameEventsWhateverTheNumberOfThreads) {
     EXPECT_TRUE(std::equal(one.cd.begin(), one.cd.end(), three.cd.begin()));
     EXPECT_EQ(one_counts.sensor.generated, three_counts.sensor.generated);
     EXPECT_EQ(one_counts.sensor.dropped, three_counts.sensor.dropped);
+}
+
+TEST(Simulator, AMovingScenesPathGivesAStillScenesEventsWhenNothingMoves) {
+    // A moving scene is re-rendered and re-scheduled scan by scan; a still one has one periodic schedule. A scene
+    // whose box is keyframed in place takes the first path under the second's light (up to the rounding of moving
+    // the box by nothing): the same events, from the first scan on and before it (the projector runs continuously).
+    SimulationOptions options;
+    options.duration_s = 0.02;
+    options.samples_per_side_dynamic = options.samples_per_side;
+    const pattern::Sequence seq = pattern::make_sequence(pattern::parse_sequence_name("M3L45"));
+    const Scene still = builtin_scene("duck");
+    Scene held = still;
+    Motion::Keyframe start;
+    Motion::Keyframe later;
+    later.t_s = 1;
+    held.objects.back().motion.keyframes = {start, later};
+    ASSERT_TRUE(held.moves());
+    Simulator a(still, rig::default_rig(), seq, options);
+    Simulator b(held, rig::default_rig(), seq, options);
+    const EventBatch ea = simulate_all(a);
+    const EventBatch eb = simulate_all(b);
+    ASSERT_GT(ea.cd.size(), 250'000u);
+    const double generated = static_cast<double>(a.counts().sensor.generated);
+    EXPECT_NEAR(static_cast<double>(b.counts().sensor.generated), generated, 1e-3 * generated);
+    EXPECT_NEAR(static_cast<double>(eb.cd.size()), static_cast<double>(ea.cd.size()),
+                1e-3 * static_cast<double>(ea.cd.size()));
+    // Per pixel, in the first two milliseconds (before the first scan and its ID flash) and overall.
+    cv::Mat1i count_a(480, 640, 0);
+    cv::Mat1i count_b(480, 640, 0);
+    std::array<int, 2> early{0, 0};
+    for (const auto& e : ea.cd) {
+        ++count_a(e.y, e.x);
+        early[0] += e.t < 2000;
+    }
+    for (const auto& e : eb.cd) {
+        ++count_b(e.y, e.x);
+        early[1] += e.t < 2000;
+    }
+    EXPECT_NEAR(early[1], early[0], early[0] / 200);
+    EXPECT_LT(cv::countNonZero(count_a != count_b), 640 * 480 / 200);
 }
 
 using test::read_bytes;
