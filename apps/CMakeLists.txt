@@ -7,6 +7,8 @@ add_executable(ergbd
   ergbd/cmd_projector.cpp
   ergbd/cmd_simulate.cpp
   ergbd/cmd_reconstruct.cpp
+  ergbd/cmd_run.cpp
+  ergbd/reconstruction_cli.cpp
   ergbd/cmd_compare.cpp
   ergbd/cmd_calibrate.cpp
   ergbd/cmd_calibrate_colour.cpp

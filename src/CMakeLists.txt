@@ -57,7 +57,9 @@ ergbd_stage(depth STAGES rig)
 # The reconstruction: events tagged, scans to frames, the stream that ties them.
 ergbd_stage(tag STAGES trigger depth)
 ergbd_stage(frames STAGES tag image PRIVATE opencv_imgproc)
-ergbd_stage(reconstruct STAGES frames PRIVATE nlohmann_json::nlohmann_json)
+ergbd_stage(reconstruct STAGES frames)
+# The live sensor: sources (recordings, growing files, pipes, the twin), the reconstruction and sinks on threads.
+ergbd_stage(live STAGES reconstruct sim PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 # Around it: metrics against ground truth, the ESL baseline and the comparison, calibration.
 ergbd_stage(eval STAGES image colour PRIVATE opencv_imgproc opencv_imgcodecs)
 ergbd_stage(esl STAGES tag PRIVATE opencv_imgproc)

@@ -22,6 +22,8 @@ add_executable(ergbd_tests
   io/test_real_recordings.cpp
   io/test_recording_stats.cpp
   io/test_round_trip.cpp
+  io/test_stream_reader.cpp
+  live/test_live.cpp
   pattern/test_dmd.cpp
   pattern/test_lightcrafter.cpp
   pattern/test_sequence.cpp

@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ergbd/reconstruct/run.hpp"
+#include "ergbd/reconstruct/candidates.hpp"
 #include "ergbd/rig/rig.hpp"
 
 namespace ergbd::test {

@@ -11,7 +11,7 @@
 #include "ergbd/calib/colour.hpp"
 #include "ergbd/calib/find_chart.hpp"
 #include "ergbd/image/image_file.hpp"
-#include "ergbd/reconstruct/run.hpp"
+#include "ergbd/reconstruct/candidates.hpp"
 #include "ergbd/rig/rig.hpp"
 
 namespace ergbd::cli {

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
     ergbd::cli::add_projector_command(app);
     ergbd::cli::add_simulate_command(app);
     ergbd::cli::add_reconstruct_command(app);
+    ergbd::cli::add_run_command(app);
     ergbd::cli::add_evaluate_command(app);
     ergbd::cli::add_compare_command(app);
     ergbd::cli::add_calibrate_command(app);

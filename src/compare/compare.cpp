@@ -16,7 +16,7 @@
 #include "ergbd/io/reader.hpp"
 #include "ergbd/pattern/session.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
-#include "ergbd/reconstruct/run.hpp"
+#include "ergbd/reconstruct/candidates.hpp"
 
 namespace ergbd::compare {
 namespace {

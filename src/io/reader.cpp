@@ -95,6 +95,9 @@ Container detect_container(std::span<const std::uint8_t> prefix, std::optional<E
                      "header");
 }
 
+}  // namespace
+
+namespace detail {
 std::unique_ptr<EventReader> open_detected(std::unique_ptr<ByteSource> source,
                                            const std::optional<std::filesystem::path>& path,
                                            const ReaderOptions& options) {
@@ -131,20 +134,20 @@ std::unique_ptr<EventReader> open_detected(std::unique_ptr<ByteSource> source,
     return nullptr;
 }
 
-}  // namespace
+}  // namespace detail
 
 std::unique_ptr<EventReader> open_reader(const std::filesystem::path& path, const ReaderOptions& options) {
-    return open_detected(open_file_source(path), path, options);
+    return detail::open_detected(open_file_source(path), path, options);
 }
 
 std::unique_ptr<EventReader> open_memory_reader(std::span<const std::uint8_t> bytes, const std::string& name,
                                                 const ReaderOptions& options) {
-    return open_detected(make_memory_source(bytes, name), std::nullopt, options);
+    return detail::open_detected(make_memory_source(bytes, name), std::nullopt, options);
 }
 
 std::unique_ptr<EventReader> open_memory_reader(std::shared_ptr<const std::vector<std::uint8_t>> bytes,
                                                 const std::string& name, const ReaderOptions& options) {
-    return open_detected(make_shared_memory_source(std::move(bytes), name), std::nullopt, options);
+    return detail::open_detected(make_shared_memory_source(std::move(bytes), name), std::nullopt, options);
 }
 
 Recording read_all(EventReader& reader) {

@@ -2,6 +2,7 @@
 // The readers behind open_reader(). Internal to the library.
 
 #include <algorithm>
+#include <filesystem>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -39,6 +40,11 @@ inline constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
 inline std::size_t batch_capacity(std::size_t max_cd_events) {
     return std::clamp<std::size_t>(max_cd_events, 1, kMaxBatchEvents);
 }
+
+/// A reader for `source`, its format detected from its first bytes (and `path`'s extension, if any).
+std::unique_ptr<EventReader> open_detected(std::unique_ptr<ByteSource> source,
+                                           const std::optional<std::filesystem::path>& path,
+                                           const ReaderOptions& options);
 
 /// The first bytes of a source (up to `max_bytes`), copied, for format detection and header parsing.
 std::vector<std::uint8_t> read_prefix(ByteSource& source, std::size_t max_bytes);

@@ -55,7 +55,12 @@ frames::FrameStats Reconstructor::frame_stats() const {
 }
 
 void Reconstructor::take_slots() {
-    for (const auto& slot : sequencer_.slots()) {
+    for (auto& slot : sequencer_.slots()) {
+        if (slot.pattern == 0) {  // a scan begins: dropped whole or not at all
+            dropping_scan_ = drop_requested_;
+            scans_dropped_ += dropping_scan_ ? 1 : 0;
+        }
+        slot.dropped = dropping_scan_;
         tagger_.add_slot(slot);
         if (!latency_known_) warmup_slots_.push_back(slot);
     }

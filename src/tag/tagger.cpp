@@ -99,6 +99,8 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
         }
         if (slot == nullptr || s < slot->start || s >= slot->end) {
             te->outcome = Outcome::NoPattern;
+        } else if (slot->dropped) {
+            te->outcome = Outcome::DroppedScan;
         } else {
             te->pattern = static_cast<std::int16_t>(slot->pattern);
             te->sequence = static_cast<std::int8_t>(slot->sequence);

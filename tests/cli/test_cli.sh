@@ -198,5 +198,26 @@ run 0 "$ergbd" reconstruct "$data/gen3_evt2_faery.raw" --rig "$work/dots/rig.yam
 run 0 "$ergbd" convert "$work/dots/recording.raw" /dev/null --format csv;  has "trigger edges not written"
 [[ ! -e /dev/null_trigger.csv ]] || fail "convert made /dev/null_trigger.csv"
 
+# The live sensor: a replay at full speed writes reconstruct's frame; so does a pipe; SIGINT mid-run stops it with
+# exit 0 and complete files.
+run 0 "$ergbd" run --help;  has "--follow"; has "--stdin"; has "--max-lag-ms"; has "SIGINT"
+run 0 "$ergbd" run --replay "$work/plane/recording.raw" --max-speed --out "$work/live" --quiet
+has "0 dropped to keep up"
+cmp -s "$work/live/depth.tiff" "$work/rec/depth.tiff" || fail "run --replay --max-speed: not reconstruct's depth"
+out=$("$ergbd" run --stdin --rig "$work/plane/rig.yaml" --sequence M3L45 --out "$work/live_stdin" --quiet \
+  < "$work/plane/recording.raw" 2>&1) || fail "run --stdin failed: ${out:0:400}"
+cmp -s "$work/live_stdin/depth.tiff" "$work/rec/depth.tiff" || fail "run --stdin: not reconstruct's depth"
+run 2 "$ergbd" run --stdin --out "$work/live_x" < /dev/null;  has "--rig"
+"$ergbd" run --replay "$work/plane/recording.raw" --speed 0.01 --out "$work/live_int" > "$work/int.log" 2>&1 &
+pid=$!
+sleep 1.5
+kill -INT $pid
+wait $pid
+code=$?
+[[ $code -eq 0 ]] || fail "run stopped by SIGINT exited $code: $(head -c 400 "$work/int.log")"
+grep -q "real time" "$work/int.log" || fail "run printed no status line: $(head -c 400 "$work/int.log")"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['stopped'] and 0 < d['events'] and sum(d['outcomes'].values()) == d['events'], d" \
+  "$work/live_int/summary.json" || fail "run stopped by SIGINT: its summary.json"
+
 if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "ergbd/frames/frame_files.hpp"
-#include "ergbd/reconstruct/run.hpp"
+#include "ergbd/live/folder_sink.hpp"
 
 namespace ergbd {
 namespace {
@@ -58,7 +58,7 @@ TEST(Docs, TheReconstructionPageNamesEveryFileAFrameWrites) {
     for (const frames::FrameFile& f : frames::kFrameFiles) {
         EXPECT_NE(page.find(fmt::format("`{}`", f.name)), std::string::npos) << f.name;
     }
-    EXPECT_NE(page.find(fmt::format("`{}`", reconstruct::kSummaryFile)), std::string::npos);
+    EXPECT_NE(page.find(fmt::format("`{}`", live::kSummaryFile)), std::string::npos);
 }
 
 }  // namespace

@@ -160,7 +160,7 @@ TEST_F(BadInput, HeaderlessEvtDataReadsWhenTheUserNamesTheFormat) {
     test::write_bytes(path("headerless.bin"), b.bytes);
     EXPECT_TRUE(read_until_error(path("headerless.bin")).error);
     const Outcome o =
-        read_until_error(path("headerless.bin"), {.format = EventFormat::Evt3, .geometry = Geometry{8, 8}});
+        read_until_error(path("headerless.bin"), {.format = EventFormat::Evt3, .geometry = Geometry{8, 8}, .on_bad_word = {}});
     ASSERT_FALSE(o.error) << message(o);
     ASSERT_EQ(o.cd.size(), 1u);
     EXPECT_EQ(o.cd[0], (EventCD{4, 3, 0, 4096}));

@@ -10,7 +10,7 @@
 
 #include "ergbd/eval/depth_metrics.hpp"
 #include "ergbd/reconstruct/reconstructor.hpp"
-#include "ergbd/reconstruct/run.hpp"
+#include "ergbd/reconstruct/candidates.hpp"
 #include "ergbd/sim/simulate.hpp"
 #include "test_support.hpp"
 

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -31,6 +32,10 @@ inline constexpr std::size_t kMaxBatchEvents = std::size_t{1} << 24;
 struct ReaderOptions {
     std::optional<EventFormat> format;  ///< read as this format instead of detecting it (e.g. headerless EVT data)
     std::optional<Geometry> geometry;   ///< use this geometry instead of the one the file states or implies
+    /// The live path (RAW): a word the decoder refuses is handed here and stepped over, and reading goes on with
+    /// the words after it (ReaderStats::skipped_words counts them). Unset: the refused word ends the reading with an
+    /// InputError, as a file converted offline should.
+    std::function<void(const InputError&)> on_bad_word;
 };
 
 /// One "% key value" line of a RAW or DAT file's text header.
@@ -61,6 +66,7 @@ struct ReaderStats {
     std::uint64_t time_wraps = 0;              ///< DAT: wraps of the 32-bit timestamp
     std::uint64_t records = 0;                 ///< DAT: records; CSV: event lines
     std::uint64_t truncated_tail_bytes = 0;    ///< bytes of an incomplete word or record at the end
+    std::uint64_t skipped_words = 0;           ///< RAW with ReaderOptions::on_bad_word: words refused and skipped
 };
 
 class EventReader {

@@ -16,6 +16,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "ergbd/depth/lookups.hpp"
@@ -49,10 +50,18 @@ public:
     void push(const EventBatch& batch);
     void finish();
 
+    /// While on, every scan that begins (its ID pattern resolved) is dropped whole: its events are counted
+    /// (Outcome::DroppedScan) and make no frame. For a live run falling behind; off by default.
+    void drop_new_scans(bool on) { drop_requested_ = on; }
+    /// Scans dropped so far.
+    [[nodiscard]] std::uint64_t scans_dropped() const { return scans_dropped_; }
+
     /// The frames completed so far, handed over: one per scan (or per N scans), or at the fixed rate.
     [[nodiscard]] std::vector<frames::Frame> take_frames();
     /// With keep_tagged: the events tagged by the last push() or finish() (they may be from earlier batches).
     [[nodiscard]] const std::vector<tag::TaggedEvent>& tagged() const { return tagged_; }
+    /// The same, handed over (no copy).
+    [[nodiscard]] std::vector<tag::TaggedEvent> take_tagged() { return std::exchange(tagged_, {}); }
     /// Each pixel's colour from the last closed scan (linear RGB, negative none): the colour of a tagged event.
     [[nodiscard]] const cv::Mat& last_colour() const { return accumulator_.last_colour(); }
 
@@ -88,6 +97,9 @@ private:
     std::vector<tag::TaggedEvent> tagged_;
     std::uint64_t events_in_ = 0, events_out_ = 0;
     std::size_t peak_pending_ = 0;
+    bool drop_requested_ = false;
+    bool dropping_scan_ = false;  // the scan being resolved is dropped
+    std::uint64_t scans_dropped_ = 0;
 };
 
 }  // namespace ergbd::reconstruct

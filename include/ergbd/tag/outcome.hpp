@@ -19,10 +19,11 @@ enum class Outcome : std::uint8_t {
     AmbiguousDot,  ///< several dots of the pattern fit within the range
     NearFlash,     ///< in the late half of a depth pattern followed by a colour one, whose early events it would take
     Backlog,       ///< read out in a burst at the bus's limit during a dot pattern: a colour flash's backlog, late
+    DroppedScan,   ///< in a scan the live runtime dropped to keep up (not tagged)
 };
 
 /// Each outcome's name for reports, in the enum's order: the number of outcomes is this table's size.
-inline constexpr std::array<std::string_view, 10> kOutcomeNames{
+inline constexpr std::array<std::string_view, 11> kOutcomeNames{
     "depth",
     "colour",
     "no pattern known at its time",
@@ -33,9 +34,11 @@ inline constexpr std::array<std::string_view, 10> kOutcomeNames{
     "several dots fit",
     "late in a depth pattern just before a colour one",
     "a colour flash's backlog, read out during a depth pattern",
+    "in a scan dropped to keep up",
 };
 inline constexpr std::size_t kOutcomes = kOutcomeNames.size();
-static_assert(static_cast<std::size_t>(Outcome::Backlog) + 1 == kOutcomes, "a name for every outcome, the last last");
+static_assert(static_cast<std::size_t>(Outcome::DroppedScan) + 1 == kOutcomes,
+              "a name for every outcome, the last last");
 
 [[nodiscard]] constexpr std::string_view outcome_name(Outcome o) {
     return kOutcomeNames[static_cast<std::size_t>(o)];

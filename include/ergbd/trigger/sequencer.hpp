@@ -43,6 +43,7 @@ struct PatternSlot {
     int pattern = 0;        ///< index into Sequence::patterns (0 is the ID)
     std::int64_t scan = 0;  ///< counts identified scans from 0
     bool observed = true;   ///< false: its edge was missing and the timeline filled it in
+    bool dropped = false;   ///< its scan is not reconstructed (the live runtime falling behind): its events only counted
 };
 
 /// What the sequencer saw, for reports.

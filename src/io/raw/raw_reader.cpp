@@ -14,8 +14,12 @@ namespace {
 template <class Decoder>
 class RawReader final : public EventReader {
 public:
-    RawReader(std::unique_ptr<ByteSource> source, RecordingInfo info, Decoder decoder, const raw::WordTypeNames& names)
-        : source_(std::move(source)), decoder_(std::move(decoder)), names_(names) {
+    RawReader(std::unique_ptr<ByteSource> source, RecordingInfo info, Decoder decoder, const raw::WordTypeNames& names,
+              std::function<void(const InputError&)> on_bad_word)
+        : source_(std::move(source)),
+          decoder_(std::move(decoder)),
+          names_(names),
+          on_bad_word_(std::move(on_bad_word)) {
         info_ = std::move(info);
         source_->seek(info_.data_offset);
     }
@@ -40,7 +44,15 @@ public:
             const std::size_t used = decoder_.decode(chunk_, target);
             chunk_ = chunk_.subspan(used);
             if (const auto& problem = decoder_.problem()) {
-                error_.set(InputError(source_->name(), info_.data_offset + problem->byte_offset, problem->message));
+                InputError error(source_->name(), info_.data_offset + problem->byte_offset, problem->message);
+                if (on_bad_word_ && chunk_.size() >= Decoder::kWordBytes) {
+                    on_bad_word_(error);
+                    decoder_.skip_refused_word(Decoder::kWordBytes);
+                    chunk_ = chunk_.subspan(Decoder::kWordBytes);
+                    ++skipped_words_;
+                    continue;
+                }
+                error_.set(std::move(error));
                 done_ = true;
             } else if (!chunk_.empty() && chunk_.size() < Decoder::kWordBytes) {
                 // Chunks hold whole words, so a partial word can only be the end of the file.
@@ -74,6 +86,7 @@ public:
         s.words_before_time_base = c.before_time_base;
         s.time_high_loops = c.time_high_loops;
         s.truncated_tail_bytes = truncated_tail_;
+        s.skipped_words = skipped_words_;
         return s;
     }
 
@@ -88,6 +101,8 @@ private:
     std::span<const std::uint8_t> chunk_;
     bool done_ = false;
     std::uint64_t truncated_tail_ = 0;
+    std::function<void(const InputError&)> on_bad_word_;
+    std::uint64_t skipped_words_ = 0;
     DeferredError error_;
 };
 
@@ -134,14 +149,16 @@ std::unique_ptr<EventReader> make_raw_reader(std::unique_ptr<ByteSource> source,
     switch (info.format) {
         case EventFormat::Evt2:
             return std::make_unique<RawReader<raw::evt2::Decoder>>(std::move(source), std::move(info),
-                                                                   raw::evt2::Decoder(g), raw::evt2::kWordTypeNames);
+                                                                   raw::evt2::Decoder(g), raw::evt2::kWordTypeNames,
+                                                                   options.on_bad_word);
         case EventFormat::Evt21:
             return std::make_unique<RawReader<raw::evt21::Decoder>>(std::move(source), std::move(info),
                                                                     raw::evt21::Decoder(g, header.evt21_legacy_order),
-                                                                    raw::evt21::kWordTypeNames);
+                                                                    raw::evt21::kWordTypeNames, options.on_bad_word);
         case EventFormat::Evt3:
             return std::make_unique<RawReader<raw::evt3::Decoder>>(std::move(source), std::move(info),
-                                                                   raw::evt3::Decoder(g), raw::evt3::kWordTypeNames);
+                                                                   raw::evt3::Decoder(g), raw::evt3::kWordTypeNames,
+                                                                   options.on_bad_word);
         default:
             break;
     }

@@ -61,6 +61,12 @@ public:
     [[nodiscard]] const WordCounts& counts() const { return counts_; }
     /// Bytes consumed so far: the offset of the next word, from the first byte ever given.
     [[nodiscard]] std::uint64_t bytes_consumed() const { return consumed_; }
+    /// Forgets the problem and steps over the word it refused (`word_bytes` long), so that decoding goes on with the
+    /// next word, in the state the words before left.
+    void skip_refused_word(std::size_t word_bytes) {
+        problem_.reset();
+        consumed_ += word_bytes;
+    }
 
 protected:
     explicit DecoderBase(Geometry geometry) : limits_(geometry), geometry_(geometry) {}

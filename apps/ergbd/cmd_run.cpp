@@ -1,0 +1,152 @@
+// ergbd run: the live sensor. Events from a replay, a RAW file being written, a pipe or the digital twin, through
+// the reconstruction on its own threads, to a folder of frames (and tagged events), with a status line each second.
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "ergbd/pattern/sequence.hpp"
+#include "ergbd/sim/scene.hpp"
+#include "reconstruction_cli.hpp"
+
+namespace ergbd::cli {
+namespace {
+
+struct RunCommand {
+    std::string replay, follow, sim;
+    bool from_stdin = false;
+    double speed = 1;
+    bool max_speed = false;
+    double idle_s = 2;
+    double duration_s = 1;
+    std::uint64_t seed = 1;
+    std::string preset = "default";
+    double max_lag_ms = 40;
+    bool keep_every_scan = false;
+    bool quiet = false;
+    ReconstructionCliOptions reconstruction;
+};
+
+// The first SIGINT or SIGTERM asks the run to stop (the scan in progress finished, every file closed); a second
+// ends the program at once (the files written whole so far stay whole).
+std::atomic<bool> g_stop = false;
+extern "C" void on_signal(int) {
+    if (g_stop.exchange(true)) ::_exit(130);
+}
+
+void run_live(const RunCommand& c) {
+    const ReconstructionCliOptions& o = c.reconstruction;
+    const std::filesystem::path recording = !c.replay.empty() ? c.replay : c.follow;
+    std::unique_ptr<live::Source> source;
+    RigAndSequences setup;
+    if (!c.sim.empty()) {
+        // The twin projects the first --sequence (M3L45 if none) on the rig, which the reconstruction is given.
+        ReconstructionCliOptions twin = o;
+        if (twin.sequences.empty()) twin.sequences = {"M3L45"};
+        twin.sequences.resize(1);
+        if (twin.rig.empty()) {
+            setup.rig = rig::default_rig();
+            setup.rig_source = "the twin's default rig";
+            setup.candidates = {pattern::make_sequence(pattern::sequence_spec_from_argument(twin.sequences[0]))};
+            setup.candidates_source = twin.sequences[0] + " (the twin's)";
+        } else {
+            setup = rig_and_sequences(twin, {});
+        }
+        sim::SimulationOptions options;
+        options.duration_s = c.duration_s;
+        options.seed = c.seed;
+        options.sensor = sim::SensorModel::preset(c.preset);
+        source = live::simulator_source(sim::scene_from_argument(c.sim, 600), setup.rig, setup.candidates[0], options);
+    } else {
+        if (c.from_stdin && o.rig.empty()) {
+            throw std::invalid_argument("--stdin: give the rig with --rig (there is no folder to find it in)");
+        }
+        setup = rig_and_sequences(o, c.from_stdin ? std::filesystem::path() : recording);
+        StreamOptions stream;
+        stream.idle_s = c.idle_s;
+        if (!c.replay.empty()) {
+            source = live::replay_source(c.replay, {.speed = c.speed, .max_speed = c.max_speed});
+        } else if (!c.follow.empty()) {
+            source = live::follow_source(c.follow, stream);
+        } else {
+            source = live::descriptor_source(STDIN_FILENO, "<stdin>", stream);
+        }
+    }
+    const FileSinks sinks = file_sinks(o);
+    live::RunOptions options = o.run_options();
+    options.max_lag_ms = c.max_lag_ms;
+    options.keep_every_scan = c.keep_every_scan;
+    options.stop = [] { return g_stop.load(); };
+    if (!c.quiet) {
+        fmt::print(stderr, "ergbd run: {} (Ctrl-C stops, writing every file whole)\n", source->describe());
+        options.on_status = [](const live::Status& s) { fmt::print(stderr, "{}\n", live::status_line(s)); };
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    const live::RunReport run = live::run(*source, setup.rig, setup.candidates, sinks.all(), options);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    print_report(o, run, *sinks.folder, setup);
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+    auto c = std::make_shared<RunCommand>();
+    CLI::App* cmd = app.add_subcommand(
+        "run",
+        "The live sensor: events from a replay, a file being written, a pipe or the twin, to frames in real time");
+    cmd->footer(
+        "Reading and decoding, the reconstruction and the writing run on threads of their own with bounded queues "
+        "between them. When the reconstruction falls behind a live source (--follow, --stdin, --replay at a "
+        "speed), whole scans are dropped, counted and reported (--keep-every-scan: fall behind instead). A status "
+        "line each second on stderr; Ctrl-C (SIGINT) or SIGTERM stops and closes every file whole, a second one "
+        "ends at once. Writes to DIR what `ergbd reconstruct` writes: " +
+        live::folder_files_help() +
+        ".\n\n"
+        "Examples:\n  ergbd run --replay out/sim/recording.raw --out out/live\n"
+        "  ergbd run --follow /data/live.raw --rig rig.yaml --sequence M3L45 --out out/live   (while Metavision "
+        "records it)\n"
+        "  cat rec.raw | ergbd run --stdin --rig rig.yaml --out out/live\n"
+        "  ergbd run --sim duck --duration 0.5 --out out/twin");
+    auto* sources = cmd->add_option_group("source", "Where the events come from (one)");
+    sources->add_option("--replay", c->replay, "A recording (RAW, DAT, CSV), paced by its own timestamps")
+        ->check(CLI::ExistingFile);
+    sources
+        ->add_option("--follow", c->follow,
+                     "A RAW file still being written (EVT 2.0, 2.1, 3.0), read as it grows; a garbled word is "
+                     "reported and skipped")
+        ->check(CLI::ExistingFile);
+    sources->add_flag("--stdin", c->from_stdin, "RAW bytes piped in, until the pipe closes");
+    sources->add_option("--sim", c->sim,
+                        "The digital twin: a built-in scene (duck, plane, ball, ...) or a scene file, projecting the "
+                        "first --sequence (default M3L45)");
+    sources->require_option(1);
+    cmd->add_option("--speed", c->speed, "--replay: this many times as fast as recorded")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    cmd->add_flag("--max-speed", c->max_speed, "--replay: as fast as it goes (no pacing; nothing is dropped)");
+    cmd->add_option("--idle-s", c->idle_s, "--follow: the file has ended once it has not grown for this long (s)")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--duration", c->duration_s, "--sim: seconds of rig time")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--seed", c->seed, "--sim: the twin's seed")->capture_default_str();
+    cmd->add_option("--sensor", c->preset, "--sim: the twin's sensor preset (default, ideal)")->capture_default_str();
+    cmd->add_option("--max-lag-ms", c->max_lag_ms,
+                    "Drop new scans while the events being reconstructed arrived longer ago than this")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    cmd->add_flag("--keep-every-scan", c->keep_every_scan, "Never drop a scan: fall behind the clock instead");
+    cmd->add_flag("--quiet", c->quiet, "No status line");
+    c->reconstruction.add_to(*cmd, "the session file's, else rig.yaml beside the recording; --sim: the twin's", false);
+    cmd->callback([c] { run_live(*c); });
+}
+
+}  // namespace ergbd::cli

@@ -1,0 +1,164 @@
+#include "ergbd/live/source.hpp"
+
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+
+namespace ergbd::live {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Small batches when paced, so that an event waits for its batch a fraction of a millisecond at most.
+constexpr std::size_t kPacedBatchEvents = 4096;
+
+// The garbled words a live reader reported, for the status line (written on the source's thread, read on others).
+class BadWords {
+public:
+    void add(const InputError& e) {
+        const std::lock_guard lock(mutex_);
+        ++count_;
+        last_ = e.what();
+    }
+    [[nodiscard]] std::uint64_t count() const {
+        const std::lock_guard lock(mutex_);
+        return count_;
+    }
+    [[nodiscard]] std::string last() const {
+        const std::lock_guard lock(mutex_);
+        return last_;
+    }
+
+private:
+    mutable std::mutex mutex_;
+    std::uint64_t count_ = 0;
+    std::string last_;
+};
+
+class ReaderSource final : public Source {
+public:
+    // `hold`: each batch waits for its time on the replay's clock; `live`: the events come at the clock's pace
+    // (held, or a growing file, a pipe).
+    ReaderSource(std::string description, bool hold, bool live, Pacing pacing, std::shared_ptr<BadWords> bad)
+        : description_(std::move(description)), hold_(hold), live_(live), pacing_(pacing), bad_(std::move(bad)) {}
+    void open(std::unique_ptr<EventReader> reader) { reader_ = std::move(reader); }
+
+    bool next(EventBatch& batch) override {
+        if (stopped_) return false;
+        const std::size_t size = live_ ? kPacedBatchEvents : kDefaultBatchEvents;
+        if (!reader_->read(batch, size)) return false;
+        const std::uint64_t consumed = reader_->bytes_consumed();
+        consumed_.store(consumed, std::memory_order_relaxed);
+        if (hold_) hold(batch);
+        return !stopped_ || !batch.empty();
+    }
+    [[nodiscard]] std::string describe() const override { return description_; }
+    [[nodiscard]] Geometry geometry() const override { return reader_->info().geometry; }
+    [[nodiscard]] std::uint64_t bad_words() const override { return bad_ ? bad_->count() : 0; }
+    [[nodiscard]] std::string last_bad_word() const override { return bad_ ? bad_->last() : std::string(); }
+    [[nodiscard]] double progress() const override {
+        const std::uint64_t size = reader_->info().size_bytes;
+        return size > 0 ? static_cast<double>(consumed_.load(std::memory_order_relaxed)) / static_cast<double>(size)
+                        : -1.0;
+    }
+    [[nodiscard]] bool paced() const override { return live_; }
+
+private:
+    // Waits until the batch's last event has happened on the replay's clock (stop() cuts the wait short).
+    void hold(const EventBatch& batch) {
+        timestamp_us last = batch.cd.empty() ? 0 : batch.cd.back().t;
+        if (!batch.triggers.empty()) last = std::max(last, batch.triggers.back().t);
+        if (batch.empty()) return;
+        if (!started_) {
+            started_ = true;
+            t0_ = last;
+            wall0_ = Clock::now();
+        }
+        const auto due = wall0_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::micro>(
+                                      static_cast<double>(last - t0_) / pacing_.speed));
+        while (!stopped_ && Clock::now() < due) {
+            std::this_thread::sleep_for(std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(5)));
+        }
+    }
+
+    std::string description_;
+    bool hold_;
+    bool live_;
+    Pacing pacing_;
+    std::shared_ptr<BadWords> bad_;
+    std::unique_ptr<EventReader> reader_;
+    std::atomic<std::uint64_t> consumed_ = 0;
+    bool started_ = false;
+    timestamp_us t0_ = 0;
+    Clock::time_point wall0_;
+};
+
+// The options of a live reader: stop() ends a wait for data, garbled words are counted and stepped over.
+std::pair<StreamOptions, ReaderOptions> live_options(Source& source, StreamOptions stream, ReaderOptions reader,
+                                                     const std::shared_ptr<BadWords>& bad) {
+    auto asked = stream.stop;
+    stream.stop = [&source, asked] { return source.stopped() || (asked && asked()); };
+    reader.on_bad_word = [bad](const InputError& e) { bad->add(e); };
+    return {std::move(stream), std::move(reader)};
+}
+
+class SimulatorSource final : public Source {
+public:
+    SimulatorSource(const sim::Scene& scene, const rig::Rig& rig, const pattern::Sequence& sequence,
+                    const sim::SimulationOptions& options)
+        : sim_(scene, rig, sequence, options),
+          description_(fmt::format("the twin: {}, {}, {} s", scene.name, sequence.name, options.duration_s)),
+          geometry_{rig.camera.width, rig.camera.height} {}
+    bool next(EventBatch& batch) override { return !stopped_ && sim_.next(batch); }
+    [[nodiscard]] std::string describe() const override { return description_; }
+    [[nodiscard]] Geometry geometry() const override { return geometry_; }
+    [[nodiscard]] bool paced() const override { return false; }
+
+private:
+    sim::Simulator sim_;
+    std::string description_;
+    Geometry geometry_;
+};
+
+}  // namespace
+
+std::unique_ptr<Source> replay_source(const std::filesystem::path& recording, Pacing pacing,
+                                      const ReaderOptions& options) {
+    if (!pacing.max_speed && !(pacing.speed > 0)) {
+        throw std::invalid_argument(fmt::format("replay speed {}: expected more than 0", pacing.speed));
+    }
+    auto source = std::make_unique<ReaderSource>(
+        pacing.max_speed ? fmt::format("replay of {} at full speed", recording.string())
+                         : fmt::format("replay of {} at {}x", recording.string(), pacing.speed),
+        !pacing.max_speed, !pacing.max_speed, pacing, nullptr);
+    source->open(open_reader(recording, options));
+    return source;
+}
+
+std::unique_ptr<Source> follow_source(const std::filesystem::path& recording, const StreamOptions& stream,
+                                      const ReaderOptions& options) {
+    auto bad = std::make_shared<BadWords>();
+    auto source =
+        std::make_unique<ReaderSource>(fmt::format("following {}", recording.string()), false, true, Pacing{}, bad);
+    const auto [s, r] = live_options(*source, stream, options, bad);
+    source->open(open_following_reader(recording, s, r));
+    return source;
+}
+
+std::unique_ptr<Source> descriptor_source(int fd, const std::string& name, const StreamOptions& stream,
+                                          const ReaderOptions& options) {
+    auto bad = std::make_shared<BadWords>();
+    auto source = std::make_unique<ReaderSource>(fmt::format("reading {}", name), false, true, Pacing{}, bad);
+    const auto [s, r] = live_options(*source, stream, options, bad);
+    source->open(open_descriptor_reader(fd, name, s, r));
+    return source;
+}
+
+std::unique_ptr<Source> simulator_source(const sim::Scene& scene, const rig::Rig& rig,
+                                         const pattern::Sequence& sequence, const sim::SimulationOptions& options) {
+    return std::make_unique<SimulatorSource>(scene, rig, sequence, options);
+}
+
+}  // namespace ergbd::live
