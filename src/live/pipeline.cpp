@@ -103,37 +103,28 @@ private:
     std::uint64_t count_ = 0;
 };
 
-// Whether the reconstruction is behind a paced source: the batch at hand arrived more than max_lag ago, and the lag
-// is not falling fast enough to be back under it soon. A stall that is caught up (the latency estimated from the
-// first scans, a sequence's first tables) drops nothing; a reconstruction, or a sink, slower than the events does.
+// Whether the reconstruction is behind a paced source: the batch at hand arrived more than max_lag ago, and every
+// batch has for longer than catch_up. A stall that is caught up within that (the latency estimated from the first
+// scans, a sequence's first tables) drops nothing; a reconstruction or a sink slower than the events does.
 class LagWatch {
 public:
-    explicit LagWatch(double max_lag_ms) : max_lag_ms_(max_lag_ms) {}
+    LagWatch(double max_lag_ms, double catch_up_ms) : max_lag_ms_(max_lag_ms), catch_up_ms_(catch_up_ms) {}
     bool behind(Clock::time_point now, double lag_ms) {
         if (lag_ms <= max_lag_ms_) {
-            history_.clear();
-            behind_ = false;
+            over_ = false;
             return false;
         }
-        if (history_.empty()) over_since_ = now;
-        history_.emplace_back(now, lag_ms);
-        while (history_.size() > 1 && now - history_.front().first > kTrend) history_.pop_front();
-        if (now - over_since_ < kGrace) return behind_;
-        const double dt_ms = 1e3 * seconds_between(history_.front().first, now);
-        if (dt_ms <= 0) return behind_;
-        const double slope = (lag_ms - history_.front().second) / dt_ms;  // ms of lag gained per ms
-        behind_ = slope >= 0 || (lag_ms - max_lag_ms_) / -slope > kCatchUpMs;
-        return behind_;
+        if (!over_) {
+            over_ = true;
+            over_since_ = now;
+        }
+        return 1e3 * seconds_between(over_since_, now) > catch_up_ms_;
     }
 
 private:
-    static constexpr auto kGrace = std::chrono::milliseconds(10);  // the lag's trend is looked at after this
-    static constexpr auto kTrend = std::chrono::milliseconds(20);  // over this long
-    static constexpr double kCatchUpMs = 100;                      // back under max_lag within this: not behind
-    double max_lag_ms_;
-    std::deque<std::pair<Clock::time_point, double>> history_;
+    double max_lag_ms_, catch_up_ms_;
+    bool over_ = false;
     Clock::time_point over_since_;
-    bool behind_ = false;
 };
 
 // The first error of any thread; the others stop when one is set.
@@ -232,7 +223,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
     std::jthread reconstructing([&] {
         // Recent batches' last event times and arrivals: when the event that closes a scan came.
         std::deque<std::pair<timestamp_us, Clock::time_point>> arrivals;
-        LagWatch lag(options.max_lag_ms);
+        LagWatch lag(options.max_lag_ms, options.catch_up_ms);
         auto hand_over = [&](bool at_end) {
             Output out;
             out.frames = rec.take_frames();

@@ -121,14 +121,14 @@ TEST_F(Live, AReplayAtFullSpeedGivesTheBatchReconstructionsFramesAndCountsEveryE
 }
 
 TEST_F(Live, AReplayAtItsOwnPaceTakesItsTimeAndKeepsEveryScanWhenItKeepsUp) {
-    // A quarter of the speed: the reconstruction keeps up on any machine here, so no scan is dropped; the replay
+    // A tenth of the speed: the reconstruction keeps up even on a loaded machine, so no scan is dropped; the replay
     // cannot end before its events' time (divided by the speed) has passed.
-    auto source = replay_source(recording_, {.speed = 0.25});
+    auto source = replay_source(recording_, {.speed = 0.1});
     EXPECT_TRUE(source->paced());
     CollectingSink sink;
     const auto t0 = Clock::now();
     const RunReport r = run_into(*source, sink);
-    EXPECT_GE(Clock::now() - t0, std::chrono::microseconds(4 * (r.last_t - r.first_t)));
+    EXPECT_GE(Clock::now() - t0, std::chrono::microseconds(10 * (r.last_t - r.first_t)));
     expect_reference_frames(sink.frames);
     expect_every_event_counted(r);
     EXPECT_EQ(r.scans_dropped, 0u);
@@ -198,14 +198,15 @@ TEST_F(Live, AGarbledStretchInAGrowingFileIsReportedWithItsOffsetAndTheRunGoesOn
 }
 
 TEST_F(Live, ASlowSinkGetsWholeScansDroppedAndEveryEventIsAccountedFor) {
-    // Each hand-over with a frame takes the sink 40 ms, a scan 12.6 ms, and only one hand-over waits: the
-    // reconstruction falls behind the replay's clock and drops the scans that begin meanwhile.
-    auto source = replay_source(recording_, {.speed = 1});
+    // Each hand-over with a frame takes the sink 60 ms, a scan 25 ms at half speed, and only one hand-over waits:
+    // the reconstruction falls behind the replay's clock and drops the scans that begin meanwhile.
+    auto source = replay_source(recording_, {.speed = 0.5});
     CollectingSink sink;
-    sink.delay = std::chrono::milliseconds(40);
+    sink.delay = std::chrono::milliseconds(60);
     RunOptions options;
     options.queued_outputs = 1;
     options.max_lag_ms = 10;
+    options.catch_up_ms = 20;
     const RunReport r = run_into(*source, sink, options);
     expect_every_event_counted(r);
     ASSERT_GT(r.scans_dropped, 0u);

@@ -52,8 +52,11 @@ std::string status_line(const Status& status);
 
 struct RunOptions {
     reconstruct::ReconstructOptions reconstruct;
-    /// A paced source: drop new scans while the batch being reconstructed arrived longer ago than this.
+    /// A paced source: drop new scans while the batch being reconstructed arrived longer ago than max_lag, and
+    /// every batch has for longer than catch_up (a shorter stall is caught up: the first scans' latency estimate,
+    /// a sequence's first tables).
     double max_lag_ms = 40;
+    double catch_up_ms = 100;
     /// Never drop (a paced source then falls behind the clock instead).
     bool keep_every_scan = false;
     std::size_t queued_events = std::size_t{1} << 22;  ///< at most between the source and the reconstruction (64 MiB)
