@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-add_executable(ergbd_bench bench_decode.cpp bench_esl.cpp bench_reconstruct.cpp bench_simulate.cpp)
+add_executable(ergbd_bench bench_decode.cpp bench_esl.cpp bench_live.cpp bench_reconstruct.cpp bench_simulate.cpp)
 target_link_libraries(ergbd_bench PRIVATE ergbd::ergbd benchmark::benchmark)
 target_compile_options(ergbd_bench PRIVATE ${ERGBD_WARNINGS})
 target_compile_definitions(ergbd_bench PRIVATE ERGBD_REAL_DATA_DIR="${ERGBD_SHARED_DIR}/data/real")

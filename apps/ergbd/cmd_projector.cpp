@@ -46,17 +46,8 @@ void add_projector_command(CLI::App& app) {
         }
         pattern::lcr4500::upload(stream);
         fmt::print("{}: {} messages sent; the sequence is running\n", seq.name, stream.size());
-        // Files as the session's folder sees them; names as they are.
-        const auto folder = std::filesystem::absolute(o->session).parent_path();
-        const auto seen_from_session = [&](const std::string& file) {
-            return std::filesystem::relative(std::filesystem::absolute(file), folder).string();
-        };
-        const bool is_name = seq.name == o->sequence;
-        pattern::write_session(o->session, {.sequences = {is_name ? o->sequence : seen_from_session(o->sequence)},
-                                            .rig = o->rig.empty() ? std::string() : seen_from_session(o->rig),
-                                            .created = {},
-                                            .writer = "ergbd projector upload",
-                                            .folder = {}});
+        pattern::write_session(o->session,
+                               pattern::session_as_named(o->session, {o->sequence}, o->rig, "ergbd projector upload"));
         fmt::print("wrote {}: record into its folder, and 'ergbd reconstruct' finds it\n", o->session);
     });
 }

@@ -10,7 +10,9 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "ergbd/pattern/lightcrafter.hpp"
 #include "ergbd/pattern/sequence.hpp"
+#include "ergbd/pattern/session.hpp"
 #include "ergbd/sim/scene.hpp"
 #include "reconstruction_cli.hpp"
 
@@ -22,6 +24,7 @@ struct RunCommand {
     bool from_stdin = false;
     double speed = 1;
     bool max_speed = false;
+    int loops = 1;
     double idle_s = 2;
     double duration_s = 1;
     std::uint64_t seed = 1;
@@ -29,8 +32,34 @@ struct RunCommand {
     double max_lag_ms = 40;
     bool keep_every_scan = false;
     bool quiet = false;
+    bool projector = false;
+    bool dry_run = false;
     ReconstructionCliOptions reconstruction;
 };
+
+// --projector: the first --sequence uploaded to the LightCrafter and started (or, --dry-run, its reports counted),
+// and the session file that names it written into the output folder.
+void start_projector(const RunCommand& c) {
+    const ReconstructionCliOptions& o = c.reconstruction;
+    if (o.sequences.empty()) throw std::invalid_argument("--projector: name the sequence to project with --sequence");
+    const pattern::Sequence seq = pattern::make_sequence(pattern::sequence_spec_from_argument(o.sequences[0]));
+    const auto stream = pattern::lcr4500::command_stream(pattern::lcr4500::make_program(seq));
+    std::size_t reports = 0;
+    for (const auto& m : stream) reports += m.reports.size();
+    if (c.dry_run) {
+        fmt::print(stderr,
+                   "ergbd run: --dry-run: would send {} messages ({} USB reports) to start {} on the projector\n",
+                   stream.size(), reports, seq.name);
+    } else {
+        pattern::lcr4500::upload(stream);
+        fmt::print(stderr, "ergbd run: {} is running on the projector ({} messages sent)\n", seq.name, stream.size());
+    }
+    std::filesystem::create_directories(o.out);
+    const auto session = std::filesystem::path(o.out) / pattern::kSessionFile;
+    pattern::write_session(
+        session, pattern::session_as_named(session, {o.sequences[0]}, o.rig,
+                                           c.dry_run ? "ergbd run --projector --dry-run" : "ergbd run --projector"));
+}
 
 // The first SIGINT or SIGTERM asks the run to stop (the scan in progress finished, every file closed); a second
 // ends the program at once (the files written whole so far stay whole).
@@ -70,13 +99,14 @@ void run_live(const RunCommand& c) {
         StreamOptions stream;
         stream.idle_s = c.idle_s;
         if (!c.replay.empty()) {
-            source = live::replay_source(c.replay, {.speed = c.speed, .max_speed = c.max_speed});
+            source = live::replay_source(c.replay, {.speed = c.speed, .max_speed = c.max_speed, .loops = c.loops});
         } else if (!c.follow.empty()) {
             source = live::follow_source(c.follow, stream);
         } else {
             source = live::descriptor_source(STDIN_FILENO, "<stdin>", stream);
         }
     }
+    if (c.projector) start_projector(c);
     const FileSinks sinks = file_sinks(o);
     live::RunOptions options = o.run_options();
     options.max_lag_ms = c.max_lag_ms;
@@ -131,6 +161,9 @@ void add_run_command(CLI::App& app) {
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
     cmd->add_flag("--max-speed", c->max_speed, "--replay: as fast as it goes (no pacing; nothing is dropped)");
+    cmd->add_option("--loop", c->loops, "--replay: the recording this many times back to back (a soak test)")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
     cmd->add_option("--idle-s", c->idle_s, "--follow: the file has ended once it has not grown for this long (s)")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
@@ -145,6 +178,10 @@ void add_run_command(CLI::App& app) {
         ->check(CLI::PositiveNumber);
     cmd->add_flag("--keep-every-scan", c->keep_every_scan, "Never drop a scan: fall behind the clock instead");
     cmd->add_flag("--quiet", c->quiet, "No status line");
+    cmd->add_flag("--projector", c->projector,
+                  "Start the first --sequence on a LightCrafter 4500 over USB first (its images must be in the "
+                  "flash: `ergbd projector upload --help`), and write session.yaml naming it into --out");
+    cmd->add_flag("--dry-run", c->dry_run, "With --projector: build the USB reports but send none");
     c->reconstruction.add_to(*cmd, "the session file's, else rig.yaml beside the recording; --sim: the twin's", false);
     cmd->callback([c] { run_live(*c); });
 }

@@ -156,8 +156,9 @@ void print_report(const ReconstructionCliOptions& o, const live::RunReport& run,
                         per_scan ? "scan" : "frame"));
     const double events_s = std::max(1e-9, run.seconds - run.setup_seconds);
     row("time", fmt::format("{:.2f} s: {:.2f} s building tables; on their threads, {:.2f} s reading, {:.2f} s "
-                            "reconstructing, {:.2f} s writing files",
-                            run.seconds, run.setup_seconds, run.source_seconds, run.process_seconds, run.sink_seconds));
+                            "tagging, {:.2f} s making frames, {:.2f} s writing files",
+                            run.seconds, run.setup_seconds, run.source_seconds, run.tag_seconds, run.frame_seconds,
+                            run.sink_seconds));
     row("", fmt::format("the events: {:.0f} ns each, {}, {:.2f} s of recording per second", 1e9 * events_s / n,
                         human_rate(n / events_s), run.data_seconds() / events_s));
     if (run.paced && run.scan_latency_p99_ms > 0) {

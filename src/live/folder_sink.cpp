@@ -65,7 +65,8 @@ nlohmann::json summary_json(const RunReport& run, const std::optional<frames::Fr
             {"seconds", run.seconds},
             {"setup_seconds", run.setup_seconds},
             {"source_seconds", run.source_seconds},
-            {"process_seconds", run.process_seconds},
+            {"tag_seconds", run.tag_seconds},
+            {"frame_seconds", run.frame_seconds},
             {"sink_seconds", run.sink_seconds}};
 }
 

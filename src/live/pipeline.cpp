@@ -28,6 +28,17 @@ struct Arrived {
     Clock::time_point arrival;
 };
 
+// What the tagging hands the frames: the events it tagged after a batch, and when that batch came.
+struct Tagged {
+    std::vector<tag::TaggedEvent> events;
+    bool for_frames = true;  // false: passed on before any scan began
+    timestamp_us offset_us = 0;  // the tagger's: an event's pattern is the one on at t - offset
+    bool has_events = false;     // the batch had CD events, the last at last_t
+    timestamp_us last_t = 0;
+    Clock::time_point arrival;
+    bool at_end = false;
+};
+
 // Scan latencies in 10 us bins up to 1 s (the last bin holds the rest): percentiles in fixed memory however long
 // the run.
 class LatencyHistogram {
@@ -70,7 +81,7 @@ struct Shared {
     std::atomic<bool> have_events = false;
     std::atomic<std::uint64_t> busiest_ms = 0;  // events in the busiest millisecond since the last status
     std::atomic<int> sequence = -1;
-    std::atomic<double> source_s = 0, process_s = 0, sink_s = 0;
+    std::atomic<double> source_s = 0, tag_s = 0, frame_s = 0, sink_s = 0;
     std::mutex latency_mutex;
     LatencyHistogram period_latency;  // since the last status
 
@@ -175,18 +186,26 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
     const bool wants_tagged = std::any_of(sinks.begin(), sinks.end(), [](const Sink* s) { return s->wants_tagged(); });
     reconstruct::ReconstructOptions ro = options.reconstruct;
     ro.keep_tagged = ro.keep_tagged || wants_tagged;
-    reconstruct::Reconstructor rec(rig, std::move(candidates), ro);
+    reconstruct::Tagging tagging(rig, std::move(candidates), ro);
+    reconstruct::Framing framing(tagging.tables(), ro);
     const bool may_drop = source.paced() && !options.keep_every_scan;
 
     Shared shared;
     FirstError error;
     detail::BoundedQueue<Arrived> batches(options.queued_events);
+    detail::BoundedQueue<Tagged> tagged(options.queued_events);
     detail::BoundedQueue<Output> outputs(options.queued_outputs);
+    const auto abort_all = [&] {  // a thread failed: the others stop at once
+        batches.close(true);
+        tagged.close(true);
+        outputs.close(true);
+    };
     LatencyHistogram latency_all;
     std::size_t peak_pending = 0;
+    std::atomic<bool> behind = false;  // the frames' thread sees the lag, the tagging drops the scans
     std::mutex done_mutex;
     std::condition_variable done_changed;
-    int running = 3;
+    int running = 4;
     auto finished = [&] {
         const std::lock_guard lock(done_mutex);
         --running;
@@ -215,25 +234,63 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
             }
         } catch (...) {
             error.set(std::current_exception());
+            abort_all();
         }
         batches.close();
         finished();
     });
 
-    std::jthread reconstructing([&] {
+    std::jthread tagging_thread([&] {
+        try {
+            Arrived a;
+            bool open = true;
+            while (open && batches.pop(a)) {
+                const auto t0 = Clock::now();
+                tagging.drop_new_scans(behind);
+                Tagged t;
+                t.for_frames = tagging.push(a.batch, t.events);
+                t.offset_us = tagging.tagger().offset_us();
+                t.arrival = a.arrival;
+                t.has_events = !a.batch.cd.empty();
+                if (t.has_events) t.last_t = a.batch.cd.back().t;
+                shared.events_done += a.batch.cd.size();
+                shared.dropped = tagging.scans_dropped();
+                peak_pending = std::max(peak_pending, tagging.peak_pending());
+                shared.add_time(shared.tag_s, t0);
+                const std::size_t weight = t.events.size() + 1;
+                open = tagged.push(std::move(t), weight);
+            }
+            if (open && !error.any()) {
+                const auto t0 = Clock::now();
+                Tagged t;
+                tagging.finish(t.events);
+                t.offset_us = tagging.tagger().offset_us();
+                t.at_end = true;
+                shared.add_time(shared.tag_s, t0);
+                tagged.push(std::move(t));
+            }
+        } catch (...) {
+            error.set(std::current_exception());
+            abort_all();
+        }
+        tagged.close();
+        finished();
+    });
+
+    std::jthread framing_thread([&] {
         // Recent batches' last event times and arrivals: when the event that closes a scan came.
         std::deque<std::pair<timestamp_us, Clock::time_point>> arrivals;
         LagWatch lag(options.max_lag_ms, options.catch_up_ms);
-        auto hand_over = [&](bool at_end) {
+        auto hand_over = [&](Tagged& t) {
             Output out;
-            out.frames = rec.take_frames();
-            if (wants_tagged) out.tagged = rec.take_tagged();
-            out.colour = rec.last_colour();
-            out.at_end = at_end;
-            if (out.frames.empty() && out.tagged.empty() && !at_end) return true;
+            out.frames = framing.take_frames();
+            if (wants_tagged) out.tagged = std::move(t.events);
+            out.colour = framing.last_colour();
+            out.at_end = t.at_end;
+            if (out.frames.empty() && out.tagged.empty() && !t.at_end) return true;
             std::vector<Clock::time_point> closed;  // when each frame's scan was complete
             for (const frames::Frame& f : out.frames) {
-                const timestamp_us after = f.end + rec.tagger().offset_us();
+                const timestamp_us after = f.end + t.offset_us;
                 const auto a =
                     std::find_if(arrivals.begin(), arrivals.end(), [&](const auto& b) { return b.first >= after; });
                 closed.push_back(a != arrivals.end() ? a->second
@@ -254,32 +311,24 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
             return true;
         };
         try {
-            Arrived a;
+            Tagged t;
             bool open = true;
-            while (open && batches.pop(a)) {
+            while (open && tagged.pop(t)) {
                 const auto t0 = Clock::now();
-                if (may_drop) rec.drop_new_scans(lag.behind(t0, 1e3 * seconds_between(a.arrival, t0)));
-                rec.push(a.batch);
-                if (!a.batch.cd.empty()) {
-                    arrivals.emplace_back(a.batch.cd.back().t, a.arrival);
+                if (t.has_events) {
+                    arrivals.emplace_back(t.last_t, t.arrival);
                     if (arrivals.size() > 4096) arrivals.pop_front();
+                    if (may_drop) behind = lag.behind(t0, 1e3 * seconds_between(t.arrival, t0));
                 }
-                shared.events_done += a.batch.cd.size();
-                shared.dropped = rec.scans_dropped();
-                peak_pending = std::max(peak_pending, rec.peak_pending());
-                shared.add_time(shared.process_s, t0);
-                open = hand_over(false);
-            }
-            if (open && !error.any()) {
-                const auto t0 = Clock::now();
-                rec.finish();
-                shared.add_time(shared.process_s, t0);
-                hand_over(true);
+                if (t.for_frames) framing.add(t.events);
+                if (t.at_end) framing.finish();
+                shared.add_time(shared.frame_s, t0);
+                open = hand_over(t);
             }
         } catch (...) {
             error.set(std::current_exception());
+            abort_all();
         }
-        if (error.any()) batches.close(true);
         outputs.close();
         finished();
     });
@@ -294,8 +343,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
             }
         } catch (...) {
             error.set(std::current_exception());
-            outputs.close(true);
-            batches.close(true);
+            abort_all();
         }
         finished();
     });
@@ -335,7 +383,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                 shared.period_latency = LatencyHistogram();
             }
             const int sequence = shared.sequence;
-            if (sequence >= 0) s.sequence = rec.tables().sequences()[static_cast<std::size_t>(sequence)].name;
+            if (sequence >= 0) s.sequence = tagging.tables()->sequences()[static_cast<std::size_t>(sequence)].name;
             s.queued_events = batches.weight();
             s.bad_words = source.bad_words();
             s.progress = source.progress();
@@ -354,7 +402,8 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
         }
     }
     reading.join();
-    reconstructing.join();
+    tagging_thread.join();
+    framing_thread.join();
     writing.join();
     error.rethrow();
 
@@ -362,13 +411,13 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
     r.source = source.describe();
     r.events = shared.events_in;
     r.triggers = shared.triggers_in;
-    r.outcomes = rec.tagger().outcomes();
-    r.sequencer = rec.sequencer().counts();
-    r.scans_per_sequence = rec.sequencer().scans_per_candidate();
-    for (const auto& seq : rec.tables().sequences()) r.sequence_names.push_back(seq.name);
-    r.latency = rec.latency();
-    r.frames = rec.frame_stats();
-    r.scans_dropped = rec.scans_dropped();
+    r.outcomes = tagging.tagger().outcomes();
+    r.sequencer = tagging.sequencer().counts();
+    r.scans_per_sequence = tagging.sequencer().scans_per_candidate();
+    for (const auto& seq : tagging.tables()->sequences()) r.sequence_names.push_back(seq.name);
+    r.latency = tagging.latency();
+    r.frames = framing.frame_stats();
+    r.scans_dropped = tagging.scans_dropped();
     r.bad_words = source.bad_words();
     r.last_bad_word = source.last_bad_word();
     r.scan_latency_p50_ms = latency_all.percentile(0.5);
@@ -377,9 +426,10 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
     r.peak_pending = peak_pending;
     r.peak_queued_events = batches.peak();
     r.paced = source.paced();
-    r.setup_seconds = rec.tables().build_seconds();
+    r.setup_seconds = tagging.tables()->build_seconds();
     r.source_seconds = shared.source_s;
-    r.process_seconds = shared.process_s;
+    r.tag_seconds = shared.tag_s;
+    r.frame_seconds = shared.frame_s;
     r.first_t = shared.first_t;
     r.last_t = shared.last_t;
     r.stopped = stopped;

@@ -1,6 +1,8 @@
 #include "ergbd/live/source.hpp"
 
 #include <chrono>
+#include <functional>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -43,12 +45,23 @@ public:
     // (held, or a growing file, a pipe).
     ReaderSource(std::string description, bool hold, bool live, Pacing pacing, std::shared_ptr<BadWords> bad)
         : description_(std::move(description)), hold_(hold), live_(live), pacing_(pacing), bad_(std::move(bad)) {}
-    void open(std::unique_ptr<EventReader> reader) { reader_ = std::move(reader); }
+    void open(std::unique_ptr<EventReader> reader) {
+        reader_ = std::move(reader);
+        size_ = reader_->info().size_bytes;
+    }
+    // Loops: how to open the recording again for the next pass.
+    void loop(std::function<std::unique_ptr<EventReader>()> reopen) { reopen_ = std::move(reopen); }
 
     bool next(EventBatch& batch) override {
         if (stopped_) return false;
         const std::size_t size = live_ ? kPacedBatchEvents : kDefaultBatchEvents;
-        if (!reader_->read(batch, size)) return false;
+        while (!reader_->read(batch, size)) {
+            if (++pass_ >= pacing_.loops || !reopen_) return false;
+            // The next pass starts a millisecond after this one's last event.
+            shift_ = last_ + 1000 - first_;
+            open(reopen_());
+        }
+        if (pacing_.loops > 1) follow_on(batch);
         const std::uint64_t consumed = reader_->bytes_consumed();
         consumed_.store(consumed, std::memory_order_relaxed);
         if (hold_) hold(batch);
@@ -59,9 +72,10 @@ public:
     [[nodiscard]] std::uint64_t bad_words() const override { return bad_ ? bad_->count() : 0; }
     [[nodiscard]] std::string last_bad_word() const override { return bad_ ? bad_->last() : std::string(); }
     [[nodiscard]] double progress() const override {
-        const std::uint64_t size = reader_->info().size_bytes;
-        return size > 0 ? static_cast<double>(consumed_.load(std::memory_order_relaxed)) / static_cast<double>(size)
-                        : -1.0;
+        const std::uint64_t size = size_;
+        if (size == 0) return -1.0;
+        const double pass = static_cast<double>(consumed_.load(std::memory_order_relaxed)) / static_cast<double>(size);
+        return (pass_ + pass) / pacing_.loops;
     }
     [[nodiscard]] bool paced() const override { return live_; }
 
@@ -88,7 +102,20 @@ private:
     bool live_;
     Pacing pacing_;
     std::shared_ptr<BadWords> bad_;
+    // A looped pass's times, shifted to follow the pass before.
+    void follow_on(EventBatch& batch) {
+        for (EventCD& e : batch.cd) e.t += shift_;
+        for (EventExtTrigger& e : batch.triggers) e.t += shift_;
+        if (pass_ == 0 && !batch.cd.empty() && first_ == kUnset) first_ = batch.cd.front().t;
+        if (!batch.cd.empty()) last_ = batch.cd.back().t;
+    }
+
     std::unique_ptr<EventReader> reader_;
+    std::function<std::unique_ptr<EventReader>()> reopen_;
+    static constexpr timestamp_us kUnset = std::numeric_limits<timestamp_us>::min();
+    std::atomic<int> pass_ = 0;
+    std::atomic<std::uint64_t> size_ = 0;
+    timestamp_us shift_ = 0, first_ = kUnset, last_ = 0;
     std::atomic<std::uint64_t> consumed_ = 0;
     bool started_ = false;
     timestamp_us t0_ = 0;
@@ -129,11 +156,14 @@ std::unique_ptr<Source> replay_source(const std::filesystem::path& recording, Pa
     if (!pacing.max_speed && !(pacing.speed > 0)) {
         throw std::invalid_argument(fmt::format("replay speed {}: expected more than 0", pacing.speed));
     }
-    auto source = std::make_unique<ReaderSource>(
-        pacing.max_speed ? fmt::format("replay of {} at full speed", recording.string())
-                         : fmt::format("replay of {} at {}x", recording.string(), pacing.speed),
-        !pacing.max_speed, !pacing.max_speed, pacing, nullptr);
+    if (pacing.loops < 1) throw std::invalid_argument(fmt::format("{} loops: expected 1 or more", pacing.loops));
+    std::string description = pacing.max_speed ? fmt::format("replay of {} at full speed", recording.string())
+                                               : fmt::format("replay of {} at {}x", recording.string(), pacing.speed);
+    if (pacing.loops > 1) description += fmt::format(", {} times", pacing.loops);
+    auto source =
+        std::make_unique<ReaderSource>(std::move(description), !pacing.max_speed, !pacing.max_speed, pacing, nullptr);
     source->open(open_reader(recording, options));
+    if (pacing.loops > 1) source->loop([recording, options] { return open_reader(recording, options); });
     return source;
 }
 

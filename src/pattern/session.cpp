@@ -30,6 +30,22 @@ SequenceSpec spec_of(const Session& session, const std::string& entry) {
 
 }  // namespace
 
+Session session_as_named(const std::filesystem::path& session_path, const std::vector<std::string>& sequences,
+                         const std::string& rig, std::string writer) {
+    const auto folder = std::filesystem::absolute(session_path).parent_path();
+    const auto seen_from_session = [&](const std::string& file) {
+        return std::filesystem::relative(std::filesystem::absolute(file), folder).string();
+    };
+    Session session;
+    for (const std::string& s : sequences) {
+        const bool is_name = make_sequence(sequence_spec_from_argument(s)).name == s;
+        session.sequences.push_back(is_name ? s : seen_from_session(s));
+    }
+    session.rig = rig.empty() ? std::string() : seen_from_session(rig);
+    session.writer = std::move(writer);
+    return session;
+}
+
 void write_session(const std::filesystem::path& path, const Session& session) {
     Session s = session;
     s.folder = path.parent_path();

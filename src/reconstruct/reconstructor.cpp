@@ -27,34 +27,18 @@ frames::FrameOptions scan_options(const ReconstructOptions& o) {
 }
 }  // namespace
 
-Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence> candidates, ReconstructOptions options)
+Tagging::Tagging(const rig::Rig& rig, std::vector<pattern::Sequence> candidates, const ReconstructOptions& options)
     : options_(options),
       tables_(std::make_shared<depth::Lookups>(rig, candidates, options.range)),
       sequencer_(std::move(candidates), options.sequencer),
-      tagger_(tables_, tagger_options(options)),
-      accumulator_(tables_, scan_options(options)) {
-    if (options_.rate_hz > 0) {
-        rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, tables_->sequences(),
-                                                     options_.rate_hz, options_.rate_window_us);
-    }
+      tagger_(tables_, tagger_options(options)) {
     if (options_.latency_us) {
         latency_known_ = true;
         latency_.latency_us = *options_.latency_us;
     }
 }
 
-std::vector<frames::Frame> Reconstructor::take_frames() {
-    return rate_ ? rate_->take_frames() : accumulator_.take_frames();
-}
-
-frames::FrameStats Reconstructor::frame_stats() const {
-    if (!rate_) return accumulator_.stats();
-    frames::FrameStats stats = rate_->stats();
-    stats.scans = accumulator_.stats().scans;
-    return stats;
-}
-
-void Reconstructor::take_slots() {
+void Tagging::take_slots() {
     for (auto& slot : sequencer_.slots()) {
         if (slot.pattern == 0) {  // a scan begins: dropped whole or not at all
             dropping_scan_ = drop_requested_;
@@ -67,7 +51,7 @@ void Reconstructor::take_slots() {
     sequencer_.slots().clear();
 }
 
-void Reconstructor::estimate(timestamp_us before) {
+void Tagging::estimate(timestamp_us before) {
     // From the events before `before` only, whatever else is held: the same recording cut into other batches gives
     // the same estimate.
     const auto first = pending_.begin() + static_cast<long>(head_);
@@ -82,44 +66,37 @@ void Reconstructor::estimate(timestamp_us before) {
     warmup_slots_.shrink_to_fit();
 }
 
-void Reconstructor::pass_unclaimed() {
+void Tagging::pass_unclaimed(std::vector<tag::TaggedEvent>& out) {
     // Patterns still to come start at resolved_until() or later, and no latency makes an event earlier than a
     // pattern's start less half a period its event: those are tagged now (with no slot: no pattern known).
     const timestamp_us before =
         sequencer_.resolved_until() - tag::shortest_depth_period_us(tables_->sequences()) / 2 - 1;
     std::size_t end = head_;
     while (end < pending_.size() && pending_[end].t < before) ++end;
-    if (!options_.keep_tagged) tagged_.clear();
-    tagger_.tag(std::span<const EventCD>(pending_.data() + head_, end - head_), tagged_);
+    tagger_.tag(std::span<const EventCD>(pending_.data() + head_, end - head_), out);
     events_out_ += end - head_;
     head_ = end;
     compact();
 }
 
-void Reconstructor::compact() {
+void Tagging::compact() {
     if (head_ > pending_.size() / 2) {
         pending_.erase(pending_.begin(), pending_.begin() + static_cast<long>(head_));
         head_ = 0;
     }
 }
 
-void Reconstructor::process(timestamp_us before) {
+void Tagging::process(timestamp_us before, std::vector<tag::TaggedEvent>& out) {
     const timestamp_us offset = tagger_.offset_us();
     std::size_t end = head_;
     while (end < pending_.size() && pending_[end].t - offset < before) ++end;
-    if (!options_.keep_tagged) tagged_.clear();
-    const std::size_t first = tagged_.size();
-    tagger_.tag(std::span<const EventCD>(pending_.data() + head_, end - head_), tagged_);
-    const std::span<const tag::TaggedEvent> now(tagged_.data() + first, tagged_.size() - first);
-    accumulator_.add(now);
-    if (rate_) rate_->add(now, accumulator_.last_colour());
+    tagger_.tag(std::span<const EventCD>(pending_.data() + head_, end - head_), out);
     events_out_ += end - head_;
     head_ = end;
     compact();
 }
 
-void Reconstructor::push(const EventBatch& batch) {
-    if (options_.keep_tagged) tagged_.clear();
+bool Tagging::push(const EventBatch& batch, std::vector<tag::TaggedEvent>& out) {
     sequencer_.push(batch.triggers);
     for (const EventCD& e : batch.cd) {
         if (e.t >= options_.start_us && e.t < options_.end_us) pending_.push_back(e);
@@ -141,21 +118,67 @@ void Reconstructor::push(const EventBatch& batch) {
         } else if (!warmup_slots_.empty() && pending_.size() - head_ >= kMaxWarmupEvents) {
             estimate(std::numeric_limits<timestamp_us>::max());
         } else {
-            if (warmup_slots_.empty() && pending_.size() - head_ >= kMaxUnsyncedEvents) pass_unclaimed();
-            return;
+            if (warmup_slots_.empty() && pending_.size() - head_ >= kMaxUnsyncedEvents) {
+                pass_unclaimed(out);
+                return false;
+            }
+            return true;
         }
     }
-    process(sequencer_.resolved_until());
+    process(sequencer_.resolved_until(), out);
+    return true;
 }
 
-void Reconstructor::finish() {
-    if (options_.keep_tagged) tagged_.clear();
+void Tagging::finish(std::vector<tag::TaggedEvent>& out) {
     sequencer_.finish();
     take_slots();
     if (!latency_known_) estimate(std::numeric_limits<timestamp_us>::max());
-    process(std::numeric_limits<timestamp_us>::max());
+    process(std::numeric_limits<timestamp_us>::max(), out);
+}
+
+Framing::Framing(std::shared_ptr<depth::Lookups> tables, const ReconstructOptions& options)
+    : accumulator_(tables, scan_options(options)) {
+    if (options.rate_hz > 0) {
+        const rig::Rig& rig = tables->rig();
+        rate_ = std::make_unique<frames::RateFrames>(rig.camera.width, rig.camera.height, tables->sequences(),
+                                                     options.rate_hz, options.rate_window_us);
+    }
+}
+
+void Framing::add(std::span<const tag::TaggedEvent> events) {
+    accumulator_.add(events);
+    if (rate_) rate_->add(events, accumulator_.last_colour());
+}
+
+void Framing::finish() {
     accumulator_.finish();
     if (rate_) rate_->finish(accumulator_.last_colour());
+}
+
+std::vector<frames::Frame> Framing::take_frames() {
+    return rate_ ? rate_->take_frames() : accumulator_.take_frames();
+}
+
+frames::FrameStats Framing::frame_stats() const {
+    if (!rate_) return accumulator_.stats();
+    frames::FrameStats stats = rate_->stats();
+    stats.scans = accumulator_.stats().scans;
+    return stats;
+}
+
+Reconstructor::Reconstructor(const rig::Rig& rig, std::vector<pattern::Sequence> candidates, ReconstructOptions options)
+    : tagging_(rig, std::move(candidates), options), framing_(tagging_.tables(), options) {}
+
+void Reconstructor::push(const EventBatch& batch) {
+    tagged_.clear();
+    if (tagging_.push(batch, tagged_)) framing_.add(tagged_);
+}
+
+void Reconstructor::finish() {
+    tagged_.clear();
+    tagging_.finish(tagged_);
+    framing_.add(tagged_);
+    framing_.finish();
 }
 
 }  // namespace ergbd::reconstruct

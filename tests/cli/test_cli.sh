@@ -205,8 +205,10 @@ run 0 "$ergbd" run --replay "$work/plane/recording.raw" --max-speed --out "$work
 has "0 dropped to keep up"
 cmp -s "$work/live/depth.tiff" "$work/rec/depth.tiff" || fail "run --replay --max-speed: not reconstruct's depth"
 out=$("$ergbd" run --stdin --rig "$work/plane/rig.yaml" --sequence M3L45 --out "$work/live_stdin" --quiet \
-  < "$work/plane/recording.raw" 2>&1) || fail "run --stdin failed: ${out:0:400}"
+  --projector --dry-run < "$work/plane/recording.raw" 2>&1) || fail "run --stdin failed: ${out:0:400}"
+has "would send"
 cmp -s "$work/live_stdin/depth.tiff" "$work/rec/depth.tiff" || fail "run --stdin: not reconstruct's depth"
+grep -q "name: M3L45" "$work/live_stdin/session.yaml" || fail "run --projector wrote no session naming M3L45"
 run 2 "$ergbd" run --stdin --out "$work/live_x" < /dev/null;  has "--rig"
 "$ergbd" run --replay "$work/plane/recording.raw" --speed 0.01 --out "$work/live_int" > "$work/int.log" 2>&1 &
 pid=$!

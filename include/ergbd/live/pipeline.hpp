@@ -8,8 +8,8 @@
 //     options.on_status = [](const ergbd::live::Status& s) { fmt::print("{}\n", ergbd::live::status_line(s)); };
 //     const auto report = ergbd::live::run(*source, rig, ergbd::reconstruct::project_sequences(), {&folder}, options);
 //
-// Threads: the source (reading and decoding, or simulating), the reconstruction (tagging and frames), the sinks;
-// the caller's thread reports the status. Memory is bounded by the queues, whatever the run's length. A paced
+// Threads: the source (reading and decoding, or simulating), the tagging, the frames (whose passes also use
+// OpenCV's threads), the sinks; the caller's thread reports the status. Memory is bounded by the queues, whatever the run's length. A paced
 // source whose events the reconstruction cannot keep up with gets whole scans dropped (never half a scan), counted:
 // every event read is tagged, untagged with its reason, or in a dropped scan (RunReport::outcomes).
 
@@ -90,8 +90,9 @@ struct RunReport {
     double seconds = 0;          ///< wall time, all of it
     double setup_seconds = 0;    ///< building the depth tables (each sequence's when first seen)
     double source_seconds = 0;   ///< the source's thread busy (decoding, simulating), not waiting
+    double tag_seconds = 0;      ///< the tagging's thread busy, setup included (tables are built when first needed)
+    double frame_seconds = 0;    ///< the frames' thread busy
     double sink_seconds = 0;     ///< the sinks' thread busy
-    double process_seconds = 0;  ///< the reconstruction's thread busy, setup included
     timestamp_us first_t = 0, last_t = 0;
     bool stopped = false;  ///< ended by RunOptions::stop, not by the source
     [[nodiscard]] double data_seconds() const { return 1e-6 * static_cast<double>(last_t - first_t); }

@@ -46,10 +46,11 @@ protected:
 struct Pacing {
     double speed = 1;        ///< 2: twice as fast as recorded
     bool max_speed = false;  ///< as fast as the events can be processed (no pacing at all)
+    int loops = 1;           ///< the recording this many times back to back (a soak test), a millisecond apart
 };
 
 /// A finished recording (RAW, DAT, CSV), each batch held until its last event's time has come on the wall clock
-/// (divided by the speed), unless max_speed.
+/// (divided by the speed), unless max_speed. Looped, each pass's times follow the one before.
 std::unique_ptr<Source> replay_source(const std::filesystem::path& recording, Pacing pacing = {},
                                       const ReaderOptions& options = {});
 /// A RAW file still being written: every word as soon as it is in the file, until it has not grown for

@@ -28,6 +28,11 @@ struct Session {
     std::filesystem::path folder;        ///< where it was read from (load_session), for the relative paths
 };
 
+/// The session of sequences and a rig as a user names them (names as they are; files, relative to where the
+/// session will be written, so that the folder can move).
+Session session_as_named(const std::filesystem::path& session_path, const std::vector<std::string>& sequences,
+                         const std::string& rig, std::string writer);
+
 /// Writes the session with each sequence's ID and code exposures and scan duration (for people and other tools).
 /// Throws FileError if it cannot be written.
 void write_session(const std::filesystem::path& path, const Session& session);
