@@ -2,6 +2,7 @@
 // A progress line on stderr for the tool's long jobs: shown once the job has run for a while, redrawn at most five
 // times a second, ended with a newline if it was shown.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -35,6 +36,7 @@ public:
     /// "label [#####.....]  42.0%  1.2 s"
     [[nodiscard]] std::string bar(const std::string& label, double fraction) const {
         const int width = 30;
+        fraction = std::clamp(fraction, 0.0, 1.0);
         const int filled = static_cast<int>(fraction * width + 0.5);
         return fmt::format("{} [{}{}] {:5.1f}%  {:.1f} s", label, std::string(static_cast<std::size_t>(filled), '#'),
                            std::string(static_cast<std::size_t>(width - filled), '.'), 100 * fraction, seconds());

@@ -193,7 +193,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
     Shared shared;
     FirstError error;
     detail::BoundedQueue<Arrived> batches(options.queued_events);
-    detail::BoundedQueue<Tagged> tagged(options.queued_events);
+    detail::BoundedQueue<Tagged> tagged(options.queued_events / 2);
     detail::BoundedQueue<Output> outputs(options.queued_outputs);
     const auto abort_all = [&] {  // a thread failed: the others stop at once
         batches.close(true);

@@ -56,7 +56,8 @@ public:
         if (stopped_) return false;
         const std::size_t size = live_ ? kPacedBatchEvents : kDefaultBatchEvents;
         while (!reader_->read(batch, size)) {
-            if (++pass_ >= pacing_.loops || !reopen_) return false;
+            if (pass_ + 1 >= pacing_.loops || !reopen_) return false;
+            ++pass_;
             // The next pass starts a millisecond after this one's last event.
             shift_ = last_ + 1000 - first_;
             open(reopen_());
@@ -75,7 +76,7 @@ public:
         const std::uint64_t size = size_;
         if (size == 0) return -1.0;
         const double pass = static_cast<double>(consumed_.load(std::memory_order_relaxed)) / static_cast<double>(size);
-        return (pass_ + pass) / pacing_.loops;
+        return std::min(1.0, (pass_ + pass) / pacing_.loops);
     }
     [[nodiscard]] bool paced() const override { return live_; }
 

@@ -9,9 +9,9 @@
 //     const auto report = ergbd::live::run(*source, rig, ergbd::reconstruct::project_sequences(), {&folder}, options);
 //
 // Threads: the source (reading and decoding, or simulating), the tagging, the frames (whose passes also use
-// OpenCV's threads), the sinks; the caller's thread reports the status. Memory is bounded by the queues, whatever the run's length. A paced
-// source whose events the reconstruction cannot keep up with gets whole scans dropped (never half a scan), counted:
-// every event read is tagged, untagged with its reason, or in a dropped scan (RunReport::outcomes).
+// OpenCV's threads), the sinks; the caller's thread reports the status. Memory is bounded by the queues, whatever the
+// run's length. A paced source whose events the reconstruction cannot keep up with gets whole scans dropped (never half
+// a scan), counted: every event read is tagged, untagged with its reason, or in a dropped scan (RunReport::outcomes).
 
 #include <chrono>
 #include <cstdint>
@@ -59,9 +59,11 @@ struct RunOptions {
     double catch_up_ms = 100;
     /// Never drop (a paced source then falls behind the clock instead).
     bool keep_every_scan = false;
-    std::size_t queued_events = std::size_t{1} << 22;  ///< at most between the source and the reconstruction (64 MiB)
-    std::size_t queued_outputs = 16;                   ///< hand-overs between the reconstruction and the sinks
-    double bus_capacity_ev_per_s = 50e6;               ///< for the bus load: a Gen3's readout
+    /// At most this many events wait for the tagging (16 bytes each: 32 MiB), and half as many tagged ones for the
+    /// frames (48 bytes each): about 140 ms of the default scene.
+    std::size_t queued_events = std::size_t{1} << 21;
+    std::size_t queued_outputs = 16;      ///< hand-overs between the reconstruction and the sinks
+    double bus_capacity_ev_per_s = 50e6;  ///< for the bus load: a Gen3's readout
     std::chrono::milliseconds status_period{1000};
     std::function<void(const Status&)> on_status;  ///< on the caller's thread
     /// Asked every few milliseconds: true ends the run as the source's end would (the scan in progress is finished
@@ -87,12 +89,12 @@ struct RunReport {
     bool paced = false;            ///< the source was (else the latencies are mostly time queued)
     std::size_t peak_pending = 0;  ///< events the reconstruction held back at once
     std::size_t peak_queued_events = 0;
-    double seconds = 0;          ///< wall time, all of it
-    double setup_seconds = 0;    ///< building the depth tables (each sequence's when first seen)
-    double source_seconds = 0;   ///< the source's thread busy (decoding, simulating), not waiting
-    double tag_seconds = 0;      ///< the tagging's thread busy, setup included (tables are built when first needed)
-    double frame_seconds = 0;    ///< the frames' thread busy
-    double sink_seconds = 0;     ///< the sinks' thread busy
+    double seconds = 0;         ///< wall time, all of it
+    double setup_seconds = 0;   ///< building the depth tables (each sequence's when first seen)
+    double source_seconds = 0;  ///< the source's thread busy (decoding, simulating), not waiting
+    double tag_seconds = 0;     ///< the tagging's thread busy, setup included (tables are built when first needed)
+    double frame_seconds = 0;   ///< the frames' thread busy
+    double sink_seconds = 0;    ///< the sinks' thread busy
     timestamp_us first_t = 0, last_t = 0;
     bool stopped = false;  ///< ended by RunOptions::stop, not by the source
     [[nodiscard]] double data_seconds() const { return 1e-6 * static_cast<double>(last_t - first_t); }
