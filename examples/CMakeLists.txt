@@ -33,6 +33,18 @@ if(ERGBD_BUILD_TESTS)
   set_tests_properties(example_reconstruct PROPERTIES FIXTURES_REQUIRED simulated_raw)
 endif()
 
+add_executable(live live.cpp)
+target_link_libraries(live PRIVATE ergbd::ergbd)
+target_compile_options(live PRIVATE ${ERGBD_WARNINGS})
+if(ERGBD_BUILD_TESTS)
+  # The same recording followed as a live file (finished: it ends two seconds after its last word): the frames of
+  # example_reconstruct, and none dropped.
+  add_test(NAME example_live COMMAND live ${CMAKE_CURRENT_BINARY_DIR}/simulated.raw ${CMAKE_CURRENT_BINARY_DIR}/rig.yaml
+                                          M2L1 ${CMAKE_CURRENT_BINARY_DIR}/followed)
+  set_tests_properties(example_live PROPERTIES DEPENDS example_simulate FIXTURES_REQUIRED simulated_raw
+    PASS_REGULAR_EXPRESSION "18 frames, 0 scans dropped, [0-9]+ events; the last frame: scan 17")
+endif()
+
 add_executable(calibrate calibrate.cpp)
 target_link_libraries(calibrate PRIVATE ergbd::ergbd)
 target_compile_options(calibrate PRIVATE ${ERGBD_WARNINGS})

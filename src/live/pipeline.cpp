@@ -1,7 +1,6 @@
 #include "ergbd/live/pipeline.hpp"
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -61,11 +60,6 @@ public:
     }
     [[nodiscard]] double max() const { return max_; }
     [[nodiscard]] std::uint64_t count() const { return count_; }
-    void merge(const LatencyHistogram& other) {
-        for (std::size_t b = 0; b < kBins; ++b) bins_[b] += other.bins_[b];
-        count_ += other.count_;
-        max_ = std::max(max_, other.max_);
-    }
 
 private:
     static constexpr std::size_t kBins = 100'000;
