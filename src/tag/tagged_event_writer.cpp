@@ -6,11 +6,12 @@
 
 #include "ergbd/colour/srgb.hpp"
 #include "ergbd/io/errors.hpp"
+#include "ergbd/io/text_file.hpp"
 
 namespace ergbd::tag {
 
 TaggedEventWriter::TaggedEventWriter(const std::filesystem::path& path)
-    : path_(path), out_(path, std::ios::binary), csv_(path.extension() == ".csv") {
+    : path_(path), partial_(partial_path(path)), out_(partial_, std::ios::binary), csv_(path.extension() == ".csv") {
     if (!out_) throw FileError(fmt::format("{}: cannot create the file", path.string()));
     if (csv_) {
         out_ << "t,x,y,p,pattern,depth,X,Y,Z,r,g,b,outcome\n";
@@ -57,8 +58,17 @@ void TaggedEventWriter::write(std::span<const TaggedEvent> events, const cv::Mat
 }
 
 void TaggedEventWriter::close() {
+    if (!out_.is_open()) return;
     out_.close();
     if (!out_) throw FileError(fmt::format("{}: cannot write", path_.string()));
+    commit_partial(partial_, path_);
+}
+
+TaggedEventWriter::~TaggedEventWriter() {
+    if (!out_.is_open()) return;
+    out_.close();  // not closed: a failed run, whose file must not look done
+    std::error_code ec;
+    if (partial_ != path_) std::filesystem::remove(partial_, ec);
 }
 
 }  // namespace ergbd::tag

@@ -22,15 +22,19 @@ inline constexpr std::size_t kTaggedRecordBytes = 40;
 
 class TaggedEventWriter {
 public:
-    /// CSV if the path ends in .csv, else binary. Throws FileError if it cannot be written.
+    /// CSV if the path ends in .csv, else binary, written under a partial name until close() (io/text_file.hpp).
+    /// Throws FileError if it cannot be written.
     explicit TaggedEventWriter(const std::filesystem::path& path);
+    ~TaggedEventWriter();
+    TaggedEventWriter(const TaggedEventWriter&) = delete;
+    TaggedEventWriter& operator=(const TaggedEventWriter&) = delete;
     /// `colour`: each pixel's linear RGB (negative none), CV_32FC3.
     void write(std::span<const TaggedEvent> events, const cv::Mat& colour);
     void close();
     [[nodiscard]] std::uint64_t written() const { return written_; }
 
 private:
-    std::filesystem::path path_;
+    std::filesystem::path path_, partial_;
     std::ofstream out_;
     bool csv_ = false;
     std::uint64_t written_ = 0;
