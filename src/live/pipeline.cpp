@@ -187,7 +187,8 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
     Shared shared;
     FirstError error;
     detail::BoundedQueue<Arrived> batches(options.queued_events);
-    detail::BoundedQueue<Tagged> tagged(options.queued_events / 2);
+    // Short: the tagging decides which scans to drop from the lag the frames see, so it must not run far ahead.
+    detail::BoundedQueue<Tagged> tagged(options.queued_events / 8);
     detail::BoundedQueue<Output> outputs(options.queued_outputs);
     const auto abort_all = [&] {  // a thread failed: the others stop at once
         batches.close(true);
@@ -215,7 +216,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                 const bool more = source.next(a.batch);
                 shared.add_time(shared.source_s, t0);
                 if (!more) break;
-                a.arrival = Clock::now();
+                a.arrival = source.arrived();
                 if (!a.batch.cd.empty()) {
                     if (!shared.have_events.exchange(true)) shared.first_t = a.batch.cd.front().t;
                     shared.last_t = a.batch.cd.back().t;

@@ -68,6 +68,7 @@ public:
         if (hold_) hold(batch);
         return !stopped_ || !batch.empty();
     }
+    [[nodiscard]] Clock::time_point arrived() const override { return hold_ ? due_ : Clock::now(); }
     [[nodiscard]] std::string describe() const override { return description_; }
     [[nodiscard]] Geometry geometry() const override { return reader_->info().geometry; }
     [[nodiscard]] std::uint64_t bad_words() const override { return bad_ ? bad_->count() : 0; }
@@ -91,10 +92,10 @@ private:
             t0_ = last;
             wall0_ = Clock::now();
         }
-        const auto due = wall0_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::micro>(
-                                      static_cast<double>(last - t0_) / pacing_.speed));
-        while (!stopped_ && Clock::now() < due) {
-            std::this_thread::sleep_for(std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(5)));
+        due_ = wall0_ + std::chrono::duration_cast<Clock::duration>(
+                            std::chrono::duration<double, std::micro>(static_cast<double>(last - t0_) / pacing_.speed));
+        while (!stopped_ && Clock::now() < due_) {
+            std::this_thread::sleep_for(std::min<Clock::duration>(due_ - Clock::now(), std::chrono::milliseconds(5)));
         }
     }
 
@@ -120,7 +121,7 @@ private:
     std::atomic<std::uint64_t> consumed_ = 0;
     bool started_ = false;
     timestamp_us t0_ = 0;
-    Clock::time_point wall0_;
+    Clock::time_point wall0_, due_;
 };
 
 // The options of a live reader: stop() ends a wait for data, garbled words are counted and stepped over.

@@ -100,7 +100,9 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
         if (slot == nullptr || s < slot->start || s >= slot->end) {
             te->outcome = Outcome::NoPattern;
         } else if (slot->dropped) {
-            te->outcome = Outcome::DroppedScan;
+            // Counted, and passed on to nobody: a dropped scan costs next to nothing after this.
+            ++outcomes_[static_cast<std::size_t>(Outcome::DroppedScan)];
+            continue;
         } else {
             te->pattern = static_cast<std::int16_t>(slot->pattern);
             te->sequence = static_cast<std::int8_t>(slot->sequence);
@@ -145,6 +147,7 @@ void Tagger::tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out)
         ++outcomes_[static_cast<std::size_t>(te->outcome)];
         ++te;
     }
+    out.resize(static_cast<std::size_t>(te - out.data()));
 }
 
 }  // namespace ergbd::tag

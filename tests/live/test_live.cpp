@@ -121,13 +121,16 @@ TEST_F(Live, AReplayAtFullSpeedGivesTheBatchReconstructionsFramesAndCountsEveryE
 }
 
 TEST_F(Live, AReplayAtItsOwnPaceTakesItsTimeAndKeepsEveryScanWhenItKeepsUp) {
-    // A tenth of the speed: the reconstruction keeps up even on a loaded machine, so no scan is dropped; the replay
-    // cannot end before its events' time (divided by the speed) has passed.
+    // A tenth of the speed: the reconstruction keeps up even on a loaded machine once the first scans' latency
+    // estimate and tables are done (a stall a loaded machine may stretch: a second is allowed to catch up), so no
+    // scan is dropped; the replay cannot end before its events' time (divided by the speed) has passed.
     auto source = replay_source(recording_, {.speed = 0.1});
     EXPECT_TRUE(source->paced());
     CollectingSink sink;
+    RunOptions options;
+    options.catch_up_ms = 1000;
     const auto t0 = Clock::now();
-    const RunReport r = run_into(*source, sink);
+    const RunReport r = run_into(*source, sink, options);
     EXPECT_GE(Clock::now() - t0, std::chrono::microseconds(10 * (r.last_t - r.first_t)));
     expect_reference_frames(sink.frames);
     expect_every_event_counted(r);

@@ -59,8 +59,8 @@ struct RunOptions {
     double catch_up_ms = 100;
     /// Never drop (a paced source then falls behind the clock instead).
     bool keep_every_scan = false;
-    /// At most this many events wait for the tagging (16 bytes each: 32 MiB), and half as many tagged ones for the
-    /// frames (48 bytes each): about 140 ms of the default scene.
+    /// At most this many events wait for the tagging (16 bytes each: 32 MiB, about 140 ms of the default scene), and
+    /// an eighth as many tagged ones for the frames (48 bytes each: 12 MiB).
     std::size_t queued_events = std::size_t{1} << 21;
     std::size_t queued_outputs = 16;      ///< hand-overs between the reconstruction and the sinks
     double bus_capacity_ev_per_s = 50e6;  ///< for the bus load: a Gen3's readout

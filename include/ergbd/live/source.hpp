@@ -7,6 +7,7 @@
 //     while (source->next(batch)) { /* in time order, each batch when its last event has happened */ }
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -23,6 +24,12 @@ public:
     /// Fills `batch` with the next events in time order; false at the end, or soon after stop(). May wait: for the
     /// clock (a paced replay), for the file to grow, for the pipe.
     virtual bool next(EventBatch& batch) = 0;
+    /// When the events of the batch next() gave last came, asked on next()'s thread just after it: now for a live
+    /// source; for a paced replay the time they were due, earlier than now when the replay is late (so that a
+    /// reconstruction holding the replay back sees its lag).
+    [[nodiscard]] virtual std::chrono::steady_clock::time_point arrived() const {
+        return std::chrono::steady_clock::now();
+    }
     /// From any thread: ends the stream at the next batch (a wait for data ends within a few milliseconds).
     void stop() { stopped_ = true; }
     [[nodiscard]] bool stopped() const { return stopped_; }

@@ -42,7 +42,8 @@ public:
     /// depth tables, shared with whoever else reads them.
     Tagger(std::shared_ptr<depth::Lookups> tables, TaggerOptions options = {});
 
-    /// Tags `events` (in time order) with the slots given so far; every event's t - offset must lie before the
+    /// Tags `events` (in time order) with the slots given so far, appending one record to `out` per event except
+    /// those of a dropped slot (PatternSlot::dropped: counted only); every event's t - offset must lie before the
     /// last slot's end or before Sequencer::resolved_until() (the caller's duty).
     void tag(std::span<const EventCD> events, std::vector<TaggedEvent>& out);
     /// The patterns, as the sequencer resolves them, in time order.
