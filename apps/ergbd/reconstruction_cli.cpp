@@ -154,7 +154,7 @@ void print_report(const ReconstructionCliOptions& o, const live::RunReport& run,
                         with_commas(run.frames.isolated /
                                     std::max<std::uint64_t>(1, per_scan ? run.frames.scans : run.frames.frames)),
                         per_scan ? "scan" : "frame"));
-    const double events_s = std::max(1e-9, run.seconds - run.setup_seconds);
+    const double events_s = std::max(1e-9, run.seconds - run.setup_seconds - run.finish_seconds);
     row("time", fmt::format("{:.2f} s: {:.2f} s building tables; on their threads, {:.2f} s reading, {:.2f} s "
                             "tagging, {:.2f} s making frames, {:.2f} s writing files",
                             run.seconds, run.setup_seconds, run.source_seconds, run.tag_seconds, run.frame_seconds,

@@ -431,7 +431,8 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
     const auto t0 = Clock::now();
     r.seconds = seconds_between(start, t0);
     for (Sink* sink : sinks) sink->finish(r);
-    r.sink_seconds = shared.sink_s + seconds_between(t0, Clock::now());
+    r.finish_seconds = seconds_between(t0, Clock::now());
+    r.sink_seconds = shared.sink_s + r.finish_seconds;
     r.seconds = seconds_between(start, Clock::now());
     return r;
 }

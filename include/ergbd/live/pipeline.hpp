@@ -94,7 +94,8 @@ struct RunReport {
     double source_seconds = 0;  ///< the source's thread busy (decoding, simulating), not waiting
     double tag_seconds = 0;     ///< the tagging's thread busy, setup included (tables are built when first needed)
     double frame_seconds = 0;   ///< the frames' thread busy
-    double sink_seconds = 0;    ///< the sinks' thread busy
+    double sink_seconds = 0;    ///< the sinks' thread busy, and their finish
+    double finish_seconds = 0;  ///< of which the sinks' finish, after the last event (writing the frame's files)
     timestamp_us first_t = 0, last_t = 0;
     bool stopped = false;  ///< ended by RunOptions::stop, not by the source
     [[nodiscard]] double data_seconds() const { return 1e-6 * static_cast<double>(last_t - first_t); }
