@@ -30,7 +30,7 @@ struct Arrived {
 // What the tagging hands the frames: the events it tagged after a batch, and when that batch came.
 struct Tagged {
     std::vector<tag::TaggedEvent> events;
-    bool for_frames = true;  // false: passed on before any scan began
+    bool for_frames = true;      // false: passed on before any scan began
     timestamp_us offset_us = 0;  // the tagger's: an event's pattern is the one on at t - offset
     bool has_events = false;     // the batch had CD events, the last at last_t
     timestamp_us last_t = 0;
@@ -59,7 +59,11 @@ public:
         return max_;
     }
     [[nodiscard]] double max() const { return max_; }
-    [[nodiscard]] std::uint64_t count() const { return count_; }
+    void clear() {
+        std::fill(bins_.begin(), bins_.end(), 0);
+        count_ = 0;
+        max_ = 0;
+    }
 
 private:
     static constexpr std::size_t kBins = 100'000;
@@ -190,10 +194,16 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
     // Short: the tagging decides which scans to drop from the lag the frames see, so it must not run far ahead.
     detail::BoundedQueue<Tagged> tagged(options.queued_events / 8);
     detail::BoundedQueue<Output> outputs(options.queued_outputs);
-    const auto abort_all = [&] {  // a thread failed: the others stop at once
-        batches.close(true);
-        tagged.close(true);
-        outputs.close(true);
+    // A thread's work: its error, the first of any thread's, stops the others at once.
+    const auto guarded = [&](auto&& work) {
+        try {
+            work();
+        } catch (...) {
+            error.set(std::current_exception());
+            batches.close(true);
+            tagged.close(true);
+            outputs.close(true);
+        }
     };
     LatencyHistogram latency_all;
     std::size_t peak_pending = 0;
@@ -209,7 +219,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
 
     std::jthread reading([&] {
         BusiestMillisecond busiest;
-        try {
+        guarded([&] {
             while (true) {
                 Arrived a;
                 const auto t0 = Clock::now();
@@ -227,16 +237,13 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                 const std::size_t weight = a.batch.cd.size() + a.batch.triggers.size() + 1;
                 if (!batches.push(std::move(a), weight)) break;
             }
-        } catch (...) {
-            error.set(std::current_exception());
-            abort_all();
-        }
+        });
         batches.close();
         finished();
     });
 
     std::jthread tagging_thread([&] {
-        try {
+        guarded([&] {
             Arrived a;
             bool open = true;
             while (open && batches.pop(a)) {
@@ -264,10 +271,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                 shared.add_time(shared.tag_s, t0);
                 tagged.push(std::move(t));
             }
-        } catch (...) {
-            error.set(std::current_exception());
-            abort_all();
-        }
+        });
         tagged.close();
         finished();
     });
@@ -305,7 +309,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
             shared.scans += n;
             return true;
         };
-        try {
+        guarded([&] {
             Tagged t;
             bool open = true;
             while (open && tagged.pop(t)) {
@@ -320,26 +324,20 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                 shared.add_time(shared.frame_s, t0);
                 open = hand_over(t);
             }
-        } catch (...) {
-            error.set(std::current_exception());
-            abort_all();
-        }
+        });
         outputs.close();
         finished();
     });
 
     std::jthread writing([&] {
-        try {
+        guarded([&] {
             Output out;
             while (outputs.pop(out)) {
                 const auto t0 = Clock::now();
                 for (Sink* sink : sinks) sink->take(out);
                 shared.add_time(shared.sink_s, t0);
             }
-        } catch (...) {
-            error.set(std::current_exception());
-            abort_all();
-        }
+        });
         finished();
     });
 
@@ -375,7 +373,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                 const std::lock_guard l(shared.latency_mutex);
                 s.latency_p50_ms = shared.period_latency.percentile(0.5);
                 s.latency_p99_ms = shared.period_latency.percentile(0.99);
-                shared.period_latency = LatencyHistogram();
+                shared.period_latency.clear();
             }
             const int sequence = shared.sequence;
             if (sequence >= 0) s.sequence = tagging.tables()->sequences()[static_cast<std::size_t>(sequence)].name;

@@ -242,6 +242,22 @@ TEST_F(Live, AStopEndsTheRunWithTheFramesSoFarAndEveryFileWritten) {
     EXPECT_TRUE(std::filesystem::exists(path("stopped") / "depth.png"));
 }
 
+TEST_F(Live, AReplayedFilesErrorComesOutOfTheRunOnceEveryThreadHasStopped) {
+    // Cut in the middle of a word: the reader's error, thrown on the source's thread, is the run's, and no sink is
+    // finished (its files would look done).
+    test::write_bytes(path("cut.raw"),
+                      {bytes_.begin(), bytes_.begin() + static_cast<std::ptrdiff_t>(bytes_.size() / 2 + 1)});
+    auto source = replay_source(path("cut.raw"), {.speed = 1, .max_speed = true});
+    CollectingSink sink;
+    try {
+        (void)run_into(*source, sink);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(sink.finished);
+}
+
 TEST_F(Live, ASensorOfAnotherSizeThanTheRigsCameraIsRefused) {
     auto source = replay_source(test::real_data("gen41_evt3_expelliarmus.raw"), {.speed = 1, .max_speed = true});
     CollectingSink sink;
