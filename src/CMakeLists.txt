@@ -44,7 +44,7 @@ target_include_directories(ergbd_version INTERFACE ${PROJECT_BINARY_DIR}/generat
 
 # Bottom: events and files; pictures; colour spaces and the colour response.
 find_package(Threads REQUIRED)
-ergbd_stage(io PUBLIC fmt::fmt ergbd_version PRIVATE Threads::Threads)
+ergbd_stage(io PUBLIC fmt::fmt ergbd_version PRIVATE Threads::Threads nlohmann_json::nlohmann_json)
 ergbd_stage(image STAGES io PUBLIC opencv_core PRIVATE opencv_imgproc opencv_imgcodecs)
 ergbd_stage(colour PUBLIC opencv_core Eigen3::Eigen)
 # What the rig is: the projector's sequences, and the camera, the projector and the pose between them.
@@ -61,7 +61,7 @@ ergbd_stage(reconstruct STAGES frames)
 # The live sensor: sources (recordings, growing files, pipes, the twin), the reconstruction and sinks on threads.
 ergbd_stage(live STAGES reconstruct sim PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 # Around it: metrics against ground truth, the ESL baseline and the comparison, calibration.
-ergbd_stage(eval STAGES image colour PRIVATE opencv_imgproc opencv_imgcodecs)
+ergbd_stage(eval STAGES image colour PRIVATE opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 ergbd_stage(esl STAGES tag PRIVATE opencv_imgproc)
 ergbd_stage(compare STAGES esl eval reconstruct PRIVATE opencv_imgproc)
 ergbd_stage(calib STAGES reconstruct eval PRIVATE opencv_imgproc opencv_calib3d opencv_features2d)

@@ -3,12 +3,10 @@
 #include <memory>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
-#include "ergbd/eval/colour_metrics.hpp"
-#include "ergbd/eval/depth_metrics.hpp"
+#include "ergbd/eval/evaluation.hpp"
 #include "ergbd/eval/evaluation_picture.hpp"
 #include "ergbd/image/image_file.hpp"
 #include "ergbd/io/errors.hpp"
@@ -24,38 +22,14 @@ struct EvaluateOptions {
 void run_evaluate(const EvaluateOptions& o) {
     const eval::GroundTruth gt = eval::load_ground_truth(o.gt);
     const eval::Estimate est = eval::load_estimate(o.est);
-    const eval::DepthMetrics d = eval::compare_depth(gt, est.depth);
-    std::optional<eval::ColourMetrics> c;
-    if (!gt.colour.empty() && !est.colour.empty()) c = eval::compare_colour(gt, est.colour);
+    const eval::Evaluation e = eval::evaluate(gt, est);
+    const eval::DepthMetrics& d = e.depth;
+    const std::optional<eval::ColourMetrics>& c = e.colour;
     const std::string picture =
         o.picture.empty() ? (std::filesystem::path(o.est) / "evaluation.png").string() : o.picture;
     image::write_image(picture, eval::side_by_side(gt, est, d, c));
     if (o.json) {
-        nlohmann::json j = {{"depth",
-                             {{"rmse_mm", d.rmse_mm},
-                              {"mae_mm", d.mae_mm},
-                              {"median_abs_mm", d.median_abs_mm},
-                              {"mean_gt_mm", d.mean_gt_mm},
-                              {"rmse_percent_of_mean", d.mean_gt_mm > 0 ? 100 * d.rmse_mm / d.mean_gt_mm : 0},
-                              {"fill_rate", d.fill_rate},
-                              {"completeness", d.completeness},
-                              {"lit_pixels", d.lit},
-                              {"estimated_pixels", d.estimated},
-                              {"compared_pixels", d.compared}}},
-                            {"picture", picture}};
-        if (c) {
-            nlohmann::json patches = nlohmann::json::array();
-            for (const auto& p : c->patches) patches.push_back(p.delta_e);
-            j["colour"] = {{"psnr_db", c->psnr_db},
-                           {"rmse", c->rmse},
-                           {"compared_pixels", c->compared},
-                           {"visible_pixels", c->visible}};
-            if (!c->patches.empty()) {
-                j["colour"]["ciede2000_mean"] = c->mean_delta_e;
-                j["colour"]["ciede2000_patches"] = patches;
-            }
-        }
-        fmt::print("{}\n", j.dump(2));
+        fmt::print("{}\n", eval::evaluation_json(e, picture));
         return;
     }
     fmt::print("depth    RMSE {:.2f} mm ({:.2f}% of the mean {:.0f} mm), MAE {:.2f} mm, median |error| {:.2f} mm\n",
