@@ -17,7 +17,7 @@ set(package ${PROJECT_BINARY_DIR}/python/ergbd)
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 pybind11_add_module(ergbd_python MODULE NO_EXTRAS ${sources})
 set_target_properties(ergbd_python PROPERTIES OUTPUT_NAME _ergbd LIBRARY_OUTPUT_DIRECTORY ${package})
-target_link_libraries(ergbd_python PRIVATE ergbd::ergbd nlohmann_json::nlohmann_json)
+target_link_libraries(ergbd_python PRIVATE ergbd_lib_pic nlohmann_json::nlohmann_json)
 target_compile_options(ergbd_python PRIVATE ${ERGBD_WARNINGS})
 
 # The pure-Python part and the type stubs, copied beside the module (again whenever one changes).

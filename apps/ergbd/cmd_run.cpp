@@ -51,8 +51,10 @@ void start_projector(const RunCommand& c) {
                    "ergbd run: --dry-run: would send {} messages ({} USB reports) to start {} on the projector\n",
                    stream.size(), reports, seq.name);
     } else {
-        pattern::lcr4500::upload(stream);
+        const auto link = pattern::lcr4500::open_usb_link();
+        const auto report = pattern::lcr4500::upload(*link, stream);
         fmt::print(stderr, "ergbd run: {} is running on the projector ({} messages sent)\n", seq.name, stream.size());
+        for (const auto& w : report.warnings) fmt::print(stderr, "ergbd run: the LightCrafter's validation: {}\n", w);
     }
     std::filesystem::create_directories(o.out);
     const auto session = std::filesystem::path(o.out) / pattern::kSessionFile;

@@ -33,6 +33,9 @@ std::string sequence_json(const Sequence& seq) {
     j["duration_us"] = seq.duration_us;
     j["scan_rate_hz"] = seq.scan_rate_hz();
     j["coverage_percentage"] = seq.coverage_percentage;
+    j["planes"] = seq.plane_count();
+    j["flash_images"] = seq.image_count();
+    j["led_current"] = seq.spec.led_current ? nlohmann::json(*seq.spec.led_current) : nlohmann::json(nullptr);
     nlohmann::json patterns = nlohmann::json::array();
     for (const Pattern& p : seq.patterns) {
         patterns.push_back({{"label", p.label},
@@ -96,6 +99,8 @@ ExportedFiles export_sequence(const Sequence& seq, const lcr4500::Program& progr
     lut["period_us"] = program.period_us;
     lut["image_lut"] = program.image_lut;
     lut["patterns_per_trig_out2"] = program.patterns_per_trig_out2;
+    // As TI's GUI shows them (0-255); null: the device's own.
+    lut["led_current"] = program.led_current ? nlohmann::json(*program.led_current) : nlohmann::json(nullptr);
     nlohmann::json entries = nlohmann::json::array();
     for (std::size_t i = 0; i < program.lut.size(); ++i) {
         const lcr4500::LutEntry& e = program.lut[i];

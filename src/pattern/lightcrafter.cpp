@@ -1,10 +1,9 @@
 #include "ergbd/pattern/lightcrafter.hpp"
 
 #include <chrono>
+#include <cstring>
 #include <stdexcept>
-#include <string_view>
 #include <thread>
-#include <unordered_map>
 
 #include <fmt/format.h>
 #include <hidapi.h>
@@ -34,6 +33,13 @@ constexpr std::uint8_t kFlagRead = 0xC0;
 constexpr std::uint8_t kReplyNack = 0x20;
 
 constexpr std::uint16_t kLedEnable = 0x1A07;
+constexpr std::uint16_t kLedCurrent = 0x0B01;
+constexpr std::uint16_t kVersion = 0x0205;
+constexpr std::uint16_t kHardwareStatus = 0x1A0A;
+constexpr std::uint16_t kMainStatus = 0x1A0C;
+constexpr std::uint16_t kImagesInFlash = 0x1A42;
+constexpr std::uint16_t kFirmwareTag = 0x1AFF;
+constexpr std::size_t kReplyData = 4;  // a reply's data follows its flags, sequence and length
 constexpr std::uint16_t kTrigOut1 = 0x1A1D;
 constexpr std::uint8_t kTrigDelayZero = 0xBB;  // delays count 107.2 ns steps from 0xBB = 0 us
 
@@ -104,24 +110,12 @@ cv::Mat1b unpack_bit_plane(const cv::Mat3b& image, int pattern_number) {
 
 Program make_program(const Sequence& seq) {
     Program program;
-    // One plane per distinct image: in mode 4 the red, green and blue passes show the same planes.
+    // One plane each, rendered from the first pattern that shows it (mode 4's three colours share them).
+    const std::vector<int> plane_of = plane_of_patterns(seq.patterns);
     std::vector<cv::Mat1b> planes;
-    std::unordered_multimap<std::size_t, int> by_hash;
-    std::vector<int> plane_of;
     for (int p = 0; p < static_cast<int>(seq.patterns.size()); ++p) {
-        cv::Mat1b img = render_native(seq, p);
-        const std::size_t hash =
-            std::hash<std::string_view>{}(std::string_view(reinterpret_cast<const char*>(img.data), img.total()));
-        int found = -1;
-        for (auto [it, end] = by_hash.equal_range(hash); it != end; ++it) {
-            if (cv::countNonZero(planes[static_cast<std::size_t>(it->second)] != img) == 0) found = it->second;
-        }
-        if (found < 0) {
-            found = static_cast<int>(planes.size());
-            by_hash.emplace(hash, found);
-            planes.push_back(std::move(img));
-        }
-        plane_of.push_back(found);
+        if (plane_of[static_cast<std::size_t>(p)] == static_cast<int>(planes.size()))
+            planes.push_back(render_native(seq, p));
     }
     program.images = pack_bit_planes(planes);
 
@@ -150,6 +144,7 @@ Program make_program(const Sequence& seq) {
         program.lut.push_back(e);
     }
     program.patterns_per_trig_out2 = static_cast<int>(program.lut.size());
+    program.led_current = seq.spec.led_current;
 
     const int max_entries = program.variable_exposure ? L::kMaxVarExpLutEntries : L::kMaxLutEntries;
     const int max_images = program.variable_exposure ? L::kMaxVarExpImages : L::kMaxImages;
@@ -171,8 +166,9 @@ Program make_program(const Sequence& seq) {
 }
 
 HidMessage make_message(std::string what, std::uint16_t command, std::vector<std::uint8_t> data, bool read,
-                        std::uint8_t sequence) {
-    HidMessage m{std::move(what), command, std::move(data), read, {}};
+                        std::uint8_t sequence, Expect expect) {
+    HidMessage m{
+        std::move(what), command, std::move(data), read, read && expect == Expect::Ack ? Expect::Reply : expect, {}};
     // The length counts the two command bytes and the data; messages longer than one report continue with raw
     // bytes in the reports that follow.
     std::vector<std::uint8_t> bytes{read ? kFlagRead : kFlagWrite, read ? std::uint8_t{0} : sequence};
@@ -180,7 +176,7 @@ HidMessage make_message(std::string what, std::uint16_t command, std::vector<std
     put_u16(bytes, command);
     bytes.insert(bytes.end(), m.data.begin(), m.data.end());
     for (std::size_t at = 0; at < bytes.size(); at += kReportBytes) {
-        std::array<std::uint8_t, kReportBytes> report{};
+        Report report{};
         std::copy(bytes.begin() + static_cast<std::ptrdiff_t>(at),
                   bytes.begin() + static_cast<std::ptrdiff_t>(std::min(bytes.size(), at + kReportBytes)),
                   report.begin());
@@ -195,15 +191,24 @@ std::vector<HidMessage> command_stream(const Program& program) {
     auto write = [&](std::string what, std::uint16_t command, std::vector<std::uint8_t> data) {
         s.push_back(make_message(std::move(what), command, std::move(data), false, sequence++));
     };
+    auto check = [&](std::string what, std::uint16_t command, Expect expect) {
+        s.push_back(make_message(std::move(what), command, {}, true, 0, expect));
+    };
     const auto n = static_cast<std::uint32_t>(program.lut.size());
     const auto images = static_cast<std::uint32_t>(program.image_lut.size());
     const auto trig2 = static_cast<std::uint32_t>(program.patterns_per_trig_out2);
     write("stop the sequence", kSequenceStartStop, {0});
+    check("read the sequence state (until stopped; the stop again if not)", kSequenceStartStop, Expect::Stopped);
     write("display mode: pattern sequence", kDisplayMode, {1});
+    check("read the display mode (until pattern mode; the mode again if not)", kDisplayMode, Expect::PatternMode);
     write("pattern source: flash", kPatternSource, {3});
     // TRIG_OUT_1 high during each exposure, with no delay, as the sequencer's timeline assumes; LEDs by the LUT.
     write("TRIG_OUT_1: not inverted, no rising or falling delay", kTrigOut1, {0, kTrigDelayZero, kTrigDelayZero});
     write("LED enable: sequencer control", kLedEnable, {0x08});
+    if (const auto& c = program.led_current) {
+        write(fmt::format("LED current: red {}, green {}, blue {} (sent as 255 - value)", (*c)[0], (*c)[1], (*c)[2]),
+              kLedCurrent, led_current_bytes(*c));
+    }
     if (program.variable_exposure) {
         std::vector<std::uint8_t> config;
         put_u16(config, n - 1);
@@ -258,9 +263,165 @@ std::vector<HidMessage> command_stream(const Program& program) {
     write(fmt::format("image LUT: {} entries", images), kMailboxData, image_lut_bytes(program.image_lut));
     write("close the mailbox", kMailboxOpen, {0});
     write("validate the sequence", kValidate, {0});
-    s.push_back(make_message("read the validation status (until bit 7 clears)", kValidate, {}, true, 0));
+    check("read the validation status (until bit 7 clears)", kValidate, Expect::Validated);
     write("start the sequence", kSequenceStartStop, {2});
     return s;
+}
+
+std::vector<std::uint8_t> led_current_bytes(const std::array<int, 3>& current) {
+    std::vector<std::uint8_t> bytes;
+    for (const int c : current) {
+        if (c < 0 || c > 255) throw std::invalid_argument(fmt::format("LED current {}: expected 0 to 255", c));
+        bytes.push_back(static_cast<std::uint8_t>(255 - c));
+    }
+    return bytes;
+}
+
+std::vector<std::string> validation_messages(std::uint8_t status) {
+    // The wording of TI's LightCrafter 4500 GUI and DLP SDK for each bit.
+    static constexpr std::array<const char*, 5> kBits{
+        "exposure or frame period out of range",
+        "a pattern number in the LUT is invalid",
+        "warning: a continued TRIG_OUT_1 overlaps a black vector",
+        "warning: a black vector is missing where the exposure is shorter than the period",
+        "warning: the frame period and the exposure differ by less than 230 us",
+    };
+    std::vector<std::string> out;
+    for (std::size_t b = 0; b < kBits.size(); ++b) {
+        if ((status >> b) & 1u) out.emplace_back(kBits[b]);
+    }
+    return out;
+}
+
+namespace {
+
+class UsbLink final : public Link {
+public:
+    explicit UsbLink(hid_device* device) : device_(device) {}
+    ~UsbLink() override {
+        hid_close(device_);
+        hid_exit();
+    }
+    UsbLink(const UsbLink&) = delete;
+    UsbLink& operator=(const UsbLink&) = delete;
+
+    void send(const Report& report) override {
+        std::array<unsigned char, kReportBytes + 1> out{};  // report id 0, then the report
+        std::copy(report.begin(), report.end(), out.begin() + 1);
+        if (hid_write(device_, out.data(), out.size()) < 0)
+            throw std::runtime_error("USB write to the LightCrafter failed");
+    }
+    std::optional<Report> receive(std::chrono::milliseconds timeout) override {
+        Report reply{};
+        if (hid_read_timeout(device_, reply.data(), reply.size(), static_cast<int>(timeout.count())) <= 0) return {};
+        return reply;
+    }
+    void wait(std::chrono::milliseconds time) override { std::this_thread::sleep_for(time); }
+
+private:
+    hid_device* device_;
+};
+
+// One message at a time over a link: its reports out, its answer checked.
+class Session {
+public:
+    Session(Link& link, const Timing& timing) : link_(link), timing_(timing) {}
+
+    Report exchange(const HidMessage& m) {
+        for (const Report& report : m.reports) link_.send(report);
+        const auto reply = link_.receive(timing_.reply_timeout);
+        if (!reply) throw std::runtime_error(fmt::format("no answer from the LightCrafter to '{}'", m.what));
+        if (((*reply)[0] & kReplyNack) != 0) {
+            throw std::runtime_error(fmt::format("the LightCrafter refused '{}' (command {:04x})", m.what, m.command));
+        }
+        return *reply;
+    }
+    // Reads until `done` says the reply shows the state; between reads it waits and re-sends `again`.
+    template <class Done>
+    void confirm(const HidMessage& read, const HidMessage* again, Done done, int& sends) {
+        for (int attempt = 1;; ++attempt) {
+            link_.wait(timing_.settle);
+            if (done(exchange(read)[kReplyData])) return;
+            if (attempt == timing_.attempts) {
+                throw std::runtime_error(fmt::format("the LightCrafter did not take '{}': {} reads of '{}'",
+                                                     again ? again->what : read.what, attempt, read.what));
+            }
+            if (again) {
+                exchange(*again);
+                ++sends;
+            }
+        }
+    }
+
+private:
+    Link& link_;
+    const Timing& timing_;
+};
+
+}  // namespace
+
+UploadReport upload(Link& link, const std::vector<HidMessage>& stream, const Timing& timing) {
+    UploadReport report;
+    Session session(link, timing);
+    const HidMessage* last_write = nullptr;
+    int mode_sends = 0;
+    for (const HidMessage& m : stream) {
+        switch (m.expect) {
+            case Expect::Ack:
+                session.exchange(m);
+                last_write = &m;
+                if (m.command == kSequenceStartStop && !m.data.empty() && m.data[0] == 0) report.stop_sends = 1;
+                break;
+            case Expect::Reply:
+                session.exchange(m);
+                break;
+            case Expect::Stopped:
+                session.confirm(
+                    m, last_write, [](std::uint8_t state) { return state == 0; }, report.stop_sends);
+                break;
+            case Expect::PatternMode:
+                session.confirm(
+                    m, last_write, [](std::uint8_t mode) { return mode != 0; }, mode_sends);
+                break;
+            case Expect::Validated: {
+                std::chrono::milliseconds waited{0};
+                for (;;) {
+                    const std::uint8_t status = session.exchange(m)[kReplyData];
+                    ++report.validation_reads;
+                    if ((status & 0x80) == 0) {
+                        const auto messages = validation_messages(status);
+                        if ((status & 0x03) != 0) {
+                            throw std::runtime_error(
+                                fmt::format("the LightCrafter refused the sequence: {}", fmt::join(messages, "; ")));
+                        }
+                        report.warnings = messages;
+                        break;
+                    }
+                    if (waited >= timing.validation_limit) {
+                        throw std::runtime_error(
+                            fmt::format("the LightCrafter did not finish validating in {} ms", waited.count()));
+                    }
+                    link.wait(timing.validation_poll);
+                    waited += timing.validation_poll;
+                }
+                break;
+            }
+        }
+    }
+    return report;
+}
+
+std::unique_ptr<Link> open_usb_link() {
+    if (hid_init() != 0) throw std::runtime_error("hidapi could not start");
+    hid_device* device = hid_open(kUsbVendorId, kUsbProductId, nullptr);
+    if (device == nullptr) {
+        hid_exit();
+        throw std::runtime_error(
+            fmt::format("no LightCrafter 4500 found on USB (vendor {:04x}, product {:04x}): connect and power it, and "
+                        "let this user open /dev/hidraw* (a udev rule); --dry-run prints the bytes instead",
+                        kUsbVendorId, kUsbProductId));
+    }
+    return std::make_unique<UsbLink>(device);
 }
 
 bool device_connected() {
@@ -272,60 +433,79 @@ bool device_connected() {
     return any;
 }
 
-void upload(const std::vector<HidMessage>& stream) {
-    if (hid_init() != 0) throw std::runtime_error("hidapi could not start");
-    hid_device* device = hid_open(kUsbVendorId, kUsbProductId, nullptr);
-    if (device == nullptr) {
-        hid_exit();
-        throw std::runtime_error(
-            fmt::format("no LightCrafter 4500 found on USB (vendor {:04x}, product {:04x}): connect and power it, and "
-                        "let this user "
-                        "open /dev/hidraw* (a udev rule); --dry-run prints the bytes instead",
-                        kUsbVendorId, kUsbProductId));
-    }
-    auto fail = [&](const std::string& message) {
-        hid_close(device);
-        hid_exit();
-        throw std::runtime_error(message);
+std::vector<HidMessage> status_queries() {
+    std::vector<HidMessage> q;
+    const auto read = [&q](std::string what, std::uint16_t command) {
+        q.push_back(make_message(std::move(what), command, {}, true, 0));
     };
-    auto send = [&](const HidMessage& m) {
-        for (const auto& report : m.reports) {
-            std::array<unsigned char, kReportBytes + 1> out{};  // report id 0, then the report
-            std::copy(report.begin(), report.end(), out.begin() + 1);
-            if (hid_write(device, out.data(), out.size()) < 0) fail(fmt::format("USB write failed: {}", m.what));
-        }
+    read("versions: application, API, software and sequence configuration", kVersion);
+    read("firmware tag", kFirmwareTag);
+    read("images in flash", kImagesInFlash);
+    read("display mode", kDisplayMode);
+    read("sequence state", kSequenceStartStop);
+    read("validation status", kValidate);
+    read("hardware status", kHardwareStatus);
+    read("main status", kMainStatus);
+    read("LED current", kLedCurrent);
+    return q;
+}
+
+DeviceStatus read_status(Link& link, const Timing& timing) {
+    Session session(link, timing);
+    const auto q = status_queries();
+    std::vector<Report> r;
+    for (const HidMessage& m : q) r.push_back(session.exchange(m));
+    const auto version = [&](std::size_t word) {
+        const std::uint8_t* d = &r[0][kReplyData + 4 * word];
+        const unsigned patch = d[0] | (d[1] << 8);
+        return fmt::format("{}.{}.{}", d[3], d[2], patch);
     };
-    auto receive = [&](const HidMessage& m) {
-        std::array<unsigned char, kReportBytes> reply{};
-        if (hid_read_timeout(device, reply.data(), reply.size(), 2000) <= 0) {
-            fail(fmt::format("no answer from the LightCrafter to '{}'", m.what));
+    DeviceStatus s;
+    s.application_version = version(0);
+    s.api_version = version(1);
+    s.software_config_version = version(2);
+    s.sequence_config_version = version(3);
+    const auto* tag = reinterpret_cast<const char*>(&r[1][kReplyData]);
+    s.firmware_tag.assign(tag, strnlen(tag, 32));
+    s.flash_images = r[2][kReplyData];
+    s.pattern_mode = r[3][kReplyData] != 0;
+    s.sequence_state = r[4][kReplyData];
+    s.validation = r[5][kReplyData];
+    s.hardware = r[6][kReplyData];
+    s.main = r[7][kReplyData];
+    for (std::size_t c = 0; c < 3; ++c) s.led_current[c] = 255 - r[8][kReplyData + c];
+    return s;
+}
+
+std::vector<std::pair<std::string, std::string>> describe(const DeviceStatus& s) {
+    const auto bits = [](std::uint8_t value, const std::vector<std::pair<int, const char*>>& names) {
+        std::vector<std::string> set;
+        for (const auto& [bit, name] : names) {
+            if ((value >> bit) & 1u) set.emplace_back(name);
         }
-        if ((reply[0] & kReplyNack) != 0) {
-            fail(fmt::format("the LightCrafter refused '{}' (command {:04x})", m.what, m.command));
-        }
-        return reply;
+        return fmt::format("0x{:02x}{}{}", value, set.empty() ? "" : ": ", fmt::join(set, ", "));
     };
-    for (const HidMessage& m : stream) {
-        if (!m.read) {
-            send(m);
-            receive(m);
-            continue;
-        }
-        for (int attempt = 0;; ++attempt) {  // the validation status: poll until it is ready
-            send(m);
-            const auto reply = receive(m);
-            const std::uint8_t status = reply[4];
-            if ((status & 0x80) == 0) {
-                if ((status & 0x01) != 0) fail("the LightCrafter says an exposure or period is invalid");
-                if ((status & 0x02) != 0) fail("the LightCrafter says a pattern number is invalid");
-                break;
-            }
-            if (attempt == 200) fail("the LightCrafter did not finish validating the sequence");
-            std::this_thread::sleep_for(std::chrono::milliseconds(10));
-        }
-    }
-    hid_close(device);
-    hid_exit();
+    const auto validation = validation_messages(s.validation);
+    static constexpr std::array<const char*, 3> kStates{"stopped", "paused", "running"};
+    return {
+        {"firmware",
+         fmt::format("application {}, API {}, software config {}, sequence config {}", s.application_version,
+                     s.api_version, s.software_config_version, s.sequence_config_version)},
+        {"tag", s.firmware_tag.empty() ? "(none)" : s.firmware_tag},
+        {"flash", fmt::format("{} images", s.flash_images)},
+        {"mode", s.pattern_mode ? "pattern sequence" : "video"},
+        {"sequence", s.sequence_state < 3 ? kStates[static_cast<std::size_t>(s.sequence_state)] : "unknown"},
+        {"validation",
+         fmt::format("0x{:02x}{}{}", s.validation, validation.empty() ? ": valid" : ": ", fmt::join(validation, "; "))},
+        {"hardware", bits(s.hardware, {{0, "initialised"},
+                                       {2, "DMD reset controller error"},
+                                       {3, "forced swap"},
+                                       {6, "sequence abort"},
+                                       {7, "sequence error"}})},
+        {"main", bits(s.main, {{0, "DMD parked"}, {1, "sequence running"}, {2, "buffer frozen"}})},
+        {"LED current", fmt::format("red {}, green {}, blue {} (TI's GUI's scale, 0-255)", s.led_current[0],
+                                    s.led_current[1], s.led_current[2])},
+    };
 }
 
 }  // namespace ergbd::pattern::lcr4500

@@ -253,10 +253,44 @@ void check_inputs(const SequenceSpec& spec) {
     if (spec.id_exposure_us) in("id_exposure_us", *spec.id_exposure_us, 1, L::kMaxTimeUs);
     if (spec.code_exposure_us) in("code_exposure_us", *spec.code_exposure_us, 0, L::kMaxTimeUs);
     in("gap_us", spec.gap_us, 0, L::kMaxTimeUs);
+    if (spec.led_current) {
+        for (std::size_t c = 0; c < 3; ++c) in(fmt::format("led_current {}", "RGB"[c]), (*spec.led_current)[c], 0, 255);
+    }
     for (const auto& [label, o] : spec.overrides) {
         if (o.exposure_us) in(fmt::format("{} exposure_us", label), *o.exposure_us, 1, L::kMaxTimeUs);
         if (o.period_us) in(fmt::format("{} period_us", label), *o.period_us, 1, 2 * L::kMaxTimeUs);
     }
+}
+
+// A sequence of more images than the controller preloads must show each image for as long as the next takes to
+// load (Dlpc350Limits::kImageLoadUs).
+void check_image_loads(const Sequence& seq) {
+    using L = Dlpc350Limits;
+    const int images = seq.image_count();
+    if (images <= L::kPreloadedImages) return;
+    // The runs of patterns on one image, in projection order; the scan repeats, so the last run joins the first.
+    std::vector<std::pair<int, std::int64_t>> runs;  // image, how long it shows
+    for (std::size_t p = 0; p < seq.patterns.size(); ++p) {
+        const int image = seq.planes[p] / L::kPatternsPerImage;
+        if (runs.empty() || runs.back().first != image) runs.emplace_back(image, 0);
+        runs.back().second += seq.patterns[p].period_us;
+    }
+    if (runs.size() > 1 && runs.front().first == runs.back().first) {
+        runs.front().second += runs.back().second;
+        runs.pop_back();
+    }
+    const auto shortest =
+        std::min_element(runs.begin(), runs.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    if (shortest->second >= L::kImageLoadUs) return;
+    throw SequenceError(fmt::format(
+        "{} shows {} distinct 1-bit planes: {} flash images of {}. The DLPC350 holds {} images loaded ({} planes); "
+        "with more, each image loads from flash while the one before it shows, up to {} ms, but image {} shows for "
+        "{:.2f} ms a scan. What fits: at most {} planes (such as 45 lines with the ID and the colours), or patterns "
+        "long enough that each image shows for {} ms",
+        seq.name, seq.plane_count(), images, L::kPatternsPerImage, L::kPreloadedImages,
+        L::kPreloadedImages * L::kPatternsPerImage, L::kImageLoadUs / 1000, shortest->first + 1,
+        static_cast<double>(shortest->second) / 1000.0, L::kPreloadedImages * L::kPatternsPerImage,
+        L::kImageLoadUs / 1000));
 }
 
 void check_limits(const Sequence& seq) {
@@ -427,6 +461,35 @@ bool Sequence::mirror_on(int p, int column, int row) const {
     return false;
 }
 
+std::vector<int> plane_of_patterns(const std::vector<Pattern>& patterns) {
+    // By what each shows, not by rendering it.
+    std::map<std::pair<PatternKind, int>, int> plane_of;
+    std::vector<int> planes;
+    for (const Pattern& p : patterns) {
+        const bool whole = p.kind == PatternKind::Blank || p.kind == PatternKind::Solid ||
+                           p.kind == PatternKind::DepthUnion;  // the same mirrors whatever the depth index
+        const auto key = std::pair{p.kind, whole ? -1 : p.depth_index};
+        planes.push_back(plane_of.emplace(key, static_cast<int>(plane_of.size())).first->second);
+    }
+    return planes;
+}
+
+std::array<double, 3> Sequence::led_scale() const {
+    std::array<double, 3> scale{1, 1, 1};
+    if (spec.led_current) {
+        for (std::size_t c = 0; c < 3; ++c) scale[c] = (*spec.led_current)[c] / double(kDefaultLedCurrent[c]);
+    }
+    return scale;
+}
+
+int Sequence::plane_count() const {
+    return planes.empty() ? 0 : *std::max_element(planes.begin(), planes.end()) + 1;
+}
+
+int Sequence::image_count() const {
+    return (plane_count() + Dlpc350Limits::kPatternsPerImage - 1) / Dlpc350Limits::kPatternsPerImage;
+}
+
 Sequence make_sequence(const SequenceSpec& spec) {
     check_inputs(spec);
     Sequence seq;
@@ -448,8 +511,10 @@ Sequence make_sequence(const SequenceSpec& spec) {
         }
     }
     build_patterns(seq.spec, seq);
+    seq.planes = plane_of_patterns(seq.patterns);
     for (const Pattern& p : seq.patterns) seq.duration_us += p.period_us;
     check_limits(seq);
+    check_image_loads(seq);
     return seq;
 }
 
@@ -514,9 +579,9 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
     SequenceSpec spec;
     spec.name = path.stem().string();
     static const std::set<std::string> kKeys{
-        "name",         "mode",           "depth",     "count",       "spread",      "line_width",      "line_gap",
-        "first_column", "dot_size",       "dot_pitch", "random_dots", "random_seed", "colour",          "depth_led",
-        "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region",      "code_exposure_us"};
+        "name",         "mode",           "depth",     "count",       "spread",      "line_width",       "line_gap",
+        "first_column", "dot_size",       "dot_pitch", "random_dots", "random_seed", "colour",           "depth_led",
+        "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region",      "code_exposure_us", "led_current"};
     for (const auto& kv : root) {
         if (!kv.first.IsScalar()) {
             throw SequenceError(fmt::format("{}: line {}: expected a key such as 'mode', not a list or map", file,
@@ -529,7 +594,7 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
                 fmt::format("{}: unknown key (expected one of mode, depth, count, spread, "
                             "line_width, line_gap, first_column, region, dot_size, dot_pitch, "
                             "random_dots, random_seed, colour, depth_led, exposure_us, "
-                            "id_exposure_us, code_exposure_us, gap_us, overrides, name)",
+                            "id_exposure_us, code_exposure_us, gap_us, led_current, overrides, name)",
                             where));
         }
         try {
@@ -564,6 +629,12 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
             if (key == "id_exposure_us") spec.id_exposure_us = v.as<int>();
             if (key == "code_exposure_us") spec.code_exposure_us = v.as<int>();
             if (key == "gap_us") spec.gap_us = v.as<int>();
+            if (key == "led_current") {
+                if (!v.IsSequence() || v.size() != 3) {
+                    throw SequenceError(fmt::format("{}: expected [red, green, blue], each 0 to 255", where));
+                }
+                spec.led_current = std::array{v[0].as<int>(), v[1].as<int>(), v[2].as<int>()};
+            }
             if (key == "overrides") {
                 if (!v.IsMap())
                     throw SequenceError(fmt::format("{}: expected a map such as 'D1: {{exposure_us: 500}}'", where));

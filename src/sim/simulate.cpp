@@ -126,7 +126,7 @@ struct Simulator::Impl {
         // and the ground truth.
         PatternLights lights(view, rig, scene, dark + 1);
         for (int state = 0; state <= dark; ++state)
-            lights.set_state(state, native(state), leds[static_cast<std::size_t>(state)]);
+            lights.set_state(state, native(state), leds[static_cast<std::size_t>(state)], seq.led_scale());
         truth = base_truth(view);
         LightSchedule schedule;
         schedule.origin_us = static_cast<double>(options.first_scan_us);
@@ -165,7 +165,7 @@ struct Simulator::Impl {
         std::vector<std::vector<float>> out;
         out.reserve(natives.size());
         for (std::size_t s = 0; s < natives.size(); ++s) {
-            out.push_back(pattern_irradiance(view, rig, scene, natives[s], leds[s]));
+            out.push_back(pattern_irradiance(view, rig, scene, natives[s], leds[s], seq.led_scale()));
         }
         return out;
     }
@@ -221,7 +221,7 @@ struct Simulator::Impl {
                 if (step_irradiance[static_cast<std::size_t>(state)].empty()) {
                     step_irradiance[static_cast<std::size_t>(state)] =
                         pattern_irradiance(*step_view, rig, scene, natives[static_cast<std::size_t>(state)],
-                                           leds[static_cast<std::size_t>(state)]);
+                                           leds[static_cast<std::size_t>(state)], seq.led_scale());
                 }
                 light = &step_irradiance[static_cast<std::size_t>(state)];
                 if (flicker_on() && step_irradiance[static_cast<std::size_t>(dark)].empty()) {

@@ -162,8 +162,8 @@ CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_
                 Sample* pixel = &view.samples[(static_cast<std::size_t>(y) * view.width + x) * S * S];
                 for (int sy = 0; sy < S; ++sy) {
                     for (int sx = 0; sx < S; ++sx) {
-                        trace(x - 0.5 + (sx + 0.5) / S, y - 0.5 + (sy + 0.5) / S, pixel[sy * S + sx], nullptr,
-                              nullptr, nullptr, nullptr);
+                        trace(x - 0.5 + (sx + 0.5) / S, y - 0.5 + (sy + 0.5) / S, pixel[sy * S + sx], nullptr, nullptr,
+                              nullptr, nullptr);
                     }
                 }
                 Sample centre;
@@ -184,7 +184,8 @@ struct LightWeights {
     std::array<float, 3> ambient{};
 };
 
-LightWeights light_weights(const rig::Rig& rig, const Scene& scene, pattern::Led led) {
+LightWeights light_weights(const rig::Rig& rig, const Scene& scene, pattern::Led led,
+                           const LedScale& scale = {1, 1, 1}) {
     double total = 0;
     for (int c = 0; c < 3; ++c)
         total += rig.led_power[static_cast<std::size_t>(c)] * rig.sensor_response[static_cast<std::size_t>(c)];
@@ -193,7 +194,7 @@ LightWeights light_weights(const rig::Rig& rig, const Scene& scene, pattern::Led
         const auto k = static_cast<std::size_t>(c);
         const bool on = (static_cast<unsigned>(led) >> c) & 1u;
         const double white = rig.led_power[k] * rig.sensor_response[k] / total;
-        w.led[k] = on ? static_cast<float>(white) : 0.0f;
+        w.led[k] = on ? static_cast<float>(white * scale[k]) : 0.0f;
         w.ambient[k] = static_cast<float>(scene.ambient * white);
     }
     return w;
@@ -202,9 +203,9 @@ LightWeights light_weights(const rig::Rig& rig, const Scene& scene, pattern::Led
 }  // namespace
 
 std::vector<float> pattern_irradiance(const CameraView& view, const rig::Rig& rig, const Scene& scene,
-                                      const cv::Mat1b& native, pattern::Led led) {
+                                      const cv::Mat1b& native, pattern::Led led, const LedScale& scale) {
     CV_Assert(native.isContinuous() && native.rows == pattern::Dmd::kRows && native.cols == pattern::Dmd::kColumns);
-    const LightWeights w = light_weights(rig, scene, led);
+    const LightWeights w = light_weights(rig, scene, led, scale);
     const int spp = view.samples_per_pixel();
     const float per_sample = 1.0f / static_cast<float>(spp);
     const unsigned char* mirrors = native.ptr<unsigned char>(0);
@@ -236,10 +237,10 @@ PatternLights::PatternLights(const CameraView& view, const rig::Rig& rig, const 
       led_weight_(static_cast<std::size_t>(states)),
       ambient_weight_(light_weights(rig, scene, pattern::Led::Off).ambient) {}
 
-void PatternLights::set_state(int s, const cv::Mat1b& native, pattern::Led led) {
+void PatternLights::set_state(int s, const cv::Mat1b& native, pattern::Led led, const LedScale& scale) {
     CV_Assert(native.isContinuous() && native.rows == pattern::Dmd::kRows && native.cols == pattern::Dmd::kColumns);
     CV_Assert(s >= 0 && s < states_);
-    led_weight_[static_cast<std::size_t>(s)] = light_weights(rig_, scene_, led).led;
+    led_weight_[static_cast<std::size_t>(s)] = light_weights(rig_, scene_, led, scale).led;
     const unsigned char* mirrors = native.ptr<unsigned char>(0);
     const std::uint64_t bit = std::uint64_t{1} << (s % 64);
     const auto word = static_cast<std::size_t>(s / 64);

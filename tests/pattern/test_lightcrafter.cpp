@@ -1,6 +1,7 @@
 // The LightCrafter 4500 export: bit-plane packing, LUT words and the USB HID bytes, against TI's documented layouts
 // and byte sequences worked out by hand from them.
 
+#include <algorithm>
 #include <random>
 
 #include <fmt/format.h>
@@ -111,9 +112,10 @@ TEST(CommandStream, VariableExposureForASequenceWithAnId) {
     ASSERT_EQ(program.lut.size(), 2u);
     EXPECT_EQ(program.image_lut, std::vector<int>{0});
     const auto stream = command_stream(program);
-    EXPECT_EQ(commands(stream), (std::vector<std::uint16_t>{0x1A24, 0x1A1B, 0x1A22, 0x1A1D, 0x1A07, 0x1A40, 0x1A23,
-                                                            0x1A33, 0x1A3F, 0x1A3E, 0x1A3F, 0x1A3E, 0x1A33, 0x1A33,
-                                                            0x1A3F, 0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
+    EXPECT_EQ(commands(stream),
+              (std::vector<std::uint16_t>{0x1A24, 0x1A24, 0x1A1B, 0x1A1B, 0x1A22, 0x1A1D, 0x1A07, 0x1A40,
+                                          0x1A23, 0x1A33, 0x1A3F, 0x1A3E, 0x1A3F, 0x1A3E, 0x1A33, 0x1A33,
+                                          0x1A3F, 0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
     EXPECT_EQ(data_of(stream, 0x1A24, 0), bytes({0x00}));           // stop first
     EXPECT_EQ(data_of(stream, 0x1A1D), bytes({0x00, 0xBB, 0xBB}));  // TRIG_OUT_1 not inverted, no delays
     EXPECT_EQ(data_of(stream, 0x1A07), bytes({0x08}));              // LEDs under the sequencer
@@ -146,9 +148,9 @@ TEST(CommandStream, StandardModeWhenEveryPatternSharesItsTiming) {
     const Program program = make_program(seq);
     ASSERT_FALSE(program.variable_exposure);
     const auto stream = command_stream(program);
-    EXPECT_EQ(commands(stream), (std::vector<std::uint16_t>{0x1A24, 0x1A1B, 0x1A22, 0x1A1D, 0x1A07, 0x1A31, 0x1A29,
-                                                            0x1A23, 0x1A33, 0x1A32, 0x1A34, 0x1A33, 0x1A33, 0x1A32,
-                                                            0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
+    EXPECT_EQ(commands(stream), (std::vector<std::uint16_t>{0x1A24, 0x1A24, 0x1A1B, 0x1A1B, 0x1A22, 0x1A1D, 0x1A07,
+                                                            0x1A31, 0x1A29, 0x1A23, 0x1A33, 0x1A32, 0x1A34, 0x1A33,
+                                                            0x1A33, 0x1A32, 0x1A34, 0x1A33, 0x1A1A, 0x1A1A, 0x1A24}));
     EXPECT_EQ(data_of(stream, 0x1A31),
               bytes({0x02, 0x01, 0x02, 0x00}));  // 3 entries, repeat, TRIG_OUT_2 every 3, 1 image
     EXPECT_EQ(data_of(stream, 0x1A29), bytes({0xE8, 0x03, 0x00, 0x00, 0xE8, 0x03, 0x00, 0x00}));
@@ -179,10 +181,233 @@ TEST(Program, TooManyEntriesForTheModeAreRefused) {
     }
 }
 
+// A DLPC350 behind a link, as TI's API describes its answers: every write acknowledged, reads answered with their
+// data from byte 4. It can be told to ignore stops, to stay in video mode, to validate slowly or to refuse a command.
+class SimulatedDlpc350 final : public Link {
+public:
+    int stops_ignored = 0;                               // stops that leave the sequence running
+    bool mode_sticks = false;                            // the display mode stays video
+    int validation_busy = 0;                             // reads that answer "busy" (bit 7)
+    std::uint8_t validation = 0;                         // then this
+    std::uint16_t refuse = 0;                            // a command answered with a NACK
+    std::array<std::uint8_t, 3> led_raw{151, 120, 125};  // TI's Default.ini
+    std::vector<std::pair<std::uint16_t, std::vector<std::uint8_t>>> writes;
+    std::chrono::milliseconds waited{0};
+
+    void send(const Report& r) override {
+        if (pending_.empty()) {  // a message's first report: flags, sequence, length, command, data
+            read_ = (r[0] & 0x80) != 0;
+            length_ = static_cast<std::size_t>(r[2] | (r[3] << 8));
+            pending_.assign(r.begin() + 4, r.end());
+        } else {
+            pending_.insert(pending_.end(), r.begin(), r.end());
+        }
+        if (pending_.size() < length_) return;
+        const auto command = static_cast<std::uint16_t>(pending_[0] | (pending_[1] << 8));
+        std::vector<std::uint8_t> data(pending_.begin() + 2, pending_.begin() + static_cast<std::ptrdiff_t>(length_));
+        pending_.clear();
+        answer(command, data);
+    }
+    std::optional<Report> receive(std::chrono::milliseconds) override {
+        if (replies_.empty()) return std::nullopt;
+        const Report r = replies_.front();
+        replies_.erase(replies_.begin());
+        return r;
+    }
+    void wait(std::chrono::milliseconds time) override { waited += time; }
+
+private:
+    void answer(std::uint16_t command, const std::vector<std::uint8_t>& data) {
+        Report r{};
+        r[0] = command == refuse ? 0x20 : 0x00;
+        std::vector<std::uint8_t> out;
+        if (!read_) {
+            writes.emplace_back(command, data);
+            if (command == 0x1A24) state_ = data[0] == 0 && stops_ignored-- > 0 ? 2 : data[0];
+            if (command == 0x1A1B && !mode_sticks) mode_ = data[0];
+            if (command == 0x0B01) std::copy(data.begin(), data.end(), led_raw.begin());
+        } else if (command == 0x1A24) {
+            out = {state_};
+        } else if (command == 0x1A1B) {
+            out = {mode_};
+        } else if (command == 0x1A1A) {
+            out = {validation_busy-- > 0 ? std::uint8_t{0x80} : validation};
+        } else if (command == 0x0205) {
+            out = {0x05, 0x00, 0x02, 0x03, 0x00, 0x00, 0x01, 0x02, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01};
+        } else if (command == 0x1AFF) {
+            for (const char c : std::string("LCR4500 3.2.5")) out.push_back(static_cast<std::uint8_t>(c));
+            out.push_back(0);
+        } else if (command == 0x1A42) {
+            out = {7};
+        } else if (command == 0x1A0A) {
+            out = {0x01};
+        } else if (command == 0x1A0C) {
+            out = {0x02};
+        } else if (command == 0x0B01) {
+            out = {led_raw.begin(), led_raw.end()};
+        }
+        r[2] = static_cast<std::uint8_t>(out.size());
+        std::copy(out.begin(), out.end(), r.begin() + 4);
+        replies_.push_back(r);
+    }
+
+    std::vector<std::uint8_t> pending_;
+    std::size_t length_ = 0;
+    bool read_ = false;
+    std::uint8_t state_ = 2, mode_ = 0;
+    std::vector<Report> replies_;
+};
+
+std::vector<HidMessage> m3l23_stream() {
+    return command_stream(make_program(make_sequence(parse_sequence_name("M3L23"))));
+}
+
+int count(const SimulatedDlpc350& d, std::uint16_t command, std::uint8_t first) {
+    return static_cast<int>(std::count_if(d.writes.begin(), d.writes.end(), [&](const auto& w) {
+        return w.first == command && !w.second.empty() && w.second[0] == first;
+    }));
+}
+
+TEST(Upload, AStopThatDidNotTakeIsSentAgainAndTheModeReadBack) {
+    SimulatedDlpc350 device;
+    device.stops_ignored = 2;
+    const UploadReport report = upload(device, m3l23_stream());
+    EXPECT_EQ(report.stop_sends, 3);
+    EXPECT_EQ(count(device, 0x1A24, 0), 3);  // stop, stop, stop
+    EXPECT_EQ(count(device, 0x1A24, 2), 1);  // then one start, last
+    EXPECT_EQ(device.writes.back().first, 0x1A24);
+    EXPECT_GE(device.waited, std::chrono::milliseconds(400));  // 100 ms before each of 3 stop reads and the mode read
+    EXPECT_TRUE(report.warnings.empty());
+}
+
+TEST(Upload, AModeThatNeverTakesFailsNamingIt) {
+    SimulatedDlpc350 device;
+    device.mode_sticks = true;
+    try {
+        upload(device, m3l23_stream());
+        FAIL() << "the mode never took";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("did not take 'display mode: pattern sequence': 7 reads"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_EQ(count(device, 0x1A24, 2), 0);  // never started
+}
+
+TEST(Upload, ValidationIsPolledAndItsWarningsShownItsErrorsRefused) {
+    SimulatedDlpc350 slow;
+    slow.validation_busy = 30;  // 3 s at 100 ms
+    slow.validation = 0x10;
+    const UploadReport report = upload(slow, m3l23_stream());
+    EXPECT_EQ(report.validation_reads, 31);
+    EXPECT_EQ(report.warnings,
+              std::vector<std::string>{"warning: the frame period and the exposure differ by less than 230 us"});
+
+    SimulatedDlpc350 invalid;
+    invalid.validation = 0x03;
+    try {
+        upload(invalid, m3l23_stream());
+        FAIL() << "an invalid sequence was started";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("exposure or frame period out of range; a pattern number in the LUT"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_EQ(count(invalid, 0x1A24, 2), 0);
+
+    SimulatedDlpc350 stuck;
+    stuck.validation_busy = 1000;
+    EXPECT_THROW(
+        {
+            try {
+                upload(stuck, m3l23_stream());
+            } catch (const std::runtime_error& e) {
+                EXPECT_NE(std::string(e.what()).find("did not finish validating in 7000 ms"), std::string::npos);
+                throw;
+            }
+        },
+        std::runtime_error);
+}
+
+TEST(Upload, ARefusedCommandIsNamed) {
+    SimulatedDlpc350 device;
+    device.refuse = 0x1A40;
+    try {
+        upload(device, m3l23_stream());
+        FAIL() << "the NACK was not seen";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("refused 'variable-exposure configuration"), std::string::npos)
+            << e.what();
+    }
+}
+
+TEST(LedCurrent, SentAsTheDriversTakeItAndDimsTheTwin) {
+    // TI's GUI shows 104, 135, 130 for its Default.ini's 0x97, 0x78, 0x7D: the drivers take 255 - value.
+    EXPECT_EQ(led_current_bytes(kDefaultLedCurrent), bytes({0x97, 0x78, 0x7D}));
+    SequenceSpec spec = parse_sequence_name("M3L23");
+    spec.led_current = std::array{52, 135, 13};
+    const Sequence seq = make_sequence(spec);
+    const auto stream = command_stream(make_program(seq));
+    EXPECT_EQ(data_of(stream, 0x0B01), bytes({203, 120, 242}));
+    // Against a device: what it reads back is what was set.
+    SimulatedDlpc350 device;
+    upload(device, stream);
+    EXPECT_EQ(read_status(device).led_current, (std::array{52, 135, 13}));
+    // The twin's light follows: half the red current, a tenth of the blue.
+    EXPECT_DOUBLE_EQ(seq.led_scale()[0], 0.5);
+    EXPECT_DOUBLE_EQ(seq.led_scale()[1], 1.0);
+    EXPECT_DOUBLE_EQ(seq.led_scale()[2], 0.1);
+    SequenceSpec bad = spec;
+    bad.led_current = std::array{52, 300, 13};
+    EXPECT_THROW(static_cast<void>(make_sequence(bad)), SequenceError);
+}
+
+TEST(Status, ReadsDecodedAsTisApiLaysThemOut) {
+    const auto q = status_queries();
+    ASSERT_EQ(q.size(), 9u);
+    // A read: flags 0xC0 (read, reply wanted), sequence 0, length 2 (the command alone), command low byte first.
+    EXPECT_EQ(head(q[0].reports[0], 6), bytes({0xC0, 0x00, 0x02, 0x00, 0x05, 0x02}));  // 0x0205 version
+    EXPECT_EQ(head(q[2].reports[0], 6), bytes({0xC0, 0x00, 0x02, 0x00, 0x42, 0x1A}));  // 0x1A42 images in flash
+    EXPECT_EQ(head(q[8].reports[0], 6), bytes({0xC0, 0x00, 0x02, 0x00, 0x01, 0x0B}));  // 0x0B01 LED current
+    SimulatedDlpc350 device;
+    const DeviceStatus s = read_status(device);
+    EXPECT_EQ(s.application_version, "3.2.5");  // bits 24-31 major, 16-23 minor, 0-15 patch
+    EXPECT_EQ(s.api_version, "2.1.0");
+    EXPECT_EQ(s.firmware_tag, "LCR4500 3.2.5");
+    EXPECT_EQ(s.flash_images, 7);
+    EXPECT_EQ(s.sequence_state, 2);
+    EXPECT_EQ(s.led_current, kDefaultLedCurrent);
+    const auto lines = describe(s);
+    const auto line = [&](const char* name) {
+        for (const auto& [n, v] : lines) {
+            if (n == name) return v;
+        }
+        return std::string();
+    };
+    EXPECT_EQ(line("hardware"), "0x01: initialised");
+    EXPECT_EQ(line("main"), "0x02: sequence running");
+    EXPECT_EQ(line("sequence"), "running");
+}
+
+TEST(CommandStream, TheDarkGapIsOneTheDeviceAccepts) {
+    // M3L23-gap: 235 us exposures in 466 us periods: more than 230 us dark, with insert black, as TI's GUI requires.
+    const Program program = make_program(make_sequence(parse_sequence_name("M3L23-gap")));
+    for (const LutEntry& e : program.lut) {
+        EXPECT_GT(e.period_us - e.exposure_us, 230);
+        EXPECT_TRUE(e.insert_black);
+    }
+    const auto stream = command_stream(program);
+    // Entry 2 (D1, after the ID and the code): exposure 235 = EB 00 00 00, period 466 = D2 01 00 00.
+    const auto entry = data_of(stream, 0x1A3E, 2);
+    ASSERT_EQ(entry.size(), 12u);
+    EXPECT_EQ(std::vector<std::uint8_t>(entry.begin() + 4, entry.end()),
+              bytes({0xEB, 0x00, 0x00, 0x00, 0xD2, 0x01, 0x00, 0x00}));
+}
+
 TEST(Upload, WithoutADeviceTheErrorSaysWhatToDo) {
     if (device_connected()) GTEST_SKIP() << "a LightCrafter 4500 is connected: not reprogramming it from a test";
     try {
-        upload(command_stream(make_program(make_sequence(parse_sequence_name("M1")))));
+        static_cast<void>(open_usb_link());
         FAIL() << "expected no device";
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("no LightCrafter 4500 found"), std::string::npos) << e.what();

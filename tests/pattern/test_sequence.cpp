@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ergbd/pattern/render.hpp"
 #include "ergbd/pattern/sequence.hpp"
 #include "ergbd/pattern/session.hpp"
 #include "test_support.hpp"
@@ -177,9 +178,11 @@ TEST(SequenceLimits, WhatTheHardwareCannotShowIsRefusedWithTheMargin) {
 
     SequenceSpec small_gap = parse_sequence_name("M3L23");
     small_gap.gap_us = 100;
-    EXPECT_NE(message_of(small_gap).find("130 us short"), std::string::npos) << message_of(small_gap);
+    EXPECT_NE(message_of(small_gap).find("131 us short"), std::string::npos) << message_of(small_gap);
     SequenceSpec exact_gap = parse_sequence_name("M3L23");
-    exact_gap.gap_us = 230;  // TI's SDK and firmware take exactly 230 us of dark time
+    exact_gap.gap_us = 230;  // TI's API takes 230 us of dark time; its GUI refuses 230 or less
+    EXPECT_NE(message_of(exact_gap).find("1 us short"), std::string::npos) << message_of(exact_gap);
+    exact_gap.gap_us = 231;
     EXPECT_EQ(message_of(exact_gap), "(accepted)");
 
     SequenceSpec outside = parse_sequence_name("M3L23");
@@ -215,6 +218,45 @@ TEST(SequenceLimits, WhatTheHardwareCannotShowIsRefusedWithTheMargin) {
 
     EXPECT_EQ(message_of(parse_sequence_name("M4L42")), "(accepted)");
     EXPECT_EQ(message_of(parse_sequence_name("M4L45")), "(accepted)");  // 136 entries: the variable-exposure LUT
+}
+
+TEST(SequencePlanes, PatternsShareAPlaneExactlyWhenTheyShowTheSameMirrors) {
+    for (const char* name : {"M1", "M3L45", "M3L45-gap", "M4L23", "M3D45-dense", "M3L23-gap"}) {
+        const Sequence seq = named(name);
+        ASSERT_EQ(seq.planes.size(), seq.patterns.size()) << name;
+        // Against the rendered images: equal planes render equal, different planes differ.
+        std::vector<cv::Mat1b> images;
+        for (int p = 0; p < static_cast<int>(seq.patterns.size()); ++p) images.push_back(render_native(seq, p));
+        for (std::size_t a = 0; a < images.size(); ++a) {
+            for (std::size_t b = a + 1; b < images.size(); ++b) {
+                const bool same = cv::countNonZero(images[a] != images[b]) == 0;
+                EXPECT_EQ(same, seq.planes[a] == seq.planes[b]) << name << ": " << a << ", " << b;
+            }
+        }
+    }
+    EXPECT_EQ(named("M3L45").plane_count(), 47);  // blank, 45 lines, solid: two flash images
+    EXPECT_EQ(named("M3L45").image_count(), 2);
+    EXPECT_EQ(named("M4L23").plane_count(), 24);  // blank and 23 lines shown in three colours: one image
+}
+
+TEST(SequenceLimits, MoreImagesThanTheControllerPreloadsNeedTimeToLoadThem) {
+    // 61 planes: three images, and at 235 us a pattern image 3 would show for 3 ms while it takes up to 200 ms to load.
+    std::string what;
+    try {
+        static_cast<void>(named("M2L60"));
+    } catch (const SequenceError& e) {
+        what = e.what();
+    }
+    for (const char* part :
+         {"M2L60 shows 61 distinct 1-bit planes: 3 flash images", "holds 2 images loaded (48 planes)", "up to 200 ms",
+          "image 3 shows for 3.06 ms", "at most 48 planes"}) {
+        EXPECT_NE(what.find(part), std::string::npos) << what;
+    }
+    // Slow enough, every image shows for longer than a load: image 3's 13 patterns at 20 ms are 260 ms.
+    SequenceSpec slow = parse_sequence_name("M2L60");
+    slow.exposure_us = 20'000;
+    EXPECT_EQ(make_sequence(slow).image_count(), 3);
+    EXPECT_EQ(named("M2L46").image_count(), 2);  // 47 planes: still preloaded
 }
 
 class SequenceFiles : public test::ScratchDir {};

@@ -8,7 +8,10 @@
 // variable-exposure mode (1824 entries, 256 images), where each entry carries its own exposure and period.
 
 #include <array>
+#include <chrono>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,7 +49,8 @@ struct Program {
     std::vector<cv::Mat3b> images;  ///< 24-bit images, 1140 rows x 912 columns, BGR as written to BMP
     int exposure_us = 0;            ///< standard mode: every pattern's
     int period_us = 0;
-    int patterns_per_trig_out2 = 0;  ///< TRIG_OUT_2 pulses once per scan
+    int patterns_per_trig_out2 = 0;                 ///< TRIG_OUT_2 pulses once per scan
+    std::optional<std::array<int, 3>> led_current;  ///< R, G, B as TI's GUI shows them (0-255); unset: left as is
 };
 
 /// Packs 1-bit planes (255 or 0 per mirror, 1140 x 912) into 24-bit images, 24 planes to an image: plane k goes to
@@ -59,30 +63,95 @@ cv::Mat1b unpack_bit_plane(const cv::Mat3b& image, int pattern_number);
 /// the LUT. Throws SequenceError if it exceeds the DLPC350's entries or images for its mode.
 Program make_program(const Sequence& seq);
 
-/// One USB HID message to the DLPC350: a write (optionally answered by an ACK) or a read.
+using Report = std::array<std::uint8_t, kReportBytes>;
+
+/// What a message waits for, beyond a write's ACK. The read-backs follow TI's LightCrafter 4500 GUI.
+enum class Expect {
+    Ack,          ///< a write, acknowledged
+    Reply,        ///< a read: its data
+    Stopped,      ///< read the sequence state (0x1A24) until it is 0, re-sending the write before it if not
+    PatternMode,  ///< read the display mode (0x1A1B) until it is 1, re-sending the write before it if not
+    Validated,    ///< read the validation status (0x1A1A) until bit 7 clears: bits 0-1 fail, bits 2-4 are warnings
+};
+
+/// One USB HID message to the DLPC350: a write (answered by an ACK) or a read.
 struct HidMessage {
     std::string what;  ///< for people: "pattern display mode = 1"
     std::uint16_t command = 0;
     std::vector<std::uint8_t> data;
     bool read = false;
+    Expect expect = Expect::Ack;
     /// The 64-byte reports: [flags, sequence, length lo, length hi, command lo, command hi, data...], then the rest
     /// of the data in further reports, zero-padded.
-    std::vector<std::array<std::uint8_t, kReportBytes>> reports;
+    std::vector<Report> reports;
 };
 
 /// Encodes one message. `sequence` is the message's sequence byte.
 HidMessage make_message(std::string what, std::uint16_t command, std::vector<std::uint8_t> data, bool read,
-                        std::uint8_t sequence);
+                        std::uint8_t sequence, Expect expect = Expect::Ack);
 
-/// The messages that stop the projector, configure the program (TRIG_OUT_1 high during each exposure, LEDs under
-/// the sequencer), validate it and start it, in TI's GUI's order.
+/// 0x0B01's bytes for currents in the GUI's convention: the LightCrafter 4500's LED drivers take 255 - value.
+std::vector<std::uint8_t> led_current_bytes(const std::array<int, 3>& current);
+
+/// The messages that stop the projector (and check it stopped), set pattern mode (and check it), configure the
+/// program (TRIG_OUT_1 high during each exposure, LEDs under the sequencer, their currents if set), validate it
+/// and start it, in TI's GUI's order.
 std::vector<HidMessage> command_stream(const Program& program);
 
+/// The link to the DLPC350: 64-byte reports out, its answers back. hidapi's for the device; tests give a simulated one.
+class Link {
+public:
+    virtual ~Link() = default;
+    virtual void send(const Report& report) = 0;
+    /// The next report from the device, or nothing within `timeout`.
+    virtual std::optional<Report> receive(std::chrono::milliseconds timeout) = 0;
+    /// Gives the device time (to stop, to change mode, to validate). A simulated device's link counts it.
+    virtual void wait(std::chrono::milliseconds time) = 0;
+};
+
+/// The LightCrafter 4500 on USB. Throws std::runtime_error saying what to do when none is found.
+std::unique_ptr<Link> open_usb_link();
 /// Whether a LightCrafter 4500 is on USB.
 bool device_connected();
 
-/// Sends the stream to a connected LightCrafter 4500 through hidapi, checking each ACK and the validation status.
-/// Throws std::runtime_error with a clear message if no device is found, or if it refuses a command.
-void upload(const std::vector<HidMessage>& stream);
+/// How long to wait for the device: TI's GUI waits 100 ms after a stop or a mode change and checks up to 7 times,
+/// and polls the validation once a second for up to about 7 s.
+struct Timing {
+    std::chrono::milliseconds settle{100};
+    int attempts = 7;
+    std::chrono::milliseconds validation_poll{100};
+    std::chrono::milliseconds validation_limit{7000};
+    std::chrono::milliseconds reply_timeout{2000};
+};
+
+/// What the device said while it took the stream.
+struct UploadReport {
+    std::vector<std::string> warnings;  ///< the validation's warnings (bits 2-4), as TI's tools word them
+    int stop_sends = 0;                 ///< how many times the stop had to be sent
+    int validation_reads = 0;
+};
+
+/// Sends the stream, checking each ACK, the read-backs and the validation. Throws std::runtime_error naming the
+/// message the device refused, or what did not take effect.
+UploadReport upload(Link& link, const std::vector<HidMessage>& stream, const Timing& timing = {});
+
+/// The validation status's bits 0-4 as TI's tools word them (bits 0-1 errors, 2-4 warnings).
+std::vector<std::string> validation_messages(std::uint8_t status);
+
+/// What `ergbd projector status` reads: versions, the flash, the state, the LEDs.
+struct DeviceStatus {
+    std::string application_version, api_version, software_config_version, sequence_config_version;  ///< x.y.z
+    std::string firmware_tag;
+    int flash_images = 0;
+    bool pattern_mode = false;
+    int sequence_state = 0;  ///< 0 stopped, 1 paused, 2 running
+    std::uint8_t validation = 0, hardware = 0, main = 0;
+    std::array<int, 3> led_current{};  ///< in TI's GUI's convention
+};
+/// The reads status() sends, in order (for --dry-run).
+std::vector<HidMessage> status_queries();
+DeviceStatus read_status(Link& link, const Timing& timing = {});
+/// The status for people: one "name  value" line each, the status bytes' set bits named.
+std::vector<std::pair<std::string, std::string>> describe(const DeviceStatus& status);
 
 }  // namespace ergbd::pattern::lcr4500

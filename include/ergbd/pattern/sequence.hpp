@@ -14,6 +14,7 @@
 // blank pattern, the code, whose exposure names the variant (variant_code(): 300 to 640 us), so that the trigger
 // pulses alone name every sequence the project defines (docs/sequences.md).
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -73,7 +74,9 @@ struct SequenceSpec {
     int exposure_us = 235;                ///< every pattern but the ID
     std::optional<int> id_exposure_us;    ///< else 240 + 10 * mode
     std::optional<int> code_exposure_us;  ///< the code pattern's (0: none); else from the variant
-    int gap_us = 0;                       ///< dark time after each pattern (0 or at least 230): period = exposure + gap
+    int gap_us = 0;  ///< dark time after each pattern (0 or more than 230): period = exposure + gap
+    /// The LEDs' currents, red, green, blue, as TI's LightCrafter 4500 GUI shows them (0-255); else the device's.
+    std::optional<std::array<int, 3>> led_current;
     /// Per-pattern changes, keyed by label ("ID", "D1".., "R", "G", "B"; in mode 4 "D1R", "D1G", "D1B"..).
     struct Override {
         std::optional<int> exposure_us;
@@ -119,12 +122,20 @@ struct TriggerEdge {
 struct Sequence {
     SequenceSpec spec;
     std::string name;
-    std::vector<Pattern> patterns;       ///< in projection order, ID first
+    std::vector<Pattern> patterns;  ///< in projection order, ID first
+    /// Per pattern, its 1-bit plane, numbered in order of first use: patterns that show the same mirrors (the
+    /// blank ID and code, the solid colours, mode 4's passes of one line) share one. 24 go to a flash image.
+    std::vector<int> planes;
     std::vector<Line> lines;             ///< Lines: one per depth pattern (the paper's Columns)
     std::vector<std::vector<Dot>> dots;  ///< Dots, RandomDots: the dots of each depth pattern
     double coverage_percentage = 0;      ///< lit share of the area the depth patterns span, in percent
     timestamp_us duration_us = 0;        ///< one scan
     [[nodiscard]] double scan_rate_hz() const { return 1e6 / static_cast<double>(duration_us); }
+    /// Each LED's light relative to its power-up current: an LED's output taken as proportional to its current.
+    [[nodiscard]] std::array<double, 3> led_scale() const;
+    [[nodiscard]] int plane_count() const;
+    /// The 24-bit flash images its planes fill.
+    [[nodiscard]] int image_count() const;
     [[nodiscard]] int id_exposure_us() const { return patterns.front().exposure_us; }
     /// The code pattern's exposure after the ID, 0 if it has none.
     [[nodiscard]] int code_exposure_us() const {
@@ -139,6 +150,9 @@ struct Sequence {
     [[nodiscard]] bool mirror_on(int p, int column, int row) const;
 };
 
+/// Each pattern's 1-bit plane (Sequence::planes): patterns share one when they show the same mirrors.
+std::vector<int> plane_of_patterns(const std::vector<Pattern>& patterns);
+
 /// A sequence the hardware cannot show, or a description that does not parse; the message names the limit and by
 /// how much it is missed.
 class SequenceError : public std::runtime_error {
@@ -147,7 +161,7 @@ public:
 };
 
 /// "M1", "M2L1", "M3L45", "M3D45", "M4L23", "M3R30" (random dots), optionally "-wide", "-normal" or "-dense", then
-/// optionally "-gap": the shortest dark gap (230 us) after every pattern, for dark scenes (docs/sequences.md).
+/// optionally "-gap": the shortest dark gap (231 us) after every pattern, for dark scenes (docs/sequences.md).
 SequenceSpec parse_sequence_name(std::string_view name);
 /// A YAML description (see docs/sequences.md). Throws SequenceError naming the file and the key.
 SequenceSpec load_sequence_file(const std::filesystem::path& path);
@@ -160,14 +174,26 @@ Sequence make_sequence(const SequenceSpec& spec);
 /// The limits make_sequence() enforces, from TI's DLPC350 Programmer's Guide as quoted by TI's own API sources.
 struct Dlpc350Limits {
     static constexpr int kMinExposure1BitUs = 235;
-    static constexpr int kMinDarkGapUs = 230;          ///< period - exposure is 0 or at least this
+    /// Period - exposure is 0 or at least this. TI's API asks for 230 us and its validation warns below; TI's GUI
+    /// refuses 230 or less: more than 230 satisfies all three.
+    static constexpr int kMinDarkGapUs = 231;
     static constexpr int kMaxLutEntries = 128;         ///< standard pattern mode (one exposure for all)
     static constexpr int kMaxImages = 64;              ///< standard pattern mode
     static constexpr int kMaxVarExpLutEntries = 1824;  ///< variable-exposure mode (every sequence with an ID)
     static constexpr int kMaxVarExpImages = 256;
-    static constexpr int kPatternsPerImage = 24;   ///< 1-bit planes in a 24-bit image
+    static constexpr int kPatternsPerImage = 24;  ///< 1-bit planes in a 24-bit image
+    /// Images the controller holds loaded: a sequence of at most this many runs at any speed. With more, each
+    /// further image loads from flash while the one before it shows, which takes up to kImageLoadUs (LightCrafter
+    /// 4500 User's Guide, DLPU011E 4.1: "48 bit-planes can be preloaded", "at worst case 200 ms to load one buffer
+    /// (24 bit-planes)"; TI's DLP SDK checks the same with two buffers).
+    static constexpr int kPreloadedImages = 2;
+    static constexpr int kImageLoadUs = 200'000;
     static constexpr int kMaxTimeUs = 10'000'000;  ///< the longest exposure or period this library writes
 };
+/// The LED currents as TI's GUI shows them at power-up (its Default.ini holds 151, 120, 125, which the LightCrafter
+/// 4500's drivers take as 255 - value).
+inline constexpr std::array<int, 3> kDefaultLedCurrent{104, 135, 130};
+
 /// How far apart ID exposures must be from each other and from the pattern exposure for the sequencer to tell them
 /// apart from trigger pulse widths (the paper's IDs are 10 us apart).
 inline constexpr int kMinIdSeparationUs = 10;

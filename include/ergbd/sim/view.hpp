@@ -41,10 +41,13 @@ struct CameraView {
 /// Renders the view (Embree: camera rays, then a shadow ray from each hit to the projector).
 CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_side = 3);
 
+/// Each LED's light relative to the rig's (pattern::Sequence::led_scale(): its current against the power-up one).
+using LedScale = std::array<double, 3>;
+
 /// The irradiance on each camera pixel (row-major) while a pattern shows `native` with `led`, plus the ambient light:
 /// in units of the projector's full white on a white surface 600 mm away, as the monochrome sensor weighs the LEDs.
 std::vector<float> pattern_irradiance(const CameraView& view, const rig::Rig& rig, const Scene& scene,
-                                      const cv::Mat1b& native, pattern::Led led);
+                                      const cv::Mat1b& native, pattern::Led led, const LedScale& scale = {1, 1, 1});
 
 /// Every state's irradiance on a pixel at once (a state being a pattern and its LED), pixel by pixel: the values
 /// pattern_irradiance() gives for each, bit for bit, without an image of floats per pattern. Each mirror keeps the
@@ -53,7 +56,7 @@ class PatternLights {
 public:
     PatternLights(const CameraView& view, const rig::Rig& rig, const Scene& scene, int states);
     /// State s shows `native` with `led`.
-    void set_state(int s, const cv::Mat1b& native, pattern::Led led);
+    void set_state(int s, const cv::Mat1b& native, pattern::Led led, const LedScale& scale = {1, 1, 1});
     [[nodiscard]] int states() const { return states_; }
     /// The irradiance of every state on `pixel` (row-major index), into out[0 .. states()).
     void pixel(std::size_t pixel, float* out) const;
