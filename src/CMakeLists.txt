@@ -44,7 +44,7 @@ target_include_directories(ergbd_version INTERFACE ${PROJECT_BINARY_DIR}/generat
 
 # Bottom: events and files; pictures; colour spaces and the colour response.
 find_package(Threads REQUIRED)
-ergbd_stage(io PUBLIC fmt::fmt ergbd_version PRIVATE Threads::Threads)
+ergbd_stage(io PUBLIC fmt::fmt ergbd_version PRIVATE Threads::Threads flatbuffers::flatbuffers PkgConfig::LZ4 PkgConfig::ZSTD)
 ergbd_stage(image STAGES io PUBLIC opencv_core PRIVATE opencv_imgproc opencv_imgcodecs)
 ergbd_stage(colour PUBLIC opencv_core Eigen3::Eigen)
 # What the rig is: the projector's sequences, and the camera, the projector and the pose between them.

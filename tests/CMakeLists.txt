@@ -15,6 +15,7 @@ add_executable(ergbd_tests
   frames/test_scan_accumulator.cpp
   frames/test_scan_passes.cpp
   image/test_image.cpp
+  io/test_aedat4.cpp
   io/test_bad_input.cpp
   io/test_evt2.cpp
   io/test_evt3.cpp
@@ -36,7 +37,8 @@ add_executable(ergbd_tests
   tag/test_tagger.cpp
   trigger/test_sequencer.cpp
 )
-target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json opencv_calib3d)
+target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json opencv_calib3d
+                                          flatbuffers::flatbuffers PkgConfig::LZ4 PkgConfig::ZSTD)
 # The library's internals (src/) too: the frames' passes are tested one by one.
 target_include_directories(ergbd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(ergbd_tests PRIVATE ${ERGBD_WARNINGS})

@@ -137,16 +137,20 @@ void run_convert(const ConvertOptions& o) {
 void add_convert_command(CLI::App& app) {
     auto o = std::make_shared<ConvertOptions>();
     CLI::App* cmd =
-        app.add_subcommand("convert", "Convert a recording between RAW (EVT 2.0, 3.0), DAT and CSV, or cut it in time");
+        app.add_subcommand("convert",
+                           "Convert a recording between RAW (EVT 2.0, 3.0), DAT and CSV (and from AEDAT 4), "
+                           "or cut it in time");
     cmd->footer(
         "The output format comes from OUT's extension (.raw keeps the input's EVT version, else EVT 3.0; .dat; "
         ".csv) unless --format says. DAT and CSV outputs put trigger edges in a second file beside OUT "
-        "(NAME_trigger.dat, NAME_trigger.csv), and reading NAME.dat or NAME.csv picks that file up again.\n"
+        "(NAME_trigger.dat, NAME_trigger.csv), and reading NAME.dat or NAME.csv picks that file up again. AEDAT 4 "
+        "is read, not written; its times are DV's Unix microseconds, which RAW and DAT cannot carry: convert it to "
+        "CSV.\n"
         "If the input has a problem, the events before it are written, the message says where it stopped, and the "
         "exit code is 2.\n\n"
         "Examples:\n  ergbd convert gen3.raw gen3.csv\n  ergbd convert in.raw out.raw --format evt3\n"
         "  ergbd convert in.raw first_second.dat --start-us 0 --end-us 1000000");
-    cmd->add_option("input", o->input, "The recording to read (.raw, .dat, .csv)")
+    cmd->add_option("input", o->input, "The recording to read (.raw, .dat, .csv, .aedat4)")
         ->required()
         ->check(CLI::ExistingFile);
     cmd->add_option("output", o->output, "The file to write (replaced if it exists)")->required();

@@ -156,7 +156,8 @@ void print_text(const InfoResult& r) {
         }
         return {};
     };
-    if (const std::string camera = field("plugin_name"); !camera.empty()) {
+    if (const std::string camera = field("plugin_name").empty() ? field("source") : field("plugin_name");
+        !camera.empty()) {
         const std::string serial = field("serial_number");
         row("camera", serial.empty() ? camera : fmt::format("{} (serial {})", camera, serial));
     }
@@ -186,7 +187,7 @@ void print_text(const InfoResult& r) {
         for (const auto& [name, count] : r.reader.words_by_type) {
             words += fmt::format("{}{} {}", words.empty() ? "" : ", ", name, with_commas(count));
         }
-        row("words", words);
+        row(i.format == EventFormat::Aedat4 ? "packets" : "words", words);
         if (r.reader.time_high_loops > 0) row("time loops", with_commas(r.reader.time_high_loops));
     }
     if (r.reader.records > 0) row("records", with_commas(r.reader.records));
@@ -203,13 +204,14 @@ void add_info_command(CLI::App& app) {
     cmd->footer(
         "Reads the whole file once and reports: format and geometry (and where each came from), duration, CD events "
         "(ON, OFF), trigger edges by channel with pulse widths and periods (min, median, max and every distinct "
-        "value), mean and peak event rate, counts of each word type, and anomalies (timestamps that go back, "
-        "unknown words, words before the first time base, a truncated tail).\n"
+        "value), mean and peak event rate, counts of each word type (AEDAT 4: of each stream's packets and each "
+        "trigger type), and anomalies (timestamps that go back, unknown words, words before the first time base, a "
+        "truncated tail).\n"
         "Exit code 2 if the file has a problem (truncated, events outside the sensor): the report covers what "
         "precedes it.\n\n"
         "Examples:\n  ergbd info recording.raw\n  ergbd info --json recording.raw\n"
         "  ergbd info --input-format evt3 --geometry 1280x720 headerless.bin");
-    cmd->add_option("file", o->path, "The recording (.raw, .dat, .csv)")->required()->check(CLI::ExistingFile);
+    cmd->add_option("file", o->path, "The recording (.raw, .dat, .csv, .aedat4)")->required()->check(CLI::ExistingFile);
     cmd->add_flag("--json", o->json, "Print the report as JSON");
     o->input.add_to(*cmd);
     cmd->callback([o] {

@@ -14,9 +14,11 @@ struct InputOptions {
     std::string geometry;
 
     void add_to(CLI::App& cmd) {
-        cmd.add_option("--input-format", format,
-                       "Read the input as evt2, evt21, evt3, dat or csv instead of detecting it (for headerless data)")
-            ->check(CLI::IsMember({"evt2", "evt21", "evt3", "dat", "csv"}, CLI::ignore_case));
+        cmd.add_option(
+               "--input-format", format,
+               "Read the input as evt2, evt21, evt3, dat, csv or aedat4 instead of detecting it (for headerless "
+               "data)")
+            ->check(CLI::IsMember({"evt2", "evt21", "evt3", "dat", "csv", "aedat4"}, CLI::ignore_case));
         cmd.add_option("--geometry", geometry,
                        "Sensor size WIDTHxHEIGHT, overriding what the file states or implies (e.g. 640x480)");
     }

@@ -60,6 +60,9 @@ public:
     [[nodiscard]] std::uint64_t position() const override { return position_; }
     [[nodiscard]] std::uint64_t size() const override { return size_; }
     [[nodiscard]] const std::string& name() const override { return name_; }
+    [[nodiscard]] std::unique_ptr<ByteSource> open_again() const override {
+        return std::make_unique<FileSource>(name_);
+    }
 
 private:
     std::string name_;
@@ -83,6 +86,9 @@ public:
     [[nodiscard]] std::uint64_t position() const override { return position_; }
     [[nodiscard]] std::uint64_t size() const override { return bytes_.size(); }
     [[nodiscard]] const std::string& name() const override { return name_; }
+    [[nodiscard]] std::unique_ptr<ByteSource> open_again() const override {
+        return std::make_unique<MemorySource>(bytes_, name_);
+    }
 
 private:
     std::span<const std::uint8_t> bytes_;
@@ -96,6 +102,9 @@ public:
         : MemorySource(bytes ? std::span<const std::uint8_t>(*bytes) : std::span<const std::uint8_t>(),
                        std::move(name)),
           owner_(std::move(bytes)) {}
+    [[nodiscard]] std::unique_ptr<ByteSource> open_again() const override {
+        return std::make_unique<SharedMemorySource>(owner_, name());
+    }
 
 private:
     std::shared_ptr<const std::vector<std::uint8_t>> owner_;

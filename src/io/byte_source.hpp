@@ -26,6 +26,9 @@ public:
     [[nodiscard]] virtual std::uint64_t size() const = 0;
     /// The name used in messages: the file path, or a label for memory.
     [[nodiscard]] virtual const std::string& name() const = 0;
+    /// A second source over the same bytes, with a position of its own (at 0), or nullptr where the bytes cannot be
+    /// read twice (a pipe, a file still being written).
+    [[nodiscard]] virtual std::unique_ptr<ByteSource> open_again() const { return nullptr; }
 };
 
 /// Reads a file with plain buffered reads into one reusable buffer.

@@ -28,6 +28,8 @@ std::string_view format_name(EventFormat format) {
             return "dat";
         case EventFormat::Csv:
             return "csv";
+        case EventFormat::Aedat4:
+            return "aedat4";
     }
     return "?";
 }
@@ -44,12 +46,14 @@ std::string_view format_description(EventFormat format) {
             return "Prophesee DAT";
         case EventFormat::Csv:
             return "CSV (x,y,p,t)";
+        case EventFormat::Aedat4:
+            return "AEDAT 4.0";
     }
     return "?";
 }
 
 std::optional<EventFormat> parse_format_name(std::string_view name) {
-    static const std::array<std::pair<std::string_view, EventFormat>, 9> names{{
+    static const std::array<std::pair<std::string_view, EventFormat>, 10> names{{
         {"evt2", EventFormat::Evt2},
         {"evt2.0", EventFormat::Evt2},
         {"evt21", EventFormat::Evt21},
@@ -59,6 +63,7 @@ std::optional<EventFormat> parse_format_name(std::string_view name) {
         {"dat", EventFormat::Dat},
         {"csv", EventFormat::Csv},
         {"raw", EventFormat::Evt3},
+        {"aedat4", EventFormat::Aedat4},
     }};
     const std::string key = lower(name);
     for (const auto& [n, f] : names) {
@@ -72,6 +77,7 @@ std::optional<EventFormat> format_from_extension(const std::filesystem::path& pa
     if (ext == ".raw") return EventFormat::Evt3;
     if (ext == ".dat") return EventFormat::Dat;
     if (ext == ".csv") return EventFormat::Csv;
+    if (ext == ".aedat4") return EventFormat::Aedat4;
     return std::nullopt;
 }
 

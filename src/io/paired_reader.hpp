@@ -1,6 +1,7 @@
 #pragma once
-// DAT and CSV keep CD events and trigger edges in two files side by side. A PairedReader reads both and hands out
-// batches in which the triggers fall in the time span of the batch's CD events, as a RAW reader's do.
+// DAT and CSV keep CD events and trigger edges in two files side by side, AEDAT 4 in two streams of one file. A
+// PairedReader reads both and hands out batches in which the triggers fall in the time span of the batch's CD
+// events, as a RAW reader's do.
 
 #include <limits>
 #include <memory>
@@ -72,6 +73,8 @@ public:
             s.records += t.records;
             s.time_wraps += t.time_wraps;
             s.truncated_tail_bytes += t.truncated_tail_bytes;
+            s.unknown_words += t.unknown_words;
+            s.words_by_type.insert(s.words_by_type.end(), t.words_by_type.begin(), t.words_by_type.end());
         }
         return s;
     }

@@ -56,7 +56,7 @@ std::vector<std::uint8_t> read_prefix(ByteSource& source, std::size_t max_bytes)
 
 namespace {
 
-enum class Container { Raw, Dat, Csv };
+enum class Container { Raw, Dat, Csv, Aedat4 };
 
 bool has_any_key(const PercentHeader& h, std::initializer_list<std::string_view> keys) {
     for (const auto key : keys) {
@@ -69,13 +69,15 @@ bool has_any_key(const PercentHeader& h, std::initializer_list<std::string_view>
 Container detect_container(std::span<const std::uint8_t> prefix, std::optional<EventFormat> hint,
                            const std::string& name) {
     if (prefix.empty()) {
-        throw InputError(name, 0, "empty file: expected an event recording (RAW, DAT or CSV)");
+        throw InputError(name, 0, "empty file: expected an event recording (RAW, DAT, CSV or AEDAT 4)");
     }
     const std::string_view text(reinterpret_cast<const char*>(prefix.data()), prefix.size());
+    if (text.starts_with("#!AER-DAT4.0")) return Container::Aedat4;
     if (text.starts_with("#!AER-DAT")) {
         throw InputError(name, 0,
-                         "this is an iniVation AEDAT recording, which ergbd does not read: convert it to CSV "
-                         "(x,y,p,t) with the camera's tools first");
+                         fmt::format("this is an iniVation {} recording: ergbd reads AEDAT 4.0 only; convert it with "
+                                     "DV (or to CSV x,y,p,t) first",
+                                     text.substr(2, std::min<std::size_t>(text.find('\r'), 12) - 2)));
     }
     if (text.starts_with("% ")) {
         const PercentHeader h = parse_percent_header(prefix);
@@ -88,11 +90,12 @@ Container detect_container(std::span<const std::uint8_t> prefix, std::optional<E
     }
     if (hint == EventFormat::Dat) return Container::Dat;
     if (hint == EventFormat::Csv) return Container::Csv;
+    if (hint == EventFormat::Aedat4) return Container::Aedat4;  // the reader says what its first bytes lack
     if (hint) return Container::Raw;
     throw InputError(name, 0,
                      "not an event recording: expected a Prophesee RAW header ('% evt 3.0' ...), a DAT header "
-                     "('% Version 2' ...) or CSV lines 'x,y,p,t'; name the format with --input-format if it has no "
-                     "header");
+                     "('% Version 2' ...), CSV lines 'x,y,p,t' or the AEDAT 4.0 version line; name the format with "
+                     "--input-format if it has no header");
 }
 
 }  // namespace
@@ -109,9 +112,10 @@ std::unique_ptr<EventReader> open_detected(std::unique_ptr<ByteSource> source,
     }
     std::optional<EventFormat> hint = options.format;
     if (!hint && path) hint = format_from_extension(*path);
-    const Container container = options.format ? (*options.format == EventFormat::Dat   ? Container::Dat
-                                                  : *options.format == EventFormat::Csv ? Container::Csv
-                                                                                        : Container::Raw)
+    const Container container = options.format ? (*options.format == EventFormat::Dat      ? Container::Dat
+                                                  : *options.format == EventFormat::Csv    ? Container::Csv
+                                                  : *options.format == EventFormat::Aedat4 ? Container::Aedat4
+                                                                                           : Container::Raw)
                                                : detect_container(prefix, hint, source->name());
     auto sibling = [&]() -> std::unique_ptr<ByteSource> {
         if (!path) return nullptr;
@@ -130,6 +134,8 @@ std::unique_ptr<EventReader> open_detected(std::unique_ptr<ByteSource> source,
             const bool named_as_triggers = path && path->stem().string().ends_with("_trigger");
             return detail::make_csv_reader(std::move(source), sibling(), named_as_triggers, options);
         }
+        case Container::Aedat4:
+            return detail::make_aedat4_reader(std::move(source), options);
     }
     return nullptr;
 }

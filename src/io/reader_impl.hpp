@@ -2,8 +2,8 @@
 // The readers behind open_reader(). Internal to the library.
 
 #include <algorithm>
-#include <filesystem>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <span>
@@ -54,6 +54,7 @@ std::unique_ptr<EventReader> make_raw_reader(std::unique_ptr<ByteSource> source,
 std::unique_ptr<EventReader> make_dat_reader(std::unique_ptr<ByteSource> source,
                                              std::unique_ptr<ByteSource> trigger_source,
                                              std::span<const std::uint8_t> prefix, const ReaderOptions& options);
+std::unique_ptr<EventReader> make_aedat4_reader(std::unique_ptr<ByteSource> source, const ReaderOptions& options);
 std::unique_ptr<EventReader> make_csv_reader(std::unique_ptr<ByteSource> source,
                                              std::unique_ptr<ByteSource> trigger_source, bool named_as_triggers,
                                              const ReaderOptions& options);

@@ -53,9 +53,11 @@ std::unique_ptr<EventWriter> open_writer(const std::filesystem::path& path, Even
         case EventFormat::Csv:
             return detail::make_csv_writer(path, options);
         case EventFormat::Evt21:
-            break;
+            throw std::invalid_argument("EVT 2.1 is read-only in ergbd: write evt2 or evt3");
+        case EventFormat::Aedat4:
+            throw std::invalid_argument("AEDAT 4.0 is read-only in ergbd: write evt2, evt3, dat or csv");
     }
-    throw std::invalid_argument("EVT 2.1 is read-only in ergbd: write evt2 or evt3");
+    throw std::invalid_argument("unknown event format");
 }
 
 }  // namespace ergbd

@@ -56,6 +56,23 @@ run 0 "$ergbd" convert "$work/trig.raw" "$work/trig_back.csv"
 [[ "$(cat "$work/trig_back_trigger.csv")" == $'0,0,14547491\n1,0,14549491' ]] \
   || fail "trigger edges after EVT3 -> DAT -> EVT3 -> CSV: $(cat "$work/trig_back_trigger.csv")"
 
+# AEDAT 4.0 (a DVXplorer, LZ4): info from its header; convert to CSV gives, line for line, the events info counted.
+run 0 "$ergbd" info "$data/dvxplorer_tonic.aedat4"
+has "AEDAT 4.0 (from version line"; has "320x240 (from infoNode: stream 0"; has "DVXplorer_DXB00010"
+has "EVTS packets (stream 0) 59"; has "IMUS packets (stream 2, skipped) 59"; has "anomalies   none"
+run 0 "$ergbd" info --json "$data/dvxplorer_tonic.aedat4";  dvx_info=$out
+run 0 "$ergbd" convert "$data/dvxplorer_tonic.aedat4" "$work/dvx.csv"
+[[ $(head -1 "$work/dvx.csv") == "%geometry:320,240" ]] || fail "AEDAT 4 CSV geometry line: $(head -1 "$work/dvx.csv")"
+dvx_csv=$(awk -F, 'NR > 1 { n++; on += $3; if ($1 >= 320 || $2 >= 240 || ($3 != 0 && $3 != 1)) bad++
+  if (n == 1 || $4 < lo) lo = $4; if (n == 1 || $4 > hi) hi = $4 } END { printf "%d %d %d %s %s", n, on, bad, lo, hi }'   "$work/dvx.csv")
+python3 -c "import json,sys; d=json.loads(sys.argv[1]); n,on,bad,lo,hi=map(int,sys.argv[2].split())
+assert (n, on, bad, lo, hi) == (d['cd']['total'], d['cd']['on'], 0, d['first_t_us'], d['last_t_us']), (sys.argv[2], d['cd'])" \
+  "$dvx_info" "$dvx_csv" || fail "AEDAT 4 -> CSV ($dvx_csv) against info: ${dvx_info:0:300}"
+[[ ! -e "$work/dvx_trigger.csv" ]] || fail "a trigger file beside the CSV of an AEDAT 4 file without trigger packets"
+run 2 "$ergbd" convert "$work/dvx.csv" "$work/dvx.aedat4";  has "read-only"
+head -c 300000 "$data/dvxplorer_tonic.aedat4" > "$work/dvx_cut.aedat4"
+run 2 "$ergbd" info "$work/dvx_cut.aedat4";  has "truncated"; has "decoding stopped"
+
 # Bad input: a truncated file. info reports and exits 2; convert keeps what it decoded and exits 2.
 head -c 100001 "$data/gen3_evt2_faery.raw" > "$work/truncated.raw"   # 166 header bytes + 24958 words + 3 bytes
 run 2 "$ergbd" info "$work/truncated.raw";  has "truncated"; has "decoding stopped"; has "byte 99998"

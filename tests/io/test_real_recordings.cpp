@@ -139,16 +139,6 @@ TEST(RealRecordings, AtisDatFirstRecordsDecodeAsTheirBytesSay) {
     EXPECT_TRUE(std::is_sorted(r.cd.begin(), r.cd.end(), [](auto& a, auto& b) { return a.t < b.t; }));
 }
 
-TEST(RealRecordings, AedatIsRefusedWithAClearMessage) {
-    try {
-        open_reader(real_data("dvxplorer_tonic.aedat4"));
-        FAIL() << "expected an InputError";
-    } catch (const InputError& e) {
-        EXPECT_EQ(e.byte_offset(), 0u);
-        EXPECT_NE(std::string(e.what()).find("AEDAT"), std::string::npos) << e.what();
-    }
-}
-
 // Streaming: any batch size gives the same events, and memory bytes give what the file gives.
 class EveryRecording : public ::testing::TestWithParam<const char*> {};
 
@@ -183,7 +173,7 @@ TEST_P(EveryRecording, AMemoryReaderGivesWhatTheFileGives) {
 INSTANTIATE_TEST_SUITE_P(Real, EveryRecording,
                          ::testing::Values("gen3_evt2_faery.raw", "gen3_evt2_expelliarmus.raw",
                                            "gen41_evt3_expelliarmus.raw", "imx636_evt3_trigger.raw",
-                                           "atis_ncars_tonic.dat"));
+                                           "atis_ncars_tonic.dat", "dvxplorer_tonic.aedat4"));
 
 }  // namespace
 }  // namespace ergbd

@@ -166,5 +166,17 @@ TEST_F(StreamReader, ACsvFileIsRefusedByName) {
     }
 }
 
+TEST_F(StreamReader, AnAedat4RecordingIsRefusedByName) {
+    StreamOptions o;
+    o.idle_s = 0.1;
+    try {
+        (void)open_following_reader(test::real_data("dvxplorer_tonic.aedat4"), o);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("AEDAT 4"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("not followed"), std::string::npos) << e.what();
+    }
+}
+
 }  // namespace
 }  // namespace ergbd
