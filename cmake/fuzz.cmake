@@ -19,7 +19,8 @@ ExternalProject_Add(ergbd_fuzzers
 
 if(ERGBD_BUILD_TESTS)
   set(ERGBD_FUZZ_SECONDS 8 CACHE STRING "Seconds each fuzz target runs in the test suite")
-  foreach(target fuzz_evt2 fuzz_evt21 fuzz_evt3 fuzz_raw_file fuzz_dat fuzz_csv fuzz_config fuzz_sequencer fuzz_scene)
+  foreach(target fuzz_evt2 fuzz_evt21 fuzz_evt3 fuzz_raw_file fuzz_dat fuzz_csv fuzz_aedat4 fuzz_config fuzz_sequencer
+                 fuzz_scene)
     # The first corpus folder is scratch (libFuzzer writes what it finds there). The decoders are seeded by the real
     # recordings and by small files with trigger words in their first 8 KB (the fuzzer reads no further: the real
     # imx636 file's first trigger is 0.3 s in); the text parsers by fuzz/seeds/config; the sequencer by trigger

@@ -22,7 +22,7 @@ target_compile_options(ergbd_fuzz_lib PUBLIC -O1 -g ${SANITIZE} -fsanitize=fuzze
 target_link_options(ergbd_fuzz_lib PUBLIC ${SANITIZE})
 target_link_libraries(ergbd_fuzz_lib PUBLIC fmt::fmt PRIVATE flatbuffers::flatbuffers PkgConfig::LZ4 PkgConfig::ZSTD)
 
-foreach(target fuzz_evt2 fuzz_evt21 fuzz_evt3 fuzz_raw_file fuzz_dat fuzz_csv)
+foreach(target fuzz_evt2 fuzz_evt21 fuzz_evt3 fuzz_raw_file fuzz_dat fuzz_csv fuzz_aedat4)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE ergbd_fuzz_lib)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
