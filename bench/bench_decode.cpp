@@ -1,6 +1,7 @@
 // Decoding speed: EVT 2.0 and EVT 3.0, from memory and from a file, on a generated recording of 10 million events
-// and on the real recordings. Events per second is the figure. Two baselines run beside: a memcpy of the same bytes
-// (decoding can never beat reading its input once) and, for EVT 3.0, the textbook switch-per-word decoder. And the
+// and on the real recordings; AEDAT 4.0 on a generated LZ4 recording of 4 million events. Events per second is the
+// figure. Baselines run beside: a memcpy of the same bytes (decoding can never beat reading its input once), for
+// EVT 3.0 the textbook switch-per-word decoder, for AEDAT 4.0 the LZ4 frames decompressed and nothing else. And the
 // conversion to CSV, on one thread and with the decoding on a second.
 //
 //     make bench     (or build/bench/ergbd_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only)
@@ -12,6 +13,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "aedat4_builder.hpp"
 #include "ergbd/io/random_events.hpp"
 #include "ergbd/io/read_ahead.hpp"
 #include "ergbd/io/reader.hpp"
@@ -54,6 +56,62 @@ Input generated(EventFormat format) {
     writer->close();
     in.bytes = read_bytes(in.path);
     return in;
+}
+
+// The same kind of events as AEDAT 4.0 with LZ4, as DV records a DVXplorer: packets of about a thousand events (the
+// real file's), the trigger edges in packets of their own every ten event packets, times in Unix microseconds.
+Input generated_aedat4() {
+    constexpr std::size_t kEvents = 4'000'000;
+    constexpr std::size_t kPerPacket = 1000;
+    namespace a4 = test::aedat4;
+    Input in;
+    in.name = "generated_4M_aedat4_lz4";
+    in.path = std::filesystem::temp_directory_path() / "ergbd_bench_generated_4M.aedat4";
+    RandomEventsOptions options;
+    options.seed = 42;
+    options.trigger_period_us = 250;
+    options.start_t = 1'605'537'493'718'345;
+    RandomEvents generator(options);
+    a4::FileBuilder file(a4::Compression::Lz4, {{0, "EVTS", "events", options.geometry}, {1, "TRIG", "triggers", {}}});
+    EventBatch batch;
+    std::vector<a4::Trigger> triggers;
+    for (std::size_t packet = 0; packet * kPerPacket < kEvents; ++packet) {
+        generator.next(batch, kPerPacket);
+        file.events(0, batch.cd);
+        for (const auto& e : batch.triggers) triggers.push_back({e.t, static_cast<std::int8_t>(e.p == 1 ? 1 : 2)});
+        if (packet % 10 == 9) {
+            file.triggers(1, triggers);
+            triggers.clear();
+        }
+        in.events += batch.size();
+    }
+    in.bytes = file.bytes();
+    std::ofstream(in.path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(in.bytes.data()), static_cast<std::streamsize>(in.bytes.size()));
+    return in;
+}
+
+// The AEDAT 4.0 baseline: each packet's LZ4 frame decompressed into one reused buffer, no flatbuffer read.
+void lz4_baseline(benchmark::State& state, const Input* in) {
+    LZ4F_dctx* ctx = nullptr;
+    LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION);
+    std::vector<std::uint8_t> out(std::size_t{1} << 20);
+    const std::size_t first = open_memory_reader(in->bytes)->info().data_offset;
+    const std::size_t end = in->bytes.size();
+    for (auto _ : state) {
+        for (std::size_t at = first; at + 8 <= end;) {
+            std::uint32_t size;
+            std::memcpy(&size, in->bytes.data() + at + 4, 4);
+            std::size_t dst = out.size();
+            std::size_t src = size;
+            if (LZ4F_decompress(ctx, out.data(), &dst, in->bytes.data() + at + 8, &src, nullptr) != 0) break;
+            benchmark::ClobberMemory();
+            at += 8 + size;
+        }
+    }
+    LZ4F_freeDecompressionContext(ctx);
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * in->events));
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * in->bytes.size()));
 }
 
 Input real(const std::string& file) {
@@ -181,14 +239,19 @@ void switch_decoder_baseline(benchmark::State& state, const Input* in) {
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
-    static const std::vector<Input> inputs = {generated(EventFormat::Evt2), generated(EventFormat::Evt3),
-                                              real("gen3_evt2_faery.raw"), real("gen3_evt2_expelliarmus.raw"),
-                                              real("gen41_evt3_expelliarmus.raw")};
+    static const std::vector<Input> inputs = {
+        generated(EventFormat::Evt2),  generated(EventFormat::Evt3),       generated_aedat4(),
+        real("gen3_evt2_faery.raw"),   real("gen3_evt2_expelliarmus.raw"), real("gen41_evt3_expelliarmus.raw"),
+        real("dvxplorer_tonic.aedat4")};
     for (const Input& in : inputs) {
         benchmark::RegisterBenchmark(("baseline_memcpy/" + in.name).c_str(), memcpy_baseline, &in)
             ->Unit(benchmark::kMillisecond);
         if (in.name.find("evt3") != std::string::npos) {
             benchmark::RegisterBenchmark(("baseline_switch_decoder/" + in.name).c_str(), switch_decoder_baseline, &in)
+                ->Unit(benchmark::kMillisecond);
+        }
+        if (in.name.find("aedat4") != std::string::npos) {
+            benchmark::RegisterBenchmark(("baseline_lz4/" + in.name).c_str(), lz4_baseline, &in)
                 ->Unit(benchmark::kMillisecond);
         }
         benchmark::RegisterBenchmark(("decode_memory/" + in.name).c_str(), decode_memory, &in)
