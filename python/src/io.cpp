@@ -184,7 +184,8 @@ void bind_io(py::module_& m) {
         },
         py::arg("path"), py::arg("batch_events") = kDefaultBatchEvents, py::arg("format") = py::none(),
         py::arg("geometry") = py::none(),
-        "Opens a recording (RAW EVT 2.0/2.1/3.0, DAT, CSV; detected from its content) to iterate its batches of at "
+        "Opens a recording (RAW EVT 2.0/2.1/3.0, DAT, CSV, iniVation AEDAT 4.0; detected from its content) to iterate "
+        "its batches of at "
         "most batch_events CD events each, in bounded memory. format ('evt3', ...) reads headerless data; geometry "
         "((width, height) or 'WxH') overrides the file's. Raises InputError for a file that is not a recording.");
     m.def(

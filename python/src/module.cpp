@@ -130,7 +130,7 @@ ReaderOptions reader_options(const std::optional<std::string>& format, const py:
     if (format) {
         options.format = parse_format_name(*format);
         if (!options.format) {
-            throw std::invalid_argument("format '" + *format + "': expected evt2, evt21, evt3, dat or csv");
+            throw std::invalid_argument("format '" + *format + "': expected evt2, evt21, evt3, dat, csv or aedat4");
         }
     }
     if (!geometry.is_none()) options.geometry = geometry_argument(geometry);

@@ -12,7 +12,7 @@ REAL = Path(os.environ.get("ERGBD_REAL_DATA", Path(__file__).parents[2] / ".." /
 SOURCE = Path(os.environ.get("ERGBD_SOURCE_DIR", Path(__file__).parents[2]))
 
 # Every real recording the decoders read, with the format it is in.
-REAL_RECORDINGS = sorted(p.name for p in REAL.iterdir() if p.suffix in (".raw", ".dat"))
+REAL_RECORDINGS = sorted(p.name for p in REAL.iterdir() if p.suffix in (".raw", ".dat", ".aedat4"))
 
 PLANE_DEPTH_MM = 800.0
 

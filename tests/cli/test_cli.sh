@@ -108,6 +108,15 @@ grep -q '"first_column": 179' "$work/M3L23/sequence.json" || fail "sequence.json
 run 2 "$ergbd" patterns M3L99X --out "$work/bad";  has "not a sequence name"
 printf 'mode: 3\ncount: 10\nexposure_us: 200\n' > "$work/short.yaml"
 run 2 "$ergbd" patterns "$work/short.yaml" --out "$work/bad";  has "35 us below"
+# More planes than the DLPC350 preloads, too fast to load the third image: refused wherever the sequence is used.
+run 2 "$ergbd" patterns M2L60 --out "$work/bad";  has "3 flash images"; has "image 3 shows for 3.06 ms"
+run 2 "$ergbd" simulate --sequence M2L60 --duration 0.01 --out "$work/bad";  has "holds 2 images loaded"
+# LED currents as TI's GUI shows them, sent as 255 - value (its Default.ini: 0x97 0x78 0x7D for 104, 135, 130).
+run 0 "$ergbd" projector upload M2L1 --dry-run --led-current 104,135,130
+has "# LED current: red 104, green 135, blue 130"; has "40 05 05 00 01 0b 97 78 7d"
+run 2 "$ergbd" projector upload M2L1 --dry-run --led-current 300,1,1;  has "expected R,G,B, each 0 to 255"
+run 0 "$ergbd" projector status --dry-run;  has "# images in flash"; has "c0 00 02 00 42 1a"
+run 1 "$ergbd" projector status;  has "no LightCrafter 4500 found"
 run 0 "$ergbd" projector upload M2L1 --dry-run
 has "# variable-exposure configuration"; has "40 05 08 00 40 1a 01 00 01 00 00 01"
 run 1 "$ergbd" projector upload M2L1;  has "no LightCrafter 4500 found"
