@@ -1,10 +1,12 @@
 // The whole simulator: events against the geometry, triggers against the sequence's timeline, the bus's limits,
 // the written recording against the simulated events, and reproducibility.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -124,6 +126,29 @@ TEST(Simulator, ASceneLitAllAtOnceSaturatesTheBusAndTheDropsAreCounted) {
         full += n == 50;
     }
     EXPECT_GT(full, 1000);
+}
+
+TEST(Simulator, ALowerLedCurrentGivesTheLineFewerEvents) {
+    // A log pixel answers the contrast of its step: a quarter of the LED's light over the same ambient is a smaller
+    // step, so fewer threshold crossings on the lit line (the ideal sensor: no noise, no bus limit).
+    const auto on_events = [](std::optional<std::array<int, 3>> current) {
+        pattern::SequenceSpec spec = pattern::parse_sequence_name("M2L1");
+        spec.first_column = 480;
+        spec.led_current = current;
+        SimulationOptions options;
+        options.duration_s = 0.01;
+        options.sensor = SensorModel::preset("ideal");
+        Scene scene = builtin_scene("plane", 600);
+        scene.ambient = 0.05;
+        Simulator sim(scene, rig::default_rig(), pattern::make_sequence(spec), options);
+        const EventBatch events = simulate_all(sim);
+        return std::count_if(events.cd.begin(), events.cd.end(), [](const EventCD& e) { return e.p == 1; });
+    };
+    const auto full = on_events(std::nullopt);
+    const auto quarter = on_events(std::array{26, 34, 33});
+    EXPECT_GT(full, 1000);
+    EXPECT_LT(quarter, 0.8 * static_cast<double>(full)) << quarter << " of " << full;
+    EXPECT_GT(quarter, 0);
 }
 
 TEST(Simulator, TheSameSeedGivesTheSameEventsWhateverTheNumberOfThreads) {

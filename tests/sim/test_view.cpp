@@ -1,6 +1,7 @@
 // The simulator's view of a scene, against analytic geometry.
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -104,6 +105,33 @@ TEST(CameraView, ShadowsAndAmbient) {
         }
     }
     EXPECT_GT(shadowed, 1000);  // the spheres shadow the wall (the projector is to the camera's right)
+}
+
+TEST(CameraView, TheProjectorsLightFollowsEachLedsCurrent) {
+    // Each LED's part of the light scales with its current; the ambient part does not.
+    const rig::Rig rig = rig::default_rig();
+    Scene scene = builtin_scene("plane", 600);
+    scene.ambient = 0.05;
+    const cv::Mat1b white(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(255));
+    const cv::Mat1b black(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
+    const auto dark = pattern_irradiance(plane_view(), rig, scene, black, pattern::Led::Off);
+    for (const auto led : {pattern::Led::Red, pattern::Led::Green, pattern::Led::Blue}) {
+        const auto full = pattern_irradiance(plane_view(), rig, scene, white, led);
+        LedScale scale{1, 1, 1};
+        scale[static_cast<std::size_t>(std::countr_zero(static_cast<unsigned>(led)))] = 0.25;  // its own LED only
+        const auto dimmed = pattern_irradiance(plane_view(), rig, scene, white, led, scale);
+        const auto other = pattern_irradiance(plane_view(), rig, scene, white, led, {0.25, 0.25, 0.25});
+        for (std::size_t i = 0; i < full.size(); i += 97) {
+            EXPECT_NEAR(dimmed[i] - dark[i], 0.25f * (full[i] - dark[i]), 1e-5f) << i;
+            EXPECT_FLOAT_EQ(other[i], dimmed[i]) << i;
+        }
+    }
+    // Through a sequence: led_current is read from the spec, as TI's GUI gives it.
+    pattern::SequenceSpec spec = pattern::parse_sequence_name("M3L23");
+    spec.led_current = std::array{26, 135, 65};
+    const auto s = pattern::make_sequence(spec).led_scale();
+    EXPECT_DOUBLE_EQ(s[0], 0.25);
+    EXPECT_DOUBLE_EQ(s[2], 0.5);
 }
 
 }  // namespace
