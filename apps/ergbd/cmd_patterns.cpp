@@ -1,5 +1,7 @@
 // ergbd patterns: a sequence's images, previews, contact sheet, LightCrafter export and timing, in a folder.
 
+#include <algorithm>
+#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
@@ -12,7 +14,7 @@ namespace ergbd::cli {
 namespace {
 
 struct PatternsOptions {
-    std::string sequence;
+    std::vector<std::string> sequences;
     std::string out;
 };
 
@@ -44,14 +46,22 @@ void print_summary(const pattern::Sequence& seq, const pattern::lcr4500::Program
                                 seq.spec.dot_size));
     }
     if (seq.spec.mode >= 2) row("coverage", fmt::format("{:.1f}% (CP)", seq.coverage_percentage));
-    row("lightcrafter", fmt::format("{} mode, {} LUT entries, {} flash images",
-                                    program.variable_exposure ? "variable-exposure" : "standard", program.lut.size(),
-                                    program.images.size()));
+    std::vector<int> images = program.image_lut;
+    std::sort(images.begin(), images.end());
+    images.erase(std::unique(images.begin(), images.end()), images.end());
+    row("lightcrafter",
+        fmt::format("{} mode, {} LUT entries, {} flash images{}",
+                    program.variable_exposure ? "variable-exposure" : "standard", program.lut.size(), images.size(),
+                    program.images.empty() ? fmt::format(" ({} of the set)", fmt::join(images, ", ")) : ""));
     row("wrote", files.contact_sheet.string());
     row("", fmt::format("{} native and {} preview PNGs, {}", files.native.size(), files.previews.size(),
                         files.sequence_json.string()));
-    row("", fmt::format("{} BMPs, {}, {}", files.flash_images.size(), files.lut_json.string(),
-                        files.commands_txt.string()));
+    if (!files.flash_images.empty()) {
+        row("", fmt::format("{} BMPs, {}, {}", files.flash_images.size(), files.lut_json.string(),
+                            files.commands_txt.string()));
+    } else {
+        row("", fmt::format("{}, {}", files.lut_json.string(), files.commands_txt.string()));
+    }
 }
 
 }  // namespace
@@ -65,14 +75,36 @@ void add_patterns_command(CLI::App& app) {
         "a dark gap after each pattern) or a YAML "
         "file (docs/sequences.md). Writes to DIR: native/ (912x1140 DMD images), preview/ (orthogonal 1824x1140), "
         "contact_sheet.png, sequence.json (patterns, columns or dots, coverage, timing, trigger edges), and "
-        "lightcrafter/ (24-bit BMPs with the patterns as bit planes, lut.json, the USB command stream).\n\n"
-        "Examples:\n  ergbd patterns M3L45 --out out/M3L45\n  ergbd patterns my_sequence.yaml --out out/mine");
-    cmd->add_option("sequence", o->sequence, "A sequence name or a YAML file")->required();
+        "lightcrafter/ (24-bit BMPs with the patterns as bit planes, lut.json, the USB command stream).\n"
+        "Several sequences make a set for one flash (the adaptive patterns' choice): every distinct plane stored once "
+        "in DIR/flash/image_NN.bmp, each sequence within the two images the DLPC350 preloads, and each sequence's "
+        "files in DIR/NAME/ with its LUTs into the shared flash. 'projector upload NAME --set ...' starts one of "
+        "them.\n\n"
+        "Examples:\n  ergbd patterns M3L45 --out out/M3L45\n  ergbd patterns my_sequence.yaml --out out/mine\n"
+        "  ergbd patterns M3L45 M3L45-gap M4L23 --out out/set");
+    cmd->add_option("sequence", o->sequences, "Sequence names or YAML files (several: one flash for all)")->required();
     cmd->add_option("--out", o->out, "The folder to write (created if needed)")->required();
     cmd->callback([o] {
-        const pattern::Sequence seq = pattern::make_sequence(pattern::sequence_spec_from_argument(o->sequence));
-        const pattern::lcr4500::Program program = pattern::lcr4500::make_program(seq);
-        print_summary(seq, program, pattern::export_sequence(seq, program, o->out));
+        std::vector<pattern::Sequence> sequences;
+        for (const auto& s : o->sequences) {
+            sequences.push_back(pattern::make_sequence(pattern::sequence_spec_from_argument(s)));
+        }
+        if (sequences.size() == 1) {
+            const pattern::lcr4500::Program program = pattern::lcr4500::make_program(sequences[0]);
+            print_summary(sequences[0], program, pattern::export_sequence(sequences[0], program, o->out));
+            return;
+        }
+        const pattern::lcr4500::FlashSet set = pattern::lcr4500::make_flash_set(sequences);
+        const std::filesystem::path out(o->out);
+        std::size_t alone = 0;
+        for (std::size_t i = 0; i < sequences.size(); ++i) {
+            print_summary(sequences[i], set.programs[i],
+                          pattern::export_sequence(sequences[i], set.programs[i], out / sequences[i].name));
+            alone += static_cast<std::size_t>(sequences[i].image_count());
+        }
+        const auto images = pattern::write_flash_images(set.images, out / "flash");
+        fmt::print("flash: {} images for the {} sequences ({} each alone), {}/flash/image_00.bmp ...\n", images.size(),
+                   sequences.size(), alone, o->out);
     });
 }
 

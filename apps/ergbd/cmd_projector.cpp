@@ -1,5 +1,6 @@
 // ergbd projector: configure and start a sequence on a LightCrafter 4500 over USB, and read its state.
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 
@@ -41,6 +42,7 @@ void add_projector_command(CLI::App& app) {
         std::string rig;
         std::string session = std::string(pattern::kSessionFile);
         std::string led_current;
+        std::vector<std::string> set;
         bool dry_run = false;
     };
     auto o = std::make_shared<UploadOptions>();
@@ -60,10 +62,26 @@ void add_projector_command(CLI::App& app) {
     upload->add_option("--led-current", o->led_current,
                        "LED currents R,G,B, 0-255 as TI's GUI shows them (power-up 104,135,130); overrides the "
                        "sequence file's led_current");
+    upload->add_option("--set", o->set,
+                       "The sequences the flash holds, as 'ergbd patterns A B C' packed them (SEQUENCE among them): "
+                       "its LUTs then point into that shared flash");
     upload->add_flag("--dry-run", o->dry_run, "Print the reports (64 bytes each, hex) instead of sending them");
     upload->callback([o] {
         const pattern::Sequence seq = pattern::make_sequence(pattern::sequence_spec_from_argument(o->sequence));
         pattern::lcr4500::Program program = pattern::lcr4500::make_program(seq);
+        if (!o->set.empty()) {
+            const auto in_set = std::find(o->set.begin(), o->set.end(), o->sequence);
+            if (in_set == o->set.end()) {
+                throw std::invalid_argument(
+                    fmt::format("--set {}: {} is not among them", fmt::join(o->set, " "), o->sequence));
+            }
+            std::vector<pattern::Sequence> sequences;
+            for (const auto& s : o->set) {
+                sequences.push_back(pattern::make_sequence(pattern::sequence_spec_from_argument(s)));
+            }
+            program =
+                pattern::lcr4500::make_flash_set(sequences).programs[static_cast<std::size_t>(in_set - o->set.begin())];
+        }
         if (!o->led_current.empty()) program.led_current = parse_led_current(o->led_current);
         const auto stream = pattern::lcr4500::command_stream(program);
         if (o->dry_run) {

@@ -69,6 +69,19 @@ std::string sequence_json(const Sequence& seq) {
     return j.dump(2);
 }
 
+std::vector<std::filesystem::path> write_flash_images(const std::vector<cv::Mat3b>& images,
+                                                      const std::filesystem::path& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw FileError(fmt::format("{}: cannot create: {}", dir.string(), ec.message()));
+    std::vector<std::filesystem::path> paths;
+    for (std::size_t i = 0; i < images.size(); ++i) {
+        paths.push_back(dir / fmt::format("image_{:02d}.bmp", i));
+        write_image(paths.back(), images[i]);
+    }
+    return paths;
+}
+
 ExportedFiles export_sequence(const Sequence& seq, const lcr4500::Program& program, const std::filesystem::path& dir) {
     ExportedFiles files;
     std::error_code ec;
@@ -89,10 +102,7 @@ ExportedFiles export_sequence(const Sequence& seq, const lcr4500::Program& progr
     files.sequence_json = dir / "sequence.json";
     write_text_file(files.sequence_json, sequence_json(seq));
 
-    for (std::size_t i = 0; i < program.images.size(); ++i) {
-        files.flash_images.push_back(dir / "lightcrafter" / fmt::format("image_{:02d}.bmp", i));
-        write_image(files.flash_images.back(), program.images[i]);
-    }
+    files.flash_images = write_flash_images(program.images, dir / "lightcrafter");
     nlohmann::json lut;
     lut["mode"] = program.variable_exposure ? "variable-exposure" : "standard";
     lut["exposure_us"] = program.exposure_us;

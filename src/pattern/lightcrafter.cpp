@@ -2,8 +2,11 @@
 
 #include <chrono>
 #include <cstring>
+#include <numeric>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
+#include <unordered_map>
 
 #include <fmt/format.h>
 #include <hidapi.h>
@@ -108,17 +111,27 @@ cv::Mat1b unpack_bit_plane(const cv::Mat3b& image, int pattern_number) {
     return plane;
 }
 
-Program make_program(const Sequence& seq) {
-    Program program;
-    // One plane each, rendered from the first pattern that shows it (mode 4's three colours share them).
-    const std::vector<int> plane_of = plane_of_patterns(seq.patterns);
+namespace {
+
+// Where each of a sequence's planes is in the flash: its image and its pattern number there.
+struct PlaneSlot {
+    int image = 0;
+    int number = 0;
+};
+
+// Each plane of the sequence once, in plane order, rendered from the first pattern that shows it.
+std::vector<cv::Mat1b> render_planes(const Sequence& seq, const std::vector<int>& plane_of) {
     std::vector<cv::Mat1b> planes;
     for (int p = 0; p < static_cast<int>(seq.patterns.size()); ++p) {
         if (plane_of[static_cast<std::size_t>(p)] == static_cast<int>(planes.size()))
             planes.push_back(render_native(seq, p));
     }
-    program.images = pack_bit_planes(planes);
+    return planes;
+}
 
+// The LUT and image LUT of a sequence whose planes lie where `slots` says; checked against the mode's limits.
+Program program_for(const Sequence& seq, const std::vector<int>& plane_of, const std::vector<PlaneSlot>& slots) {
+    Program program;
     const Pattern& first = seq.patterns.front();
     program.variable_exposure = std::any_of(seq.patterns.begin(), seq.patterns.end(), [&](const Pattern& p) {
         return p.exposure_us != first.exposure_us || p.period_us != first.period_us;
@@ -128,10 +141,11 @@ Program make_program(const Sequence& seq) {
     int current_image = -1;
     for (std::size_t p = 0; p < seq.patterns.size(); ++p) {
         const Pattern& pattern = seq.patterns[p];
+        const PlaneSlot& slot = slots[static_cast<std::size_t>(plane_of[p])];
         LutEntry e;
         e.trigger_type = 0;  // internal: each pattern starts after the previous one's period
-        e.pattern_number = plane_of[p] % Dlpc350Limits::kPatternsPerImage;
-        e.image = plane_of[p] / Dlpc350Limits::kPatternsPerImage;
+        e.pattern_number = slot.number;
+        e.image = slot.image;
         e.led = pattern.led;
         e.exposure_us = pattern.exposure_us;
         e.period_us = pattern.period_us;
@@ -163,6 +177,146 @@ Program make_program(const Sequence& seq) {
         throw SequenceError("TRIG_OUT_2 counts at most 256 patterns in the standard mode");
     }
     return program;
+}
+
+bool same_plane(const cv::Mat1b& a, const cv::Mat1b& b) {
+    return cv::countNonZero(a != b) == 0;
+}
+
+}  // namespace
+
+Program make_program(const Sequence& seq) {
+    const std::vector<int> plane_of = plane_of_patterns(seq.patterns);
+    const std::vector<cv::Mat1b> planes = render_planes(seq, plane_of);
+    std::vector<PlaneSlot> slots;
+    for (int k = 0; k < static_cast<int>(planes.size()); ++k) {
+        slots.push_back({k / L::kPatternsPerImage, k % L::kPatternsPerImage});
+    }
+    Program program = program_for(seq, plane_of, slots);
+    program.images = pack_bit_planes(planes);
+    return program;
+}
+
+FlashSet make_flash_set(const std::vector<Sequence>& sequences) {
+    // Every distinct plane once (by its mirrors), and which of them each sequence shows.
+    std::vector<cv::Mat1b> planes;
+    std::unordered_multimap<std::size_t, int> by_hash;
+    std::vector<std::vector<int>> plane_of(sequences.size()), global(sequences.size());
+    for (std::size_t s = 0; s < sequences.size(); ++s) {
+        plane_of[s] = plane_of_patterns(sequences[s].patterns);
+        for (cv::Mat1b& plane : render_planes(sequences[s], plane_of[s])) {
+            const std::size_t hash = std::hash<std::string_view>{}(
+                std::string_view(reinterpret_cast<const char*>(plane.data), plane.total()));
+            int found = -1;
+            for (auto [it, end] = by_hash.equal_range(hash); it != end && found < 0; ++it) {
+                if (same_plane(planes[static_cast<std::size_t>(it->second)], plane)) found = it->second;
+            }
+            if (found < 0) {
+                found = static_cast<int>(planes.size());
+                by_hash.emplace(hash, found);
+                planes.push_back(std::move(plane));
+            }
+            global[s].push_back(found);
+        }
+    }
+
+    // The images, as lists of planes, 24 at most; the largest sequences placed first. Each keeps to as few images
+    // as its planes need, and at least the two the controller preloads: it takes the images that hold most of its
+    // planes, puts the rest where those have room (or in one more image while it has fewer), and when they do not
+    // fit gets copies in images of its own, which the sequences after it may share.
+    std::vector<std::vector<int>> images;
+    std::vector<std::vector<PlaneSlot>> copies(planes.size());  // every image a plane is in
+    std::vector<std::vector<PlaneSlot>> slots(sequences.size());
+    std::vector<std::size_t> order(sequences.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return global[a].size() > global[b].size(); });
+    for (const std::size_t s : order) {
+        const std::vector<int>& need = global[s];
+        const int limit = std::max(L::kPreloadedImages,
+                                   (static_cast<int>(need.size()) + L::kPatternsPerImage - 1) / L::kPatternsPerImage);
+        const auto in = [&copies](int g, int image) {
+            const auto& c = copies[static_cast<std::size_t>(g)];
+            return std::any_of(c.begin(), c.end(), [image](const PlaneSlot& p) { return p.image == image; });
+        };
+        // The images that hold most of its planes, greedily.
+        std::vector<int> chosen;
+        std::vector<bool> covered(need.size(), false);
+        while (static_cast<int>(chosen.size()) < limit) {
+            int best = -1, best_count = 0;
+            for (int image = 0; image < static_cast<int>(images.size()); ++image) {
+                if (std::find(chosen.begin(), chosen.end(), image) != chosen.end()) continue;
+                int n = 0;
+                for (std::size_t k = 0; k < need.size(); ++k) n += !covered[k] && in(need[k], image);
+                if (n > best_count) best = image, best_count = n;
+            }
+            if (best < 0) break;
+            chosen.push_back(best);
+            for (std::size_t k = 0; k < need.size(); ++k) covered[k] = covered[k] || in(need[k], best);
+        }
+        // The rest where the chosen images have room, or in one more image (one with room, else a new one).
+        std::vector<std::pair<std::size_t, int>> planned;  // plane k of the sequence, into image
+        std::map<int, int> planned_in;
+        int next_new = static_cast<int>(images.size());
+        const auto has_room = [&](int i) {  // i may be an image not made yet
+            const int held =
+                i < static_cast<int>(images.size()) ? static_cast<int>(images[static_cast<std::size_t>(i)].size()) : 0;
+            return held + planned_in[i] < L::kPatternsPerImage;
+        };
+        bool fits = true;
+        for (std::size_t k = 0; k < need.size() && fits; ++k) {
+            if (covered[k]) continue;
+            auto image = std::find_if(chosen.begin(), chosen.end(), has_room);
+            if (image == chosen.end()) {
+                if (static_cast<int>(chosen.size()) == limit) {
+                    fits = false;
+                    break;
+                }
+                int other = 0;
+                while (other < static_cast<int>(images.size()) &&
+                       (std::find(chosen.begin(), chosen.end(), other) != chosen.end() || !has_room(other)))
+                    ++other;
+                chosen.push_back(other < static_cast<int>(images.size()) ? other : next_new++);
+                image = chosen.end() - 1;
+            }
+            planned.emplace_back(k, *image);
+            ++planned_in[*image];
+        }
+        const auto put = [&](int g, int image) {
+            if (image >= static_cast<int>(images.size())) images.resize(static_cast<std::size_t>(image) + 1);
+            auto& list = images[static_cast<std::size_t>(image)];
+            list.push_back(g);
+            copies[static_cast<std::size_t>(g)].push_back({image, static_cast<int>(list.size()) - 1});
+        };
+        std::vector<PlaneSlot> mine(need.size());
+        if (fits) {
+            for (const auto& [k, image] : planned) put(need[k], image);
+            for (std::size_t k = 0; k < need.size(); ++k) {
+                for (const PlaneSlot& c : copies[static_cast<std::size_t>(need[k])]) {
+                    if (std::find(chosen.begin(), chosen.end(), c.image) != chosen.end()) mine[k] = c;
+                }
+            }
+        } else {  // its own images, its planes in its order
+            int image = static_cast<int>(images.size()) - 1;
+            for (std::size_t k = 0; k < need.size(); ++k) {
+                if (k % static_cast<std::size_t>(L::kPatternsPerImage) == 0) ++image;
+                put(need[k], image);
+                mine[k] = copies[static_cast<std::size_t>(need[k])].back();
+            }
+        }
+        slots[s] = std::move(mine);
+    }
+
+    FlashSet set;
+    for (const auto& image : images) {
+        std::vector<cv::Mat1b> in_order;
+        for (const int g : image) in_order.push_back(planes[static_cast<std::size_t>(g)]);
+        set.images.push_back(pack_bit_planes(in_order).front());
+    }
+    for (std::size_t s = 0; s < sequences.size(); ++s) {
+        set.programs.push_back(program_for(sequences[s], plane_of[s], slots[s]));
+    }
+    return set;
 }
 
 HidMessage make_message(std::string what, std::uint16_t command, std::vector<std::uint8_t> data, bool read,

@@ -115,6 +115,12 @@ run 2 "$ergbd" simulate --sequence M2L60 --duration 0.01 --out "$work/bad";  has
 run 0 "$ergbd" projector upload M2L1 --dry-run --led-current 104,135,130
 has "# LED current: red 104, green 135, blue 130"; has "40 05 05 00 01 0b 97 78 7d"
 run 2 "$ergbd" projector upload M2L1 --dry-run --led-current 300,1,1;  has "expected R,G,B, each 0 to 255"
+# A set for one flash: shared planes stored once, each sequence's LUTs pointing into it.
+run 0 "$ergbd" patterns M3L23 M4L23 M1 --out "$work/set";  has "flash: 2 images for the 3 sequences (4 each alone)"
+[[ -f "$work/set/flash/image_01.bmp" && ! -e "$work/set/flash/image_02.bmp" ]] || fail "the set's flash images"
+[[ -f "$work/set/M4L23/lightcrafter/lut.json" && ! -e "$work/set/M4L23/lightcrafter/image_00.bmp" ]] || fail "set LUTs"
+run 0 "$ergbd" projector upload M4L23 --set M3L23 M4L23 M1 --dry-run;  has "# image LUT: 1 entries"
+run 2 "$ergbd" projector upload M3L45 --set M3L23 M4L23 --dry-run;  has "is not among them"
 run 0 "$ergbd" projector status --dry-run;  has "# images in flash"; has "c0 00 02 00 42 1a"
 run 1 "$ergbd" projector status;  has "no LightCrafter 4500 found"
 run 0 "$ergbd" projector upload M2L1 --dry-run

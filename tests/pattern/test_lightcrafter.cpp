@@ -3,12 +3,14 @@
 
 #include <algorithm>
 #include <random>
+#include <set>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "ergbd/pattern/lightcrafter.hpp"
+#include "ergbd/pattern/render.hpp"
 #include "test_support.hpp"
 
 namespace ergbd::pattern::lcr4500 {
@@ -258,6 +260,10 @@ private:
     std::vector<Report> replies_;
 };
 
+Sequence named(const char* name) {
+    return make_sequence(parse_sequence_name(name));
+}
+
 std::vector<HidMessage> m3l23_stream() {
     return command_stream(make_program(make_sequence(parse_sequence_name("M3L23"))));
 }
@@ -402,6 +408,40 @@ TEST(CommandStream, TheDarkGapIsOneTheDeviceAccepts) {
     ASSERT_EQ(entry.size(), 12u);
     EXPECT_EQ(std::vector<std::uint8_t>(entry.begin() + 4, entry.end()),
               bytes({0xEB, 0x00, 0x00, 0x00, 0xD2, 0x01, 0x00, 0x00}));
+}
+
+TEST(FlashSet, EverySequenceShowsItsOwnPatternsFromTheSharedFlashWithinTwoImages) {
+    std::vector<Sequence> sequences;
+    for (const char* name : {"M3L23", "M3L45", "M4L23", "M3L45-gap", "M3D45", "M1"}) sequences.push_back(named(name));
+    const FlashSet set = make_flash_set(sequences);
+    ASSERT_EQ(set.programs.size(), sequences.size());
+    int alone = 0;
+    for (std::size_t s = 0; s < sequences.size(); ++s) {
+        const Sequence& seq = sequences[s];
+        const Program& program = set.programs[s];
+        ASSERT_EQ(program.lut.size(), seq.patterns.size()) << seq.name;
+        // What the projector shows for each entry is what the pattern is, rendered on its own.
+        std::set<int> used;
+        for (std::size_t p = 0; p < seq.patterns.size(); ++p) {
+            const LutEntry& e = program.lut[p];
+            ASSERT_LT(e.image, static_cast<int>(set.images.size()));
+            EXPECT_EQ(cv::countNonZero(unpack_bit_plane(set.images[static_cast<std::size_t>(e.image)],
+                                                        e.pattern_number) != render_native(seq, static_cast<int>(p))),
+                      0)
+                << seq.name << " " << seq.patterns[p].label;
+            used.insert(e.image);
+        }
+        EXPECT_LE(used.size(), 2u) << seq.name << ": more images than the DLPC350 preloads";
+        // The image LUT lists each buffer swap's image, in order.
+        std::vector<int> swaps;
+        for (const LutEntry& e : program.lut) {
+            if (e.buffer_swap) swaps.push_back(e.image);
+        }
+        EXPECT_EQ(program.image_lut, swaps);
+        alone += seq.image_count();
+    }
+    // 2 + 2 + 1 + 2 + 2 + 1 images alone; M3L45-gap shares all of M3L45's planes, M1 the blank and the solid.
+    EXPECT_LT(static_cast<int>(set.images.size()), alone - 3) << set.images.size() << " of " << alone;
 }
 
 TEST(Upload, WithoutADeviceTheErrorSaysWhatToDo) {

@@ -32,6 +32,9 @@ struct ExportedFiles {
 /// Writes the folder (created if needed). Throws FileError if a file cannot be written.
 ExportedFiles export_sequence(const Sequence& seq, const lcr4500::Program& program, const std::filesystem::path& dir);
 
+/// A flash set's images (lcr4500::make_flash_set) as DIR/image_NN.bmp, in index order. Returns the paths.
+std::vector<std::filesystem::path> write_flash_images(const std::vector<cv::Mat3b>& images,
+                                                      const std::filesystem::path& dir);
 /// The sequence as JSON (what sequence.json holds).
 std::string sequence_json(const Sequence& seq);
 

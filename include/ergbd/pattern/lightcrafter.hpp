@@ -74,6 +74,16 @@ enum class Expect {
     Validated,    ///< read the validation status (0x1A1A) until bit 7 clears: bits 0-1 fail, bits 2-4 are warnings
 };
 
+/// Several sequences in one flash, as the adaptive policy's set needs them: every distinct plane stored once (by its
+/// mirrors: the blank, the solid and lines in the same columns are shared), packed so that each sequence's planes lie
+/// in as few images as they need and at most the two the DLPC350 preloads when it has 48 planes or fewer; a sequence
+/// whose shared planes would spread it wider gets copies in images of its own.
+struct FlashSet {
+    std::vector<cv::Mat3b> images;  ///< the flash, in index order
+    std::vector<Program> programs;  ///< per sequence, in the order given: its LUTs into `images` (no images of its own)
+};
+FlashSet make_flash_set(const std::vector<Sequence>& sequences);
+
 /// One USB HID message to the DLPC350: a write (answered by an ACK) or a read.
 struct HidMessage {
     std::string what;  ///< for people: "pattern display mode = 1"
