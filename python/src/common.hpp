@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "ergbd/io/events.hpp"
+#include "ergbd/io/formats.hpp"
 #include "ergbd/io/reader.hpp"
 
 namespace ergbd::python {
@@ -67,6 +68,8 @@ inline py::object json_loads(const std::string& text) {
     return py::module_::import("json").attr("loads")(text);
 }
 
+/// A format by its command-line name ("evt3"); throws std::invalid_argument naming the names.
+EventFormat format_argument(const std::string& name);
 /// The reader options from the Python arguments: a format name ("evt3"), a geometry as (width, height) or "WxH".
 ReaderOptions reader_options(const std::optional<std::string>& format, const py::object& geometry);
 Geometry geometry_argument(const py::object& geometry);

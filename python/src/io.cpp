@@ -72,18 +72,11 @@ private:
     std::size_t batch_events_;
 };
 
-std::optional<EventFormat> format_argument(const std::optional<std::string>& format) {
-    if (!format) return std::nullopt;
-    const auto f = parse_format_name(*format);
-    if (!f) throw std::invalid_argument("format '" + *format + "': expected evt2, evt3, dat or csv");
-    return f;
-}
-
 class Writer {
 public:
     Writer(const std::filesystem::path& path, const std::optional<std::string>& format, const py::object& geometry,
            const std::string& date) {
-        const auto f = format ? format_argument(format) : format_from_extension(path);
+        const auto f = format ? format_argument(*format) : format_from_extension(path);
         if (!f) {
             throw std::invalid_argument(path.string() +
                                         ": no format from its extension (.raw, .dat, .csv): give format=");

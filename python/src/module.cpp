@@ -125,14 +125,15 @@ Geometry geometry_argument(const py::object& geometry) {
     return {width, height};
 }
 
+EventFormat format_argument(const std::string& name) {
+    const auto format = parse_format_name(name);
+    if (!format) throw std::invalid_argument("format '" + name + "': expected evt2, evt21, evt3, dat, csv or aedat4");
+    return *format;
+}
+
 ReaderOptions reader_options(const std::optional<std::string>& format, const py::object& geometry) {
     ReaderOptions options;
-    if (format) {
-        options.format = parse_format_name(*format);
-        if (!options.format) {
-            throw std::invalid_argument("format '" + *format + "': expected evt2, evt21, evt3, dat, csv or aedat4");
-        }
-    }
+    if (format) options.format = format_argument(*format);
     if (!geometry.is_none()) options.geometry = geometry_argument(geometry);
     return options;
 }

@@ -102,11 +102,10 @@ void bind_sim(py::module_& m) {
            const std::optional<bool>& off_events) {
             const Setup s = setup(scene, sequence, duration, seed, rig, preset, depth, latency_us, off_events);
             sim::OutputOptions output;
-            const auto f = parse_format_name(format);
-            if (f != EventFormat::Evt2 && f != EventFormat::Evt3) {
-                throw std::invalid_argument("format '" + format + "': expected evt2 or evt3");
+            output.format = format_argument(format);
+            if (output.format != EventFormat::Evt2 && output.format != EventFormat::Evt3) {
+                throw std::invalid_argument("format '" + format + "': the twin writes evt2 or evt3");
             }
-            output.format = *f;
             sim::SimulationRun run;
             {
                 py::gil_scoped_release release;
