@@ -13,6 +13,7 @@ option(ERGBD_BUILD_TESTS "Build the unit tests" ON)
 option(ERGBD_BUILD_BENCH "Build the benchmarks" ON)
 option(ERGBD_BUILD_FUZZ "Build the libFuzzer targets with clang (when clang is found)" ON)
 option(ERGBD_BUILD_PYTHON "Build the Python module (pybind11, numpy; docs/python.md)" ON)
+option(ERGBD_BUILD_ROS "Build the ROS 1 node, bags and their tests (Debian's ROS packages; docs/ros.md)" ON)
 
 # The real recordings the tests read, beside the checkout.
 set(ERGBD_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared folder with data/real")
@@ -31,6 +32,10 @@ pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 find_package(FlatBuffers REQUIRED CONFIG)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+
+if(ERGBD_BUILD_ROS)
+  include(cmake/ros.cmake)
+endif()
 
 set(ERGBD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 

@@ -7,10 +7,10 @@
 # alone against its own stage (ergbd_<stage>_headers), so that a header no source of its stage includes is held to
 # the same layers, and every header stands on its own. docs/architecture.md draws the layers.
 
-# ergbd_stage(NAME [STAGES stage...] [PUBLIC target...] [PRIVATE target...]): the library ergbd::NAME from the
-# sources in NAME/, on the stages it builds on (STAGES) and other libraries.
+# ergbd_stage(NAME [STAGES stage...] [PUBLIC target...] [PRIVATE target...] [NO_PYTHON]): the library ergbd::NAME
+# from the sources in NAME/, on the stages it builds on (STAGES) and other libraries; NO_PYTHON: not in the module.
 function(ergbd_stage name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "STAGES;PUBLIC;PRIVATE")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_PYTHON" "" "STAGES;PUBLIC;PRIVATE")
   set(root ${PROJECT_BINARY_DIR}/include/${name})
   file(MAKE_DIRECTORY ${root}/ergbd)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/ergbd/${name} ${root}/ergbd/${name} SYMBOLIC)
@@ -24,7 +24,7 @@ function(ergbd_stage name)
   target_compile_options(ergbd_${name} PRIVATE ${ERGBD_WARNINGS})
   set_property(GLOBAL APPEND PROPERTY ERGBD_STAGES ergbd::${name})
 
-  if(ERGBD_BUILD_PYTHON)
+  if(ERGBD_BUILD_PYTHON AND NOT arg_NO_PYTHON)
     # The stage again, position-independent, for the Python module (a shared object). Apart, so that the tool and
     # the benchmarks keep the code without -fPIC: it measured ~10% slower in the EVT 3.0 decoder and the tagger.
     list(TRANSFORM arg_STAGES REPLACE "^ergbd::(.*)$" "ergbd_\\1_pic" OUTPUT_VARIABLE pic_stages)
@@ -73,6 +73,10 @@ ergbd_stage(frames STAGES tag image PRIVATE opencv_imgproc)
 ergbd_stage(reconstruct STAGES frames)
 # The live sensor: sources (recordings, growing files, pipes, the twin), the reconstruction and sinks on threads.
 ergbd_stage(live STAGES reconstruct sim PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+# On it: its output as ROS topics, from a node or into a bag.
+if(ERGBD_BUILD_ROS)
+  ergbd_stage(ros STAGES live PUBLIC ergbd_ros_deps PRIVATE opencv_imgproc NO_PYTHON)
+endif()
 # Around it: metrics against ground truth, the ESL baseline and the comparison, calibration.
 ergbd_stage(eval STAGES image colour PRIVATE opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 ergbd_stage(esl STAGES tag PRIVATE opencv_imgproc)

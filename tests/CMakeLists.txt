@@ -37,6 +37,9 @@ add_executable(ergbd_tests
   tag/test_tagger.cpp
   trigger/test_sequencer.cpp
 )
+if(ERGBD_BUILD_ROS)
+  target_sources(ergbd_tests PRIVATE ros/test_ros.cpp)
+endif()
 target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json opencv_calib3d
                                           flatbuffers::flatbuffers PkgConfig::LZ4 PkgConfig::ZSTD)
 # The library's internals (src/) too: the frames' passes are tested one by one.
@@ -55,3 +58,15 @@ gtest_discover_tests(ergbd_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 FIX
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:ergbd> ${ERGBD_SHARED_DIR}/data/real)
 set_tests_properties(cli PROPERTIES TIMEOUT 120)
+
+# The ROS node and bags, from Python (rospy, rosbag) against a roscore of their own: one ctest entry per file.
+if(ERGBD_BUILD_ROS AND ERGBD_BUILD_PYTHON)
+  file(GLOB ros_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ros/tests/test_*.py)
+  foreach(test ${ros_tests})
+    get_filename_component(name ${test} NAME_WE)
+    add_test(NAME ros_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(ros_${name} PROPERTIES TIMEOUT 300 ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ERGBD_TOOL=$<TARGET_FILE:ergbd>;ERGBD_ROS_NODE=$<TARGET_FILE:ergbd_ros_node>;ROS_PACKAGE_PATH=${PROJECT_BINARY_DIR}/ros")
+  endforeach()
+endif()

@@ -22,7 +22,7 @@ void run_reconstruct(const ReconstructCommand& c) {
     const ReconstructionCliOptions& o = c.reconstruction;
     const RigAndSequences setup = rig_and_sequences(o, c.recording);
     auto source = live::replay_source(c.recording, {.speed = 1, .max_speed = true});
-    const FileSinks sinks = file_sinks(o);
+    const FileSinks sinks = file_sinks(o, setup.rig, *source);
     live::RunOptions options = o.run_options();
     ProgressLine bar(std::chrono::milliseconds(500));
     options.status_period = std::chrono::milliseconds(200);
@@ -31,7 +31,7 @@ void run_reconstruct(const ReconstructCommand& c) {
     };
     const live::RunReport run = live::run(*source, setup.rig, setup.candidates, sinks.all(), options);
     bar.finish(bar.bar("reconstructing", 1.0));
-    print_report(o, run, *sinks.folder, setup);
+    print_report(o, run, sinks, setup);
 }
 
 }  // namespace

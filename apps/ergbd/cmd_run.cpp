@@ -109,7 +109,7 @@ void run_live(const RunCommand& c) {
         }
     }
     if (c.projector) start_projector(c);
-    const FileSinks sinks = file_sinks(o);
+    const FileSinks sinks = file_sinks(o, setup.rig, *source);
     live::RunOptions options = o.run_options();
     options.max_lag_ms = c.max_lag_ms;
     options.keep_every_scan = c.keep_every_scan;
@@ -123,7 +123,7 @@ void run_live(const RunCommand& c) {
     const live::RunReport run = live::run(*source, setup.rig, setup.candidates, sinks.all(), options);
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
-    print_report(o, run, *sinks.folder, setup);
+    print_report(o, run, sinks, setup);
 }
 
 }  // namespace

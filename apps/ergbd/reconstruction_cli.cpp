@@ -41,6 +41,28 @@ void ReconstructionCliOptions::add_to(CLI::App& cmd, const std::string& rig_defa
                  "The paper's frames: each pixel's depth from its own events alone (no votes of its neighbours, "
                  "sub-pixel refinement or filters); about twice as fast, far noisier");
     cmd.add_flag("--every-frame", every_frame, "Write every frame into frames/");
+#if ERGBD_WITH_ROS
+    cmd.add_option("--bag", bag,
+                   "Also write the ROS topics (the events, tagged events, depth, colour, clouds, camera_info, TF, "
+                   "diagnostics: docs/ros.md) into this ROS 1 bag, LZ4-compressed and indexed")
+        ->check([](const std::string& path) {
+            return std::filesystem::path(path).extension() == ".bag" ? "" : "the bag's name must end in .bag";
+        });
+    cmd.add_option("--bag-split-mb", bag_split_mb,
+                   "With --bag: a new part (NAME_0.bag, NAME_1.bag, ...) every this many MB")
+        ->check(CLI::PositiveNumber);
+    cmd.add_option("--bag-rate", bag_rate_hz,
+                   "With --bag: depth, colour and clouds at most this often, Hz (0: every frame, ~80 Hz with "
+                   "M3L45, ~350 MB/s); the events and the tagged events' clouds are all there")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    cmd.add_option("--bag-skip", bag_skip,
+                   "With --bag: leave these topics out: events (the camera's), tagged (a cloud of every tagged event "
+                   "per scan: 24 bytes an event, the largest), points (each frame's cloud)")
+        ->check(CLI::IsMember({"events", "tagged", "points"}));
+    cmd.add_option("--camera-name", camera_name, "With --bag: the topics' namespace and the frames' prefix")
+        ->capture_default_str();
+#endif
 }
 
 live::RunOptions ReconstructionCliOptions::run_options() const {
@@ -88,18 +110,39 @@ RigAndSequences rig_and_sequences(const ReconstructionCliOptions& o, const std::
 std::vector<live::Sink*> FileSinks::all() const {
     std::vector<live::Sink*> sinks{folder.get()};
     if (events) sinks.push_back(events.get());
+#if ERGBD_WITH_ROS
+    if (topics) sinks.push_back(topics.get());
+#endif
     return sinks;
 }
 
-FileSinks file_sinks(const ReconstructionCliOptions& o) {
+FileSinks file_sinks(const ReconstructionCliOptions& o, [[maybe_unused]] const rig::Rig& rig,
+                     [[maybe_unused]] const live::Source& source) {
     FileSinks s;
     s.folder = std::make_unique<live::FolderSink>(o.out, live::FolderOptions{o.every_frame});
     if (!o.events.empty()) s.events = std::make_unique<live::TaggedEventsSink>(o.events);
+#if ERGBD_WITH_ROS
+    if (!o.bag.empty()) {
+        s.bag = std::make_unique<ros::BagOutlet>(o.bag, ros::BagOptions{.split_mb = o.bag_split_mb});
+        ros::TopicsOptions topics;
+        topics.names.camera = o.camera_name;
+        topics.follow_clock = source.paced();
+        topics.frame_rate_hz = o.bag_rate_hz;
+        const auto skipped = [&](const char* name) {
+            return std::find(o.bag_skip.begin(), o.bag_skip.end(), name) != o.bag_skip.end();
+        };
+        topics.events = !skipped("events");
+        topics.tagged = !skipped("tagged");
+        topics.points = !skipped("points");
+        s.topics = std::make_unique<ros::TopicsSink>(*s.bag, rig, topics);
+    }
+#endif
     return s;
 }
 
-void print_report(const ReconstructionCliOptions& o, const live::RunReport& run, const live::FolderSink& folder,
+void print_report(const ReconstructionCliOptions& o, const live::RunReport& run, const FileSinks& sinks,
                   const RigAndSequences& setup) {
+    const live::FolderSink& folder = *sinks.folder;
     auto row = [](std::string_view label, const std::string& value) { fmt::print("  {:<11} {}\n", label, value); };
     fmt::print("reconstructed {} ({} of events){}\n", run.source, human_duration_us(run.last_t - run.first_t),
                run.stopped ? ", stopped" : "");
@@ -175,6 +218,14 @@ void print_report(const ReconstructionCliOptions& o, const live::RunReport& run,
     }
     if (o.every_frame) row("", fmt::format("every frame in {}/{}/", o.out, live::kEveryFrameFolder));
     if (!o.events.empty()) row("", o.events);
+#if ERGBD_WITH_ROS
+    if (sinks.bag) {
+        const auto paths = sinks.bag->paths();
+        row("", fmt::format("{} messages in {} bag{}: {}", with_commas(sinks.bag->messages()), paths.size(),
+                            paths.size() == 1 ? "" : "s", paths.front().string()));
+        if (paths.size() > 1) row("", fmt::format("... {}", paths.back().string()));
+    }
+#endif
 }
 
 }  // namespace ergbd::cli

@@ -11,6 +11,9 @@
 #include "ergbd/live/folder_sink.hpp"
 #include "ergbd/live/pipeline.hpp"
 #include "ergbd/rig/rig.hpp"
+#if ERGBD_WITH_ROS
+#include "ergbd/ros/bag_outlet.hpp"
+#endif
 
 namespace ergbd::cli {
 
@@ -30,6 +33,11 @@ struct ReconstructionCliOptions {
     bool no_subpixel = false;
     bool raw = false;
     bool every_frame = false;
+    std::string bag;
+    double bag_split_mb = 0;
+    double bag_rate_hz = 30;
+    std::vector<std::string> bag_skip;
+    std::string camera_name = "ergbd";
 
     /// The options both commands take (`rig_default` says where the rig comes from when --rig is not given).
     void add_to(CLI::App& cmd, const std::string& rig_default, bool with_time_range);
@@ -46,16 +54,21 @@ struct RigAndSequences {
 };
 RigAndSequences rig_and_sequences(const ReconstructionCliOptions& o, const std::filesystem::path& recording);
 
-/// The sinks the options ask for: the folder, and the tagged events if --events.
+/// The sinks the options ask for: the folder, the tagged events if --events, the bag if --bag.
 struct FileSinks {
     std::unique_ptr<live::FolderSink> folder;
     std::unique_ptr<live::TaggedEventsSink> events;
+#if ERGBD_WITH_ROS
+    std::unique_ptr<ros::BagOutlet> bag;
+    std::unique_ptr<ros::TopicsSink> topics;
+#endif
     [[nodiscard]] std::vector<live::Sink*> all() const;
 };
-FileSinks file_sinks(const ReconstructionCliOptions& o);
+/// `source`: what the bag's stamps follow (its clock when paced, else the start's wall time plus the sensor's).
+FileSinks file_sinks(const ReconstructionCliOptions& o, const rig::Rig& rig, const live::Source& source);
 
 /// What the run found, where its time went, and what it wrote.
-void print_report(const ReconstructionCliOptions& o, const live::RunReport& run, const live::FolderSink& folder,
+void print_report(const ReconstructionCliOptions& o, const live::RunReport& run, const FileSinks& sinks,
                   const RigAndSequences& setup);
 
 }  // namespace ergbd::cli

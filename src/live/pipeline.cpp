@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -79,6 +80,7 @@ struct Shared {
     std::atomic<bool> have_events = false;
     std::atomic<std::uint64_t> busiest_ms = 0;  // events in the busiest millisecond since the last status
     std::atomic<int> sequence = -1;
+    std::atomic<std::uint64_t> trigger_anomalies = 0;
     std::atomic<double> source_s = 0, tag_s = 0, frame_s = 0, sink_s = 0;
     std::mutex latency_mutex;
     LatencyHistogram period_latency;  // since the last status
@@ -182,6 +184,9 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                                      rig.camera.height));
     }
     const bool wants_tagged = std::any_of(sinks.begin(), sinks.end(), [](const Sink* s) { return s->wants_tagged(); });
+    std::vector<Sink*> event_sinks;
+    std::copy_if(sinks.begin(), sinks.end(), std::back_inserter(event_sinks),
+                 [](const Sink* s) { return s->wants_events(); });
     reconstruct::ReconstructOptions ro = options.reconstruct;
     ro.keep_tagged = ro.keep_tagged || wants_tagged;
     reconstruct::Tagging tagging(rig, std::move(candidates), ro);
@@ -227,6 +232,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                 shared.add_time(shared.source_s, t0);
                 if (!more) break;
                 a.arrival = source.arrived();
+                for (Sink* sink : event_sinks) sink->take_events(a.batch, a.arrival);
                 if (!a.batch.cd.empty()) {
                     if (!shared.have_events.exchange(true)) shared.first_t = a.batch.cd.front().t;
                     shared.last_t = a.batch.cd.back().t;
@@ -257,6 +263,8 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
                 if (t.has_events) t.last_t = a.batch.cd.back().t;
                 shared.events_done += a.batch.cd.size();
                 shared.dropped = tagging.scans_dropped();
+                const trigger::SequencerCounts& c = tagging.sequencer().counts();
+                shared.trigger_anomalies = c.unknown_widths + c.missed + c.extra + c.rejected;
                 peak_pending = std::max(peak_pending, tagging.peak_pending());
                 shared.add_time(shared.tag_s, t0);
                 const std::size_t weight = t.events.size() + 1;
@@ -379,6 +387,7 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
             if (sequence >= 0) s.sequence = tagging.tables()->sequences()[static_cast<std::size_t>(sequence)].name;
             s.queued_events = batches.weight();
             s.bad_words = source.bad_words();
+            s.trigger_anomalies = shared.trigger_anomalies;
             s.progress = source.progress();
             s.source = source.describe();
             s.paced = source.paced();
@@ -387,11 +396,10 @@ RunReport run(Source& source, const rig::Rig& rig, std::vector<pattern::Sequence
             last_done = done;
             last_scans = scans;
             last_t = t;
-            if (options.on_status) {
-                lock.unlock();
-                options.on_status(s);
-                lock.lock();
-            }
+            lock.unlock();
+            for (Sink* sink : sinks) sink->take_status(s);
+            if (options.on_status) options.on_status(s);
+            lock.lock();
         }
     }
     reading.join();

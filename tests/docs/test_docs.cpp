@@ -36,7 +36,7 @@ TEST(Docs, TheArchitecturePagesLayersAreTheOnesTheBuildEnforces) {
     // src/CMakeLists.txt: ergbd_stage(NAME [STAGES a b ...] [PUBLIC ...] [PRIVATE ...])
     Layers built;
     const std::string cmake = read_source("src/CMakeLists.txt");
-    const std::regex stage(R"(\nergbd_stage\((\w+)( STAGES ([\w ]+?))?( PUBLIC| PRIVATE|\)))");
+    const std::regex stage(R"(\n *ergbd_stage\((\w+)( STAGES ([\w ]+?))?( PUBLIC| PRIVATE|\)))");
     for (std::sregex_iterator it(cmake.begin(), cmake.end(), stage), end; it != end; ++it) {
         built[(*it)[1]] = words((*it)[3], std::regex(" "));
     }

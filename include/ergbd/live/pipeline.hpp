@@ -41,6 +41,8 @@ struct Status {
     std::string sequence;                           ///< the one running (the last frame's)
     std::size_t queued_events = 0;                  ///< waiting for the reconstruction
     std::uint64_t bad_words = 0;
+    /// Trigger pulses that did not fit: unknown widths, missed and extra pulses, rejected scans (so far).
+    std::uint64_t trigger_anomalies = 0;
     double progress = -1;  ///< of a replay, 0 to 1
     std::string source;
     bool paced = true;

@@ -216,8 +216,13 @@ void Decoder::flush_common_counts(std::uint64_t lanes) {
 }
 
 void Encoder::set_time(std::int64_t t, std::vector<std::uint8_t>& out) {
-    const bool new_high = counter_.advance(
+    bool new_high = counter_.advance(
         t, "EVT3", [&out](std::int64_t field) { append_word(out, word(kTimeHigh, static_cast<unsigned>(field))); });
+    if (restart_ && !new_high) {
+        append_word(out, word(kTimeHigh, static_cast<unsigned>((t >> kTimeLowBits) & kTimeMask)));
+        new_high = true;
+    }
+    restart_ = false;
     if (new_high) time_ = t >> kTimeLowBits << kTimeLowBits;  // a TIME_HIGH resets the low bits to zero
     if (time_ != t) {
         append_word(out, word(kTimeLow, static_cast<unsigned>(t & kTimeMask)));

@@ -97,6 +97,12 @@ class Encoder {
 public:
     /// Appends the words for `cd` and `triggers`, merged in time order, to `out`.
     void encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers, std::vector<std::uint8_t>& out);
+    /// The next words start again with the time (a TIME_HIGH, even an unchanged one) and the row, so that they
+    /// decode alone: a decoder that joins the stream there (a packet of it) only lacks the wraps of the time.
+    void restart() {
+        restart_ = true;
+        y_ = -1;
+    }
 
 private:
     void set_time(std::int64_t t, std::vector<std::uint8_t>& out);
@@ -106,6 +112,7 @@ private:
     TimeHighCounter<kTimeHighBits, kTimeLowBits, 1 << 16> counter_;
     std::int64_t time_ = -1;  // the decoder's current time after the words written so far
     int y_ = -1;              // the row the decoder is on; -1 before the first EVT_ADDR_Y
+    bool restart_ = false;
 };
 
 }  // namespace ergbd::raw::evt3

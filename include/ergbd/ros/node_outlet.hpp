@@ -1,0 +1,43 @@
+#pragma once
+// The topics published by a ROS node (roscpp): each advertised when its first message comes, the static transforms
+// latched. Needs ros::init() and a master.
+
+#include <map>
+#include <mutex>
+#include <string>
+
+#include <ros/node_handle.h>
+#include <ros/publisher.h>
+
+#include "ergbd/ros/topics_sink.hpp"
+
+namespace ergbd::ros {
+
+class NodeOutlet final : public Outlet {
+public:
+    /// Topics relative to `node`'s namespace; `queue` messages per topic wait for a slow subscriber (older ones are
+    /// dropped, as roscpp does).
+    explicit NodeOutlet(const ::ros::NodeHandle& node, std::uint32_t queue = 10) : node_(node), queue_(queue) {}
+
+    void write(const std::string& topic, const ::ros::Time& stamp, const msg::Image& m) override;
+    void write(const std::string& topic, const ::ros::Time& stamp, const msg::CameraInfo& m) override;
+    void write(const std::string& topic, const ::ros::Time& stamp, const msg::PointCloud2& m) override;
+    void write(const std::string& topic, const ::ros::Time& stamp, const msg::TimeReference& m) override;
+    void write(const std::string& topic, const ::ros::Time& stamp, const msg::EventPacket& m) override;
+    void write(const std::string& topic, const ::ros::Time& stamp, const msg::TFMessage& m) override;
+    void write(const std::string& topic, const ::ros::Time& stamp, const msg::DiagnosticArray& m) override;
+    void write(const std::string& topic, const ::ros::Time& stamp, const msg::UInt32& m) override;
+    /// Until its first message a topic is not advertised, so it is wanted then; after, while it has subscribers.
+    [[nodiscard]] bool wanted(const std::string& topic) override;
+
+private:
+    template <class M>
+    void publish(const std::string& topic, const M& m, bool latched = false);
+
+    ::ros::NodeHandle node_;
+    std::uint32_t queue_;
+    std::mutex mutex_;
+    std::map<std::string, ::ros::Publisher> publishers_;
+};
+
+}  // namespace ergbd::ros
