@@ -34,4 +34,6 @@ if(ERGBD_BUILD_ROS)
   install(TARGETS ergbd_ros_node RUNTIME DESTINATION lib/ergbd COMPONENT ros)
   install(FILES ${PROJECT_SOURCE_DIR}/ros/package.xml DESTINATION share/ergbd COMPONENT ros)
   install(FILES ${PROJECT_SOURCE_DIR}/ros/launch/ergbd.launch DESTINATION share/ergbd/launch COMPONENT ros)
+  # catkin's mark of a prefix that holds packages: roslaunch and rosrun look for nodes in its lib/<package>/.
+  install(FILES ${PROJECT_SOURCE_DIR}/ros/.catkin DESTINATION . COMPONENT ros)
 endif()

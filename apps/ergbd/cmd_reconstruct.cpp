@@ -49,7 +49,8 @@ void add_reconstruct_command(CLI::App& app) {
         "file being written and reads a pipe.\n\n"
         "Examples:\n  ergbd reconstruct out/sim/recording.raw --out out/rec\n"
         "  ergbd reconstruct rec.raw --rig rig.yaml --sequence M3L45 --average 10 --out out/avg\n"
-        "  ergbd reconstruct rec.raw --rig rig.yaml --events out/events.csv --end-us 50000 --out out/rec");
+        "  ergbd reconstruct rec.raw --rig rig.yaml --events out/events.csv --end-us 50000 --out out/rec\n"
+        "  ergbd reconstruct rec.raw --out out/rec --bag out/rec.bag --bag-skip tagged   (ROS: docs/ros.md)");
     cmd->add_option("recording", c->recording, "RAW, DAT or CSV recording with trigger edges")
         ->required()
         ->check(CLI::ExistingFile);

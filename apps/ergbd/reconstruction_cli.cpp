@@ -59,7 +59,8 @@ void ReconstructionCliOptions::add_to(CLI::App& cmd, const std::string& rig_defa
     cmd.add_option("--bag-skip", bag_skip,
                    "With --bag: leave these topics out: events (the camera's), tagged (a cloud of every tagged event "
                    "per scan: 24 bytes an event, the largest), points (each frame's cloud)")
-        ->check(CLI::IsMember({"events", "tagged", "points"}));
+        ->check(CLI::IsMember({"events", "tagged", "points"}))
+        ->delimiter(',');
     cmd.add_option("--camera-name", camera_name, "With --bag: the topics' namespace and the frames' prefix")
         ->capture_default_str();
 #endif

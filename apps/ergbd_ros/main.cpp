@@ -8,6 +8,7 @@
 #include <csignal>
 #include <memory>
 #include <sstream>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <ros/ros.h>
@@ -18,6 +19,7 @@
 #include "ergbd/rig/rig.hpp"
 #include "ergbd/ros/bag_outlet.hpp"
 #include "ergbd/ros/node_outlet.hpp"
+#include "ergbd/ros/reconfigure.hpp"
 #include "ergbd/sim/scene.hpp"
 
 namespace {
@@ -128,6 +130,32 @@ int run_node() {
         sinks.push_back(recorded.get());
     }
 
+    // What changes while it runs: dynamic_reconfigure's protocol (rqt_reconfigure, dynparam), served on a thread.
+    const auto changed = [&](const std::string& name, double value) {
+        const bool on = value != 0;
+        if (name == "frame_rate") {
+            for (auto* sink : {&published, recorded.get()}) {
+                if (sink) sink->set_frame_rate_hz(value);
+            }
+        } else {
+            topics.events = name == "events" ? on : topics.events;
+            topics.tagged = name == "tagged" ? on : topics.tagged;
+            topics.points = name == "points" ? on : topics.points;
+            published.set_topics(topics.events, topics.tagged, topics.points);
+        }
+        ROS_INFO_STREAM("ergbd_ros: " << name << " set to " << value);
+    };
+    er::ReconfigureServer reconfigure(
+        p,
+        {{"frame_rate", "Depth, colour and clouds at most this often, Hz (0: every frame)", topics.frame_rate_hz, 0,
+          1000},
+         {"events", "Publish the camera's events", topics.events ? 1.0 : 0.0, 0, 1, true},
+         {"tagged", "Publish the tagged events' clouds (if on at the start)", topics.tagged ? 1.0 : 0.0, 0, 1, true},
+         {"points", "Publish each frame's coloured cloud", topics.points ? 1.0 : 0.0, 0, 1, true}},
+        changed);
+    ::ros::AsyncSpinner spinner(1);
+    spinner.start();
+
     live::RunOptions options;
     options.max_lag_ms = param(p, "max_lag_ms", 40.0);
     options.keep_every_scan = param(p, "keep_every_scan", false);
@@ -160,7 +188,27 @@ int run_node() {
 
 }  // namespace
 
+constexpr const char* kHelp = R"(ergbd_ros: the live sensor as a ROS 1 node (docs/ros.md).
+
+  rosrun ergbd ergbd_ros _replay:=REC.raw [_loop:=N] [_speed:=X]     a recording at its own pace
+  rosrun ergbd ergbd_ros _follow:=LIVE.raw _rig:=RIG.yaml            a RAW file being written
+  rosrun ergbd ergbd_ros _sim:=duck [_duration:=S]                   the digital twin
+  roslaunch ergbd ergbd.launch replay:=REC.raw                       the same from the launch file
+
+Private parameters: rig, sequence (comma-separated), camera (the namespace, default ergbd), frame_rate (Hz, default
+30, 0 every frame), events, tagged, points (true), bag, bag_split_mb, keep_every_scan, max_lag_ms, status_period,
+max_speed, idle_s, seed, sensor. While it runs: frame_rate, events, tagged, points by dynamic_reconfigure.
+Topics under /CAMERA/: events, events/tagged, events_rate, depth/image_rect_raw, depth/camera_info, color/image_raw,
+color/camera_info, aligned_depth_to_color/image_raw, depth/color/points, time_reference; and /tf_static, /diagnostics.
+)";
+
 int main(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) {
+        if (std::string_view(argv[i]) == "--help" || std::string_view(argv[i]) == "-h") {
+            fmt::print("{}", kHelp);
+            return 0;
+        }
+    }
     // Without a master roscpp would wait for one forever (init already sets the command line's _private:=params on
     // it): give up after a few seconds and say so instead. A master gone later: calls give up too, not hang.
     ::ros::master::setRetryTimeout(::ros::WallDuration(3));

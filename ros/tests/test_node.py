@@ -196,3 +196,38 @@ def test_two_rigs_in_one_graph(rospy, master, plane):
         assert {m.header.frame_id for m in images} == {f"{name}_optical_frame"}
     children = {t.child_frame_id for m in inbox.got["/tf_static"] for t in m.transforms}
     assert {"left_projector_frame", "right_projector_frame"} <= children
+
+
+def test_the_frame_rate_changes_while_it_runs_and_sigint_stops_it(rospy, master, plane):
+    import signal
+    from dynamic_reconfigure.client import Client
+    from sensor_msgs.msg import TimeReference
+    inbox = Inbox(rospy, {"/ergbd/time_reference": TimeReference})
+    node = start_node(master, f"replay:={plane / 'recording.raw'}", "loop:=1000", "frame_rate:=0",
+                      "keep_every_scan:=true", name="reconfigured")
+    client = Client("/reconfigured", timeout=20)
+    assert client.get_configuration(timeout=10)["frame_rate"] == 0.0
+
+    def frame_spacing_ms(seconds):
+        """The median sensor time between the frames published over the next `seconds` of wall time."""
+        with inbox.lock:
+            first = len(inbox.got["/ergbd/time_reference"])
+        time.sleep(seconds)
+        with inbox.lock:
+            refs = [m.time_ref.to_nsec() for m in inbox.got["/ergbd/time_reference"][first + 1:]]
+        assert len(refs) >= 4
+        return np.median(np.diff(refs)) / 1e6
+
+    time.sleep(1.0)
+    every_scan = frame_spacing_ms(1.5)
+    assert client.update_configuration({"frame_rate": 5.0})["frame_rate"] == 5.0
+    time.sleep(0.5)
+    thinned = frame_spacing_ms(4.0)
+    assert rospy.get_param("/reconfigured/frame_rate") == 5.0
+    # A frame a scan, then the first scan at least 200 ms (5 Hz) after the frame before.
+    scan_ms = ergbd.Sequence("M3L45").duration_us / 1000
+    assert abs(every_scan - scan_ms) < 0.05 * scan_ms
+    assert abs(thinned - np.ceil(200 / scan_ms) * scan_ms) < 1
+    node.send_signal(signal.SIGINT)  # stops as Ctrl-C does: the run finished, every sink closed, exit 0
+    finish(node, timeout=30)
+    inbox.close()

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace ergbd::colour {
 
@@ -22,13 +23,40 @@ Eigen::Vector3f srgb_to_linear(const std::array<int, 3>& srgb) {
     return out;
 }
 
-std::array<int, 3> linear_to_srgb(const Eigen::Vector3f& linear) {
-    std::array<int, 3> out{};
-    for (int c = 0; c < 3; ++c) {
-        const double s = linear_to_srgb(static_cast<double>(linear[c]));
-        out[static_cast<std::size_t>(c)] = static_cast<int>(std::lround(255 * s));
+namespace {
+
+// lround(255 * linear_to_srgb(v)) without a pow(): the code steps up from k to k + 1 where v reaches
+// srgb_to_linear((k + 0.5) / 255). A table over 4096 bins of v gives each bin's first code; the curve is never
+// steeper than 0.8 codes a bin (12.92 * 255 / 4096 at black), so a step or two from there finds v's.
+struct Srgb8Table {
+    static constexpr int kBins = 4096;
+    std::array<double, 256> steps{};  // steps[255]: past 1, never reached
+    std::array<std::uint8_t, kBins> first{};
+    Srgb8Table() {
+        for (std::size_t k = 0; k < 255; ++k) steps[k] = srgb_to_linear((static_cast<double>(k) + 0.5) / 255.0);
+        steps[255] = 2;
+        int code = 0;
+        for (int b = 0; b < kBins; ++b) {
+            const double v = static_cast<double>(b) / kBins;
+            while (v >= steps[static_cast<std::size_t>(code)]) ++code;
+            first[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(code);
+        }
     }
-    return out;
+};
+
+int srgb8(double v) {
+    static const Srgb8Table table;
+    if (!(v > 0)) return 0;  // NaN too
+    if (v >= 1) return 255;
+    auto code = static_cast<std::size_t>(table.first[static_cast<std::size_t>(v * Srgb8Table::kBins)]);
+    while (v >= table.steps[code]) ++code;
+    return static_cast<int>(code);
+}
+
+}  // namespace
+
+std::array<int, 3> linear_to_srgb(const Eigen::Vector3f& linear) {
+    return {srgb8(linear[0]), srgb8(linear[1]), srgb8(linear[2])};
 }
 
 cv::Mat3b to_srgb8(const cv::Mat3f& linear, float scale) {
@@ -37,8 +65,8 @@ cv::Mat3b to_srgb8(const cv::Mat3f& linear, float scale) {
         for (int x = 0; x < linear.cols; ++x) {
             const cv::Vec3f& c = linear(y, x);
             if (c[0] < 0) continue;
-            const auto s = linear_to_srgb(Eigen::Vector3f(c[0], c[1], c[2]) * scale);
-            out(y, x) = cv::Vec3b(static_cast<uchar>(s[2]), static_cast<uchar>(s[1]), static_cast<uchar>(s[0]));
+            out(y, x) = cv::Vec3b(static_cast<uchar>(srgb8(c[2] * scale)), static_cast<uchar>(srgb8(c[1] * scale)),
+                                  static_cast<uchar>(srgb8(c[0] * scale)));
         }
     }
     return out;

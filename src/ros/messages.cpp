@@ -51,23 +51,18 @@ void put(std::uint8_t* at, T value) {
     std::memcpy(at, &value, sizeof value);
 }
 
-// PCL's and RViz's packed colour, 0x00RRGGBB in the bits of a float32, of every pixel: sRGB from the linear colour
-// once per image (a table, not a pow() per point), grey where there is no colour (as the PLY files).
+// PCL's and RViz's packed colour: 0x00RRGGBB in the bits of a float32, sRGB, grey where there is no colour (as the
+// PLY files).
 class PackedColours {
 public:
-    explicit PackedColours(const cv::Mat& linear) {
-        if (linear.empty()) return;
-        srgb_ = colour::to_srgb8(linear);  // BGR
-        none_ = cv::Mat1b(linear.size());
-        for (int y = 0; y < linear.rows; ++y) {
-            for (int x = 0; x < linear.cols; ++x) none_(y, x) = linear.at<cv::Vec3f>(y, x)[0] < 0;
-        }
-    }
+    explicit PackedColours(const cv::Mat& linear) : linear_(linear) {}
     [[nodiscard]] float at(int x, int y) const {
         std::uint32_t bits = 0x808080;
-        if (!srgb_.empty() && !none_(y, x)) {
-            const cv::Vec3b& bgr = srgb_(y, x);
-            bits = (std::uint32_t{bgr[2]} << 16) | (std::uint32_t{bgr[1]} << 8) | bgr[0];
+        if (!linear_.empty() && linear_(y, x)[0] >= 0) {
+            const cv::Vec3f& c = linear_(y, x);
+            const auto rgb = colour::linear_to_srgb(Eigen::Vector3f(c[0], c[1], c[2]));
+            bits = (static_cast<std::uint32_t>(rgb[0]) << 16) | (static_cast<std::uint32_t>(rgb[1]) << 8) |
+                   static_cast<std::uint32_t>(rgb[2]);
         }
         float f = 0;
         std::memcpy(&f, &bits, sizeof f);
@@ -75,8 +70,7 @@ public:
     }
 
 private:
-    cv::Mat3b srgb_;
-    cv::Mat1b none_;
+    cv::Mat3f linear_;
 };
 
 msg::TransformStamped transform_of(const std::string& parent, const std::string& child, const Eigen::Quaterniond& q,

@@ -14,7 +14,14 @@ std::int64_t host_now_ns(std::chrono::steady_clock::time_point arrived) {
 }  // namespace
 
 TopicsSink::TopicsSink(Outlet& outlet, const rig::Rig& rig, TopicsOptions options)
-    : outlet_(outlet), rig_(rig), options_(std::move(options)), packeter_(options_.packets) {
+    : outlet_(outlet),
+      rig_(rig),
+      options_(std::move(options)),
+      frame_rate_hz_(options_.frame_rate_hz),
+      events_(options_.events),
+      tagged_(options_.tagged),
+      points_(options_.points),
+      packeter_(options_.packets) {
     check_camera_name(options_.names.camera);
 }
 
@@ -31,7 +38,7 @@ void TopicsSink::take_events(const EventBatch& batch, std::chrono::steady_clock:
         ++messages_;  // always: a latched topic keeps it for whoever subscribes later
         statics_written_ = true;
     }
-    if (options_.events && outlet_.wanted(topic(topic::kEvents))) {
+    if (events_ && outlet_.wanted(topic(topic::kEvents))) {
         packeter_.add(batch, [this](EventPacketBytes&& p) { publish_packet(std::move(p)); });
     }
 }
@@ -66,7 +73,7 @@ void TopicsSink::publish_frame(const frames::Frame& frame) {
     publish(topic::kAlignedDepth, t, depth_once);
     publish(topic::kColour, t, [&] { return colour_image(frame, h); });
     publish(topic::kColourInfo, t, info);
-    if (options_.points) publish(topic::kPoints, t, [&] { return frame_cloud(frame, h); });
+    if (points_) publish(topic::kPoints, t, [&] { return frame_cloud(frame, h); });
     publish(topic::kTimeReference, t, [&] {
         msg::TimeReference ref;
         ref.header = h;
@@ -86,7 +93,7 @@ void TopicsSink::publish_tagged_scan() {
 }
 
 void TopicsSink::take(const live::Output& output) {
-    if (options_.tagged) {
+    if (tagged_ && outlet_.wanted(topic(topic::kTagged))) {
         if (!output.colour.empty()) scan_colour_ = output.colour;
         for (const tag::TaggedEvent& e : output.tagged) {
             if (e.outcome != tag::Outcome::Depth && e.outcome != tag::Outcome::Colour) continue;
@@ -94,9 +101,12 @@ void TopicsSink::take(const live::Output& output) {
             scan_events_.push_back(e);
         }
         if (output.at_end) publish_tagged_scan();
+    } else {
+        scan_events_.clear();  // nobody wants them: none kept, none sent stale later
     }
     for (const frames::Frame& frame : output.frames) {
-        const double period_us = options_.frame_rate_hz > 0 ? 1e6 / options_.frame_rate_hz : 0;
+        const double rate_hz = frame_rate_hz_;
+        const double period_us = rate_hz > 0 ? 1e6 / rate_hz : 0;
         if (last_frame_t_ && static_cast<double>(frame.end - *last_frame_t_) < period_us) continue;
         last_frame_t_ = frame.end;
         publish_frame(frame);
@@ -117,7 +127,7 @@ void TopicsSink::take_status(const live::Status& status) {
 }
 
 void TopicsSink::finish(const live::RunReport& /*report*/) {
-    if (options_.events) packeter_.flush([this](EventPacketBytes&& p) { publish_packet(std::move(p)); });
+    packeter_.flush([this](EventPacketBytes&& p) { publish_packet(std::move(p)); });
     outlet_.close();
 }
 

@@ -64,3 +64,22 @@ TEST(ColourResponse, AFittedResponseIsItsMatrixTimesTheFeaturesClippedAndLineari
 
 }  // namespace
 }  // namespace ergbd::colour
+
+namespace ergbd::colour {
+namespace {
+
+TEST(Srgb, EightBitCodesAreTheFormulasRounded) {
+    // The table lookup against IEC 61966-2-1's formula, over every region of the curve and the edges.
+    for (int i = -100; i <= 120'000; ++i) {
+        const float v = static_cast<float>(i) / 100'000.0f;
+        const auto want = static_cast<int>(std::lround(255 * linear_to_srgb(static_cast<double>(v))));
+        ASSERT_EQ(linear_to_srgb(Eigen::Vector3f(v, v, v))[0], want) << v;
+    }
+    const cv::Mat3f image(1, 2, cv::Vec3f(0.5f, 0.2f, 0.01f));
+    const cv::Vec3b bgr = to_srgb8(image)(0, 1);
+    EXPECT_EQ(bgr[2], std::lround(255 * linear_to_srgb(0.5)));
+    EXPECT_EQ(bgr[0], std::lround(255 * linear_to_srgb(0.01)));
+}
+
+}  // namespace
+}  // namespace ergbd::colour

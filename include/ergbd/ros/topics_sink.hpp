@@ -66,6 +66,15 @@ public:
     void take_status(const live::Status& status) override;
     void finish(const live::RunReport& report) override;
 
+    /// While it runs (from any thread): the frames' rate, and which of the optional topics are written. The tagged
+    /// events can be turned on only if they were at the start (the reconstruction keeps them only then).
+    void set_frame_rate_hz(double hz) { frame_rate_hz_ = hz; }
+    void set_topics(bool events, bool tagged, bool points) {
+        events_ = events;
+        tagged_ = tagged && options_.tagged;
+        points_ = points;
+    }
+
     /// Messages written so far, of all topics.
     [[nodiscard]] std::uint64_t messages() const { return messages_; }
     [[nodiscard]] const TimeKeeper& clock() const { return clock_; }
@@ -84,6 +93,8 @@ private:
     rig::Rig rig_;
     TopicsOptions options_;
     TimeKeeper clock_;
+    std::atomic<double> frame_rate_hz_;
+    std::atomic<bool> events_, tagged_, points_;
     std::atomic<std::uint64_t> messages_ = 0;
     std::atomic<timestamp_us> last_t_ = 0;  // the latest event's
     // The source's thread:

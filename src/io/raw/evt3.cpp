@@ -260,7 +260,10 @@ void Encoder::encode_run(const EventCD* first, const EventCD* last, std::vector<
 
 void Encoder::encode(std::span<const EventCD> cd, std::span<const EventExtTrigger> triggers,
                      std::vector<std::uint8_t>& out) {
-    out.reserve(out.size() + (cd.size() + triggers.size()) * 3 + 64);
+    // Room for the worst case, growing geometrically: a caller that appends in many small calls (a packet's pieces)
+    // must not reallocate on each.
+    const std::size_t needed = out.size() + (cd.size() + triggers.size()) * 3 + 64;
+    if (needed > out.capacity()) out.reserve(std::max(needed, 2 * out.capacity()));
     merge_by_time(
         cd, triggers,
         [&](const EventExtTrigger& e) {
