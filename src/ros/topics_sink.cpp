@@ -1,6 +1,8 @@
 #include "ergbd/ros/topics_sink.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ergbd::ros {
 namespace {
@@ -28,9 +30,14 @@ TopicsSink::TopicsSink(Outlet& outlet, const rig::Rig& rig, TopicsOptions option
 void TopicsSink::take_events(const EventBatch& batch, std::chrono::steady_clock::time_point arrived) {
     if (batch.cd.empty() && batch.triggers.empty()) return;
     timestamp_us first = std::numeric_limits<timestamp_us>::max(), last = std::numeric_limits<timestamp_us>::min();
-    if (!batch.cd.empty()) first = batch.cd.front().t, last = batch.cd.back().t;
-    if (!batch.triggers.empty())
-        first = std::min(first, batch.triggers.front().t), last = std::max(last, batch.triggers.back().t);
+    if (!batch.cd.empty()) {
+        first = batch.cd.front().t;
+        last = batch.cd.back().t;
+    }
+    if (!batch.triggers.empty()) {
+        first = std::min(first, batch.triggers.front().t);
+        last = std::max(last, batch.triggers.back().t);
+    }
     clock_.observe(last, host_now_ns(arrived), options_.follow_clock);
     last_t_ = last;
     if (!statics_written_) {  // before everything else, stamped as the first event
