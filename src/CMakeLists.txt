@@ -76,6 +76,11 @@ ergbd_stage(live STAGES reconstruct sim PRIVATE nlohmann_json::nlohmann_json Thr
 # On it: its output as ROS topics, from a node or into a bag.
 if(ERGBD_BUILD_ROS)
   ergbd_stage(ros STAGES live PUBLIC ergbd_ros_deps PRIVATE opencv_imgproc NO_PYTHON)
+  # And in a browser: the topics over the Foxglove WebSocket protocol. websocketpp 0.8.2 compiles as C++17 only: its
+  # one source file is built so, behind a header of standard types.
+  ergbd_stage(view STAGES ros PRIVATE nlohmann_json::nlohmann_json Threads::Threads NO_PYTHON)
+  set_source_files_properties(view/websocket_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
+                              COMPILE_DEFINITIONS ASIO_STANDALONE)
 endif()
 # Around it: metrics against ground truth, the ESL baseline and the comparison, calibration.
 ergbd_stage(eval STAGES image colour PRIVATE opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -38,7 +38,7 @@ add_executable(ergbd_tests
   trigger/test_sequencer.cpp
 )
 if(ERGBD_BUILD_ROS)
-  target_sources(ergbd_tests PRIVATE ros/test_ros.cpp)
+  target_sources(ergbd_tests PRIVATE ros/test_ros.cpp view/test_view.cpp)
 endif()
 target_link_libraries(ergbd_tests PRIVATE ergbd::ergbd GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json opencv_calib3d
                                           flatbuffers::flatbuffers PkgConfig::LZ4 PkgConfig::ZSTD)
@@ -59,14 +59,19 @@ gtest_discover_tests(ergbd_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 FIX
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:ergbd> ${ERGBD_SHARED_DIR}/data/real)
 set_tests_properties(cli PROPERTIES TIMEOUT 120)
 
-# The ROS node and bags, from Python (rospy, rosbag) against a roscore of their own: one ctest entry per file.
+# The ROS node and bags, from Python (rospy, rosbag) against a roscore of their own, and the viewer's server from a
+# WebSocket client: one ctest entry per file.
 if(ERGBD_BUILD_ROS AND ERGBD_BUILD_PYTHON)
-  file(GLOB ros_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ros/tests/test_*.py)
+  file(GLOB ros_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ros/tests/test_*.py
+                                         ${PROJECT_SOURCE_DIR}/viewer/tests/test_*.py)
   foreach(test ${ros_tests})
     get_filename_component(name ${test} NAME_WE)
-    add_test(NAME ros_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test}
+    get_filename_component(area ${test} DIRECTORY)
+    get_filename_component(area ${area} DIRECTORY)
+    get_filename_component(area ${area} NAME)
+    add_test(NAME ${area}_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test}
              WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-    set_tests_properties(ros_${name} PROPERTIES TIMEOUT 300 ENVIRONMENT
+    set_tests_properties(${area}_${name} PROPERTIES TIMEOUT 300 ENVIRONMENT
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ERGBD_TOOL=$<TARGET_FILE:ergbd>;ERGBD_ROS_NODE=$<TARGET_FILE:ergbd_ros_node>;ROS_PACKAGE_PATH=${PROJECT_BINARY_DIR}/ros;ERGBD_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 endif()

@@ -15,6 +15,10 @@
 #include "ergbd/pattern/session.hpp"
 #include "ergbd/sim/scene.hpp"
 #include "reconstruction_cli.hpp"
+#include "report.hpp"
+#if ERGBD_WITH_ROS
+#include "ergbd/view/foxglove_outlet.hpp"
+#endif
 
 namespace ergbd::cli {
 namespace {
@@ -34,6 +38,10 @@ struct RunCommand {
     bool quiet = false;
     bool projector = false;
     bool dry_run = false;
+    bool view = false;
+    std::string bind = "127.0.0.1";
+    std::uint16_t port = 8765;
+    std::string view_page;
     ReconstructionCliOptions reconstruction;
 };
 
@@ -110,6 +118,26 @@ void run_live(const RunCommand& c) {
     }
     if (c.projector) start_projector(c);
     const FileSinks sinks = file_sinks(o, setup.rig, *source);
+    std::vector<live::Sink*> all = sinks.all();
+#if ERGBD_WITH_ROS
+    // --view: the topics to Foxglove's protocol on a port of this host (docs/viewer.md).
+    std::unique_ptr<view::FoxgloveOutlet> viewer;
+    std::unique_ptr<ros::TopicsSink> viewed;
+    if (c.view) {
+        ros::TopicsOptions topics;
+        topics.names.camera = o.camera_name;
+        topics.follow_clock = source->paced();
+        view::ServerOptions server;
+        server.bind = c.bind;
+        server.port = c.port;
+        server.page_dir = c.view_page;
+        viewer = std::make_unique<view::FoxgloveOutlet>(topics.names, server);
+        viewed = std::make_unique<ros::TopicsSink>(*viewer, setup.rig, topics);
+        all.push_back(viewed.get());
+        fmt::print(stderr, "ergbd run: serving ws://{}:{} ({}: Foxglove, Lichtblick)\n", c.bind, viewer->port(),
+                   view::kFoxgloveSubprotocol);
+    }
+#endif
     live::RunOptions options = o.run_options();
     options.max_lag_ms = c.max_lag_ms;
     options.keep_every_scan = c.keep_every_scan;
@@ -120,10 +148,13 @@ void run_live(const RunCommand& c) {
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    const live::RunReport run = live::run(*source, setup.rig, setup.candidates, sinks.all(), options);
+    const live::RunReport run = live::run(*source, setup.rig, setup.candidates, all, options);
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
     print_report(o, run, sinks, setup);
+#if ERGBD_WITH_ROS
+    if (viewer) fmt::print("  {:<11} {} messages dropped for slow clients\n", "viewer", with_commas(viewer->dropped()));
+#endif
 }
 
 }  // namespace
@@ -184,6 +215,16 @@ void add_run_command(CLI::App& app) {
                   "Start the first --sequence on a LightCrafter 4500 over USB first (its images must be in the "
                   "flash: `ergbd projector upload --help`), and write session.yaml naming it into --out");
     cmd->add_flag("--dry-run", c->dry_run, "With --projector: build the USB reports but send none");
+#if ERGBD_WITH_ROS
+    cmd->add_flag("--view", c->view,
+                  "Serve the topics over the Foxglove WebSocket protocol (Foxglove, Lichtblick connect to "
+                  "ws://HOST:PORT): docs/viewer.md");
+    cmd->add_option("--port", c->port, "--view: the port (0: any free one)")->capture_default_str();
+    cmd->add_option("--bind", c->bind, "--view: the address to listen on (127.0.0.1: this host only)")
+        ->capture_default_str();
+    cmd->add_option("--view-page", c->view_page, "--view: also serve this folder's files over HTTP, nothing outside it")
+        ->check(CLI::ExistingDirectory);
+#endif
     c->reconstruction.add_to(*cmd, "the session file's, else rig.yaml beside the recording; --sim: the twin's", false);
     cmd->callback([c] { run_live(*c); });
 }

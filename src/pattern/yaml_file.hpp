@@ -13,6 +13,10 @@ namespace ergbd::pattern::detail {
 
 /// The file's YAML; SequenceError naming the file (`what`: "sequence file", "session file") and the line if not.
 inline YAML::Node load_yaml(const std::filesystem::path& path, std::string_view what) {
+    // yaml-cpp 0.7 reads a folder as an empty stream and leaks its buffer: refused first, by name.
+    if (std::filesystem::is_directory(path)) {
+        throw SequenceError(fmt::format("{}: is a folder, not a {}", path.string(), what));
+    }
     try {
         return YAML::LoadFile(path.string());
     } catch (const YAML::BadFile&) {

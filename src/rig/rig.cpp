@@ -259,6 +259,9 @@ namespace ergbd::rig {
 Intrinsics load_camera_info(const std::filesystem::path& path) {
     const std::string file = path.string();
     YAML::Node doc;
+    if (std::filesystem::is_directory(path)) {  // yaml-cpp 0.7 would read it as empty and leak
+        throw FileError(fmt::format("{}: is a folder, not a camera_info file", file));
+    }
     try {
         doc = YAML::LoadFile(file);
     } catch (const YAML::BadFile&) {

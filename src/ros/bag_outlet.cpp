@@ -54,7 +54,7 @@ void BagOutlet::close_part() {
 }
 
 template <class M>
-void BagOutlet::hold(const std::string& topic, const ::ros::Time& stamp, const M& m) {
+void BagOutlet::put(const std::string& topic, const ::ros::Time& stamp, const M& m) {
     const std::string name = topic.starts_with('/') ? topic : "/" + topic;
     auto message = std::make_shared<const M>(m);
     auto write = [name, stamp, message](rosbag::Bag& bag) { bag.write(name, stamp, *message); };
@@ -81,31 +81,6 @@ void BagOutlet::write_due(bool all) {
             open_part();
         }
     }
-}
-
-void BagOutlet::write(const std::string& topic, const ::ros::Time& stamp, const msg::Image& m) {
-    hold(topic, stamp, m);
-}
-void BagOutlet::write(const std::string& topic, const ::ros::Time& stamp, const msg::CameraInfo& m) {
-    hold(topic, stamp, m);
-}
-void BagOutlet::write(const std::string& topic, const ::ros::Time& stamp, const msg::PointCloud2& m) {
-    hold(topic, stamp, m);
-}
-void BagOutlet::write(const std::string& topic, const ::ros::Time& stamp, const msg::TimeReference& m) {
-    hold(topic, stamp, m);
-}
-void BagOutlet::write(const std::string& topic, const ::ros::Time& stamp, const msg::EventPacket& m) {
-    hold(topic, stamp, m);
-}
-void BagOutlet::write(const std::string& topic, const ::ros::Time& stamp, const msg::TFMessage& m) {
-    hold(topic, stamp, m);
-}
-void BagOutlet::write(const std::string& topic, const ::ros::Time& stamp, const msg::DiagnosticArray& m) {
-    hold(topic, stamp, m);
-}
-void BagOutlet::write(const std::string& topic, const ::ros::Time& stamp, const msg::UInt32& m) {
-    hold(topic, stamp, m);
 }
 
 void BagOutlet::close() {

@@ -3,7 +3,8 @@
 namespace ergbd::ros {
 
 template <class M>
-void NodeOutlet::publish(const std::string& topic, const M& m, bool latched) {
+void NodeOutlet::put(const std::string& topic, const ::ros::Time& /*stamp: the header's*/, const M& m) {
+    constexpr bool latched = std::is_same_v<M, msg::TFMessage>;
     ::ros::Publisher publisher;
     {
         const std::lock_guard lock(mutex_);
@@ -18,31 +19,6 @@ bool NodeOutlet::wanted(const std::string& topic) {
     const std::lock_guard lock(mutex_);
     const auto it = publishers_.find(topic);
     return it == publishers_.end() || it->second.getNumSubscribers() > 0;
-}
-
-void NodeOutlet::write(const std::string& topic, const ::ros::Time&, const msg::Image& m) {
-    publish(topic, m);
-}
-void NodeOutlet::write(const std::string& topic, const ::ros::Time&, const msg::CameraInfo& m) {
-    publish(topic, m);
-}
-void NodeOutlet::write(const std::string& topic, const ::ros::Time&, const msg::PointCloud2& m) {
-    publish(topic, m);
-}
-void NodeOutlet::write(const std::string& topic, const ::ros::Time&, const msg::TimeReference& m) {
-    publish(topic, m);
-}
-void NodeOutlet::write(const std::string& topic, const ::ros::Time&, const msg::EventPacket& m) {
-    publish(topic, m);
-}
-void NodeOutlet::write(const std::string& topic, const ::ros::Time&, const msg::TFMessage& m) {
-    publish(topic, m, true);
-}
-void NodeOutlet::write(const std::string& topic, const ::ros::Time&, const msg::DiagnosticArray& m) {
-    publish(topic, m);
-}
-void NodeOutlet::write(const std::string& topic, const ::ros::Time&, const msg::UInt32& m) {
-    publish(topic, m);
 }
 
 }  // namespace ergbd::ros

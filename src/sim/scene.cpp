@@ -382,6 +382,9 @@ Motion load_motion(const YAML::Node& n, const Object& object, const std::string&
 Scene load_scene(const std::filesystem::path& path) {
     const std::string file = path.string();
     YAML::Node root;
+    if (std::filesystem::is_directory(path)) {  // yaml-cpp 0.7 would read it as empty and leak
+        throw std::runtime_error(fmt::format("{}: is a folder, not a scene file", file));
+    }
     try {
         root = YAML::LoadFile(file);
     } catch (const YAML::BadFile&) {

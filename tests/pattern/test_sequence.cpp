@@ -1,6 +1,7 @@
 // Sequences: names, files, the geometry of lines and dots, coverage, timing, and the DLPC350's limits.
 
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -389,6 +390,27 @@ TEST_F(SequenceFiles, MistakesNameTheFileTheLineAndTheKey) {
         FAIL();
     } catch (const SequenceError& e) {
         EXPECT_NE(std::string(e.what()).find("cannot read the file"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace ergbd::pattern
+
+namespace ergbd::pattern {
+namespace {
+
+// yaml-cpp 0.7 reads a folder as an empty document (and leaks: the fuzz target found it through a session naming
+// a sequence ""): every YAML reader refuses one by name first.
+TEST(YamlFiles, AFolderIsRefusedByName) {
+    const auto folder = std::filesystem::temp_directory_path();
+    for (const auto& load : {std::function<void()>([&] { (void)load_sequence_file(folder); }),
+                             std::function<void()>([&] { (void)load_session(folder); })}) {
+        try {
+            load();
+            FAIL() << "no error";
+        } catch (const SequenceError& e) {
+            EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+        }
     }
 }
 

@@ -28,20 +28,12 @@ struct BagOptions {
     double reorder_s = 0.5;
 };
 
-class BagOutlet final : public Outlet {
+class BagOutlet final : public OutletOf<BagOutlet> {
 public:
     /// Creates the bag (or its first part); throws FileError naming the path if it cannot.
     BagOutlet(std::filesystem::path path, BagOptions options = {});
     ~BagOutlet() override;
 
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::Image& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::CameraInfo& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::PointCloud2& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::TimeReference& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::EventPacket& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::TFMessage& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::DiagnosticArray& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::UInt32& m) override;
     /// Writes what is held, indexes and closes the part; throws FileError if the disk refused.
     void close() override;
 
@@ -49,9 +41,11 @@ public:
     [[nodiscard]] std::vector<std::filesystem::path> paths() const;
     [[nodiscard]] std::uint64_t messages() const;
 
-private:
+    /// Every message: held for the time order, then written.
     template <class M>
-    void hold(const std::string& topic, const ::ros::Time& stamp, const M& m);
+    void put(const std::string& topic, const ::ros::Time& stamp, const M& m);
+
+private:
     void write_due(bool all);
     void open_part();
     void close_part();

@@ -13,27 +13,20 @@
 
 namespace ergbd::ros {
 
-class NodeOutlet final : public Outlet {
+class NodeOutlet final : public OutletOf<NodeOutlet> {
 public:
     /// Topics relative to `node`'s namespace; `queue` messages per topic wait for a slow subscriber (older ones are
     /// dropped, as roscpp does).
     explicit NodeOutlet(const ::ros::NodeHandle& node, std::uint32_t queue = 10) : node_(node), queue_(queue) {}
 
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::Image& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::CameraInfo& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::PointCloud2& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::TimeReference& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::EventPacket& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::TFMessage& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::DiagnosticArray& m) override;
-    void write(const std::string& topic, const ::ros::Time& stamp, const msg::UInt32& m) override;
     /// Until its first message a topic is not advertised, so it is wanted then; after, while it has subscribers.
     [[nodiscard]] bool wanted(const std::string& topic) override;
 
-private:
+    /// Publishes on `topic`, advertised at its first message (the static transforms latched).
     template <class M>
-    void publish(const std::string& topic, const M& m, bool latched = false);
+    void put(const std::string& topic, const ::ros::Time& stamp, const M& m);
 
+private:
     ::ros::NodeHandle node_;
     std::uint32_t queue_;
     std::mutex mutex_;

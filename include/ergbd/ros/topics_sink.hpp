@@ -39,6 +39,25 @@ public:
     virtual void close() {}
 };
 
+/// An Outlet whose every write() is one template, Derived::put(topic, stamp, message), for the outlets that treat
+/// all messages alike.
+template <class Derived>
+class OutletOf : public Outlet {
+public:
+    using Stamp = ::ros::Time;
+    void write(const std::string& t, const Stamp& s, const msg::Image& m) override { self().put(t, s, m); }
+    void write(const std::string& t, const Stamp& s, const msg::CameraInfo& m) override { self().put(t, s, m); }
+    void write(const std::string& t, const Stamp& s, const msg::PointCloud2& m) override { self().put(t, s, m); }
+    void write(const std::string& t, const Stamp& s, const msg::TimeReference& m) override { self().put(t, s, m); }
+    void write(const std::string& t, const Stamp& s, const msg::EventPacket& m) override { self().put(t, s, m); }
+    void write(const std::string& t, const Stamp& s, const msg::TFMessage& m) override { self().put(t, s, m); }
+    void write(const std::string& t, const Stamp& s, const msg::DiagnosticArray& m) override { self().put(t, s, m); }
+    void write(const std::string& t, const Stamp& s, const msg::UInt32& m) override { self().put(t, s, m); }
+
+private:
+    Derived& self() { return static_cast<Derived&>(*this); }
+};
+
 struct TopicsOptions {
     Names names;
     /// Depth, colour and clouds at most this often (sensor time; RealSense's default rate), 0: every frame (a frame
