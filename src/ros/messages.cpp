@@ -110,33 +110,32 @@ msg::Header header(const std::string& frame_id, const ::ros::Time& stamp) {
     return h;
 }
 
-msg::Image depth_image(const frames::Frame& frame, const msg::Header& header) {
-    const cv::Mat1w mm = image::depth_mm16(frame.depth);
+namespace {
+
+// An image message of `pixels` (rows copied whole, no padding).
+msg::Image image_message(const cv::Mat& pixels, const char* encoding, const msg::Header& header) {
     msg::Image img;
     img.header = header;
-    img.height = static_cast<std::uint32_t>(mm.rows);
-    img.width = static_cast<std::uint32_t>(mm.cols);
-    img.encoding = "16UC1";
+    img.height = static_cast<std::uint32_t>(pixels.rows);
+    img.width = static_cast<std::uint32_t>(pixels.cols);
+    img.encoding = encoding;
     img.is_bigendian = 0;
-    img.step = img.width * 2;
-    img.data.resize(img.step * img.height);
-    for (int y = 0; y < mm.rows; ++y) std::memcpy(&img.data[y * img.step], mm.ptr(y), img.step);
+    img.step = static_cast<std::uint32_t>(pixels.cols * pixels.elemSize());
+    img.data.resize(std::size_t{img.step} * img.height);
+    for (int y = 0; y < pixels.rows; ++y) std::memcpy(&img.data[y * img.step], pixels.ptr(y), img.step);
     return img;
+}
+
+}  // namespace
+
+msg::Image depth_image(const frames::Frame& frame, const msg::Header& header) {
+    return image_message(image::depth_mm16(frame.depth), "16UC1", header);
 }
 
 msg::Image colour_image(const frames::Frame& frame, const msg::Header& header) {
     cv::Mat3b rgb;
     cv::cvtColor(colour::to_srgb8(frame.colour), rgb, cv::COLOR_BGR2RGB);
-    msg::Image img;
-    img.header = header;
-    img.height = static_cast<std::uint32_t>(rgb.rows);
-    img.width = static_cast<std::uint32_t>(rgb.cols);
-    img.encoding = "rgb8";
-    img.is_bigendian = 0;
-    img.step = img.width * 3;
-    img.data.resize(img.step * img.height);
-    for (int y = 0; y < rgb.rows; ++y) std::memcpy(&img.data[y * img.step], rgb.ptr(y), img.step);
-    return img;
+    return image_message(rgb, "rgb8", header);
 }
 
 msg::CameraInfo camera_info(const rig::Intrinsics& camera, const msg::Header& header) {
