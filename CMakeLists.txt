@@ -14,6 +14,7 @@ option(ERGBD_BUILD_BENCH "Build the benchmarks" ON)
 option(ERGBD_BUILD_FUZZ "Build the libFuzzer targets with clang (when clang is found)" ON)
 option(ERGBD_BUILD_PYTHON "Build the Python module (pybind11, numpy; docs/python.md)" ON)
 option(ERGBD_BUILD_ROS "Build the ROS 1 node, bags and their tests (Debian's ROS packages; docs/ros.md)" ON)
+option(ERGBD_BUILD_VIEWER "Build the viewer's page with npm (docs/viewer.md; needs ERGBD_BUILD_ROS)" ON)
 
 # The real recordings the tests read, beside the checkout.
 set(ERGBD_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared folder with data/real")
@@ -35,6 +36,7 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 if(ERGBD_BUILD_ROS)
   include(cmake/ros.cmake)
+  include(cmake/viewer.cmake)
 endif()
 
 set(ERGBD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)

@@ -8,6 +8,7 @@ add_executable(ergbd
   ergbd/cmd_simulate.cpp
   ergbd/cmd_reconstruct.cpp
   ergbd/cmd_run.cpp
+  ergbd/stop_signals.cpp
   ergbd/reconstruction_cli.cpp
   ergbd/cmd_compare.cpp
   ergbd/cmd_calibrate.cpp
@@ -17,6 +18,9 @@ add_executable(ergbd
 target_link_libraries(ergbd PRIVATE ergbd::ergbd CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(ergbd PRIVATE ${ERGBD_WARNINGS})
 target_compile_definitions(ergbd PRIVATE ERGBD_WITH_ROS=$<BOOL:${ERGBD_BUILD_ROS}>)
+if(ERGBD_BUILD_ROS)
+  target_sources(ergbd PRIVATE ergbd/cmd_view.cpp)
+endif()
 
 # The ROS node, in the layout roslaunch and rosrun look for: build/ros/ergbd/ (package.xml, launch/, the node).
 if(ERGBD_BUILD_ROS)

@@ -78,9 +78,12 @@ if(ERGBD_BUILD_ROS)
   ergbd_stage(ros STAGES live PUBLIC ergbd_ros_deps PRIVATE opencv_imgproc NO_PYTHON)
   # And in a browser: the topics over the Foxglove WebSocket protocol. websocketpp 0.8.2 compiles as C++17 only: its
   # one source file is built so, behind a header of standard types.
-  ergbd_stage(view STAGES ros PRIVATE nlohmann_json::nlohmann_json Threads::Threads NO_PYTHON)
+  ergbd_stage(view STAGES ros PUBLIC nlohmann_json::nlohmann_json PRIVATE Threads::Threads NO_PYTHON)
   set_source_files_properties(view/websocket_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
                               COMPILE_DEFINITIONS ASIO_STANDALONE)
+  # The page, from viewer/ by npm (cmake/viewer.cmake): where the tool finds it, built or installed.
+  set_source_files_properties(view/page.cpp PROPERTIES COMPILE_DEFINITIONS
+    "ERGBD_VIEWER_BUILD_PAGE=\"${ERGBD_VIEWER_PAGE}\";ERGBD_VIEWER_INSTALLED_PAGE=\"${CMAKE_INSTALL_FULL_DATADIR}/ergbd/viewer\"")
 endif()
 # Around it: metrics against ground truth, the ESL baseline and the comparison, calibration.
 ergbd_stage(eval STAGES image colour PRIVATE opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -75,3 +75,14 @@ if(ERGBD_BUILD_ROS AND ERGBD_BUILD_PYTHON)
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ERGBD_TOOL=$<TARGET_FILE:ergbd>;ERGBD_ROS_NODE=$<TARGET_FILE:ergbd_ros_node>;ROS_PACKAGE_PATH=${PROJECT_BINARY_DIR}/ros;ERGBD_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 endif()
+
+# The viewer's page in headless Chromium (viewer/tests/browser.test.mjs, Node's test runner and playwright-core).
+find_program(ERGBD_CHROMIUM chromium)
+if(ERGBD_BUILD_VIEWER AND ERGBD_CHROMIUM)
+  add_test(NAME viewer_browser COMMAND ${ERGBD_NODE} --test --test-reporter=spec ${PROJECT_SOURCE_DIR}/viewer/tests/
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/viewer)
+  set_tests_properties(viewer_browser PROPERTIES TIMEOUT 400 ENVIRONMENT
+    "ERGBD_TOOL=$<TARGET_FILE:ergbd>;ERGBD_CHROMIUM=${ERGBD_CHROMIUM};ERGBD_VIEWER_PAGE=${ERGBD_VIEWER_PAGE}")
+elseif(ERGBD_BUILD_VIEWER)
+  message(WARNING "chromium not found (scripts/install-deps installs it): the viewer's browser tests are not run")
+endif()

@@ -3,8 +3,6 @@
 
 #include <unistd.h>
 
-#include <atomic>
-#include <csignal>
 #include <memory>
 
 #include <fmt/format.h>
@@ -16,8 +14,11 @@
 #include "ergbd/sim/scene.hpp"
 #include "reconstruction_cli.hpp"
 #include "report.hpp"
+#include "stop_signals.hpp"
 #if ERGBD_WITH_ROS
+#include "ergbd/ros/recorder.hpp"
 #include "ergbd/view/foxglove_outlet.hpp"
+#include "ergbd/view/page.hpp"
 #endif
 
 namespace ergbd::cli {
@@ -71,12 +72,38 @@ void start_projector(const RunCommand& c) {
                                            c.dry_run ? "ergbd run --projector --dry-run" : "ergbd run --projector"));
 }
 
-// The first SIGINT or SIGTERM asks the run to stop (the scan in progress finished, every file closed); a second
-// ends the program at once (the files written whole so far stay whole).
-std::atomic<bool> g_stop = false;
-extern "C" void on_signal(int) {
-    if (g_stop.exchange(true)) ::_exit(130);
+#if ERGBD_WITH_ROS
+// The viewer's controls: pause (the view stands still, the run goes on), the frames' rate, a recording.
+void add_view_controls(view::FoxgloveOutlet& viewer, ros::TopicsSink& topics, ros::Recorder& recorder) {
+    viewer.add_parameter({"paused", [&] { return view::ParameterValue(viewer.paused()); },
+                          [&](const view::ParameterValue& v) {
+                              viewer.set_paused(std::get<bool>(v));
+                              return std::string();
+                          }});
+    viewer.add_parameter({"frame_rate", [&] { return view::ParameterValue(topics.frame_rate_hz()); },
+                          [&](const view::ParameterValue& v) {
+                              const double hz = std::get<double>(v);
+                              if (!(hz >= 0 && hz <= 1000)) return std::string("0 (every frame) to 1000 frames/s");
+                              topics.set_frame_rate_hz(hz);
+                              return std::string();
+                          }});
+    viewer.add_parameter({"recording", [&] { return view::ParameterValue(recorder.recording().string()); },
+                          [&](const view::ParameterValue& v) -> std::string {
+                              const std::string& format = std::get<std::string>(v);
+                              try {
+                                  if (format.empty()) {
+                                      const auto done = recorder.stop();
+                                      if (!done.empty()) fmt::print(stderr, "ergbd run: wrote {}\n", done.string());
+                                  } else {
+                                      fmt::print(stderr, "ergbd run: recording {}\n", recorder.start(format).string());
+                                  }
+                              } catch (const std::exception& e) {
+                                  return e.what();
+                              }
+                              return {};
+                          }});
 }
+#endif
 
 void run_live(const RunCommand& c) {
     const ReconstructionCliOptions& o = c.reconstruction;
@@ -120,37 +147,53 @@ void run_live(const RunCommand& c) {
     const FileSinks sinks = file_sinks(o, setup.rig, *source);
     std::vector<live::Sink*> all = sinks.all();
 #if ERGBD_WITH_ROS
-    // --view: the topics to Foxglove's protocol on a port of this host (docs/viewer.md).
+    // --view: the topics to Foxglove's protocol on a port of this host, the page over HTTP on the same port, and
+    // the controls as the protocol's parameters (docs/viewer.md).
     std::unique_ptr<view::FoxgloveOutlet> viewer;
     std::unique_ptr<ros::TopicsSink> viewed;
+    std::unique_ptr<ros::Recorder> recorder;
     if (c.view) {
         ros::TopicsOptions topics;
         topics.names.camera = o.camera_name;
         topics.follow_clock = source->paced();
+        topics.temporal = true;
         view::ServerOptions server;
         server.bind = c.bind;
         server.port = c.port;
-        server.page_dir = c.view_page;
+        server.page_dir = c.view_page.empty() ? view::default_page_dir() : c.view_page;
         viewer = std::make_unique<view::FoxgloveOutlet>(topics.names, server);
         viewed = std::make_unique<ros::TopicsSink>(*viewer, setup.rig, topics);
+        recorder = std::make_unique<ros::Recorder>(o.out, setup.rig, topics);
+        add_view_controls(*viewer, *viewed, *recorder);
         all.push_back(viewed.get());
-        fmt::print(stderr, "ergbd run: serving ws://{}:{} ({}: Foxglove, Lichtblick)\n", c.bind, viewer->port(),
-                   view::kFoxgloveSubprotocol);
+        all.push_back(recorder.get());
+        const std::string url = fmt::format("{}:{}", c.bind, viewer->port());
+        if (server.page_dir.empty()) {
+            fmt::print(stderr, "ergbd run: serving ws://{} ({}: Foxglove, Lichtblick; no page was built)\n", url,
+                       view::kFoxgloveSubprotocol);
+        } else {
+            fmt::print(stderr, "ergbd run: the viewer is at http://{} (and ws://{} for Foxglove, Lichtblick)\n", url,
+                       url);
+        }
     }
 #endif
     live::RunOptions options = o.run_options();
     options.max_lag_ms = c.max_lag_ms;
     options.keep_every_scan = c.keep_every_scan;
-    options.stop = [] { return g_stop.load(); };
+    options.stop = [] { return StopSignals::requested(); };
+    // A viewer's curves want the status more often than a terminal does: 4 a second, printed once a second.
+    const int period_ms = c.view ? 250 : 1000;
+    options.status_period = std::chrono::milliseconds(period_ms);
     if (!c.quiet) {
         fmt::print(stderr, "ergbd run: {} (Ctrl-C stops, writing every file whole)\n", source->describe());
-        options.on_status = [](const live::Status& s) { fmt::print(stderr, "{}\n", live::status_line(s)); };
+        options.on_status = [every = 1000 / period_ms, n = 0](const live::Status& s) mutable {
+            if (++n % every == 0) fmt::print(stderr, "{}\n", live::status_line(s));
+        };
     }
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-    const live::RunReport run = live::run(*source, setup.rig, setup.candidates, all, options);
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
+    const live::RunReport run = [&] {
+        const StopSignals signals;
+        return live::run(*source, setup.rig, setup.candidates, all, options);
+    }();
     print_report(o, run, sinks, setup);
 #if ERGBD_WITH_ROS
     if (viewer) fmt::print("  {:<11} {} messages dropped for slow clients\n", "viewer", with_commas(viewer->dropped()));
@@ -217,12 +260,14 @@ void add_run_command(CLI::App& app) {
     cmd->add_flag("--dry-run", c->dry_run, "With --projector: build the USB reports but send none");
 #if ERGBD_WITH_ROS
     cmd->add_flag("--view", c->view,
-                  "Serve the topics over the Foxglove WebSocket protocol (Foxglove, Lichtblick connect to "
-                  "ws://HOST:PORT): docs/viewer.md");
+                  "Serve the viewer: its page at http://HOST:PORT in a browser, and the topics over the Foxglove "
+                  "WebSocket protocol on the same port (Foxglove, Lichtblick connect to ws://HOST:PORT); its Record "
+                  "button writes into --out (docs/viewer.md)");
     cmd->add_option("--port", c->port, "--view: the port (0: any free one)")->capture_default_str();
     cmd->add_option("--bind", c->bind, "--view: the address to listen on (127.0.0.1: this host only)")
         ->capture_default_str();
-    cmd->add_option("--view-page", c->view_page, "--view: also serve this folder's files over HTTP, nothing outside it")
+    cmd->add_option("--view-page", c->view_page,
+                    "--view: serve this folder's page instead of the built one (nothing outside it)")
         ->check(CLI::ExistingDirectory);
 #endif
     c->reconstruction.add_to(*cmd, "the session file's, else rig.yaml beside the recording; --sim: the twin's", false);

@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
     ergbd::cli::add_simulate_command(app);
     ergbd::cli::add_reconstruct_command(app);
     ergbd::cli::add_run_command(app);
+#if ERGBD_WITH_ROS
+    ergbd::cli::add_view_command(app);
+#endif
     ergbd::cli::add_evaluate_command(app);
     ergbd::cli::add_compare_command(app);
     ergbd::cli::add_calibrate_command(app);

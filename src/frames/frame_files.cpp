@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "ergbd/colour/srgb.hpp"
 #include "ergbd/image/colour_map.hpp"
@@ -18,6 +19,40 @@ std::string frame_file_names() {
     std::string names;
     for (const FrameFile& f : kFrameFiles) names += fmt::format("{}{}", names.empty() ? "" : ", ", f.name);
     return names;
+}
+
+Frame read_frame(const std::filesystem::path& dir, const std::string& stem, const rig::Intrinsics& camera) {
+    const auto path = [&](std::string_view name) { return dir / (stem + std::string(name)); };
+    const cv::Mat depth = image::read_image(path(kFrameFiles[1].name), cv::IMREAD_UNCHANGED);
+    const cv::Mat srgb = image::read_image(path(kFrameFiles[3].name), cv::IMREAD_COLOR);
+    const cv::Size size(camera.width, camera.height);
+    if (depth.type() != CV_32F || depth.size() != size) {
+        throw FileError(fmt::format("{}: expected a {}x{} 32-bit float depth image (the rig's camera)",
+                                    path(kFrameFiles[1].name).string(), size.width, size.height));
+    }
+    if (srgb.size() != size) {
+        throw FileError(fmt::format("{}: expected a {}x{} colour image", path(kFrameFiles[3].name).string(), size.width,
+                                    size.height));
+    }
+    Frame frame;
+    frame.depth = depth;
+    frame.points = cv::Mat3f(size, cv::Vec3f(0, 0, 0));
+    frame.colour = cv::Mat3f(size, cv::Vec3f(-1, -1, -1));
+    for (int y = 0; y < size.height; ++y) {
+        for (int x = 0; x < size.width; ++x) {
+            const float z = depth.at<float>(y, x);
+            if (z > 0) {
+                const Eigen::Vector3d p = camera.ray(x, y) * z;
+                frame.points.at<cv::Vec3f>(y, x) = cv::Vec3f(float(p.x()), float(p.y()), float(p.z()));
+            }
+            const cv::Vec3b& bgr = srgb.at<cv::Vec3b>(y, x);
+            if (bgr != cv::Vec3b(0, 0, 0)) {  // black: none
+                const Eigen::Vector3f rgb = colour::srgb_to_linear({bgr[2], bgr[1], bgr[0]});
+                frame.colour.at<cv::Vec3f>(y, x) = cv::Vec3f(rgb.x(), rgb.y(), rgb.z());
+            }
+        }
+    }
+    return frame;
 }
 
 std::size_t write_ply(const std::filesystem::path& path, const cv::Mat3f& points, const cv::Mat3f& colour) {

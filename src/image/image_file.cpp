@@ -22,4 +22,16 @@ void write_image(const std::filesystem::path& path, const cv::Mat& image) {
     commit_partial(partial, path);
 }
 
+cv::Mat read_image(const std::filesystem::path& path, int flags) {
+    cv::Mat image;
+    try {
+        image = cv::imread(path.string(), flags);
+    } catch (const cv::Exception& e) {
+        throw FileError(fmt::format("{}: cannot read the image: {}", path.string(), e.what()));
+    }
+    if (image.empty())
+        throw FileError(fmt::format("{}: cannot read the image (missing, or not an image)", path.string()));
+    return image;
+}
+
 }  // namespace ergbd::image

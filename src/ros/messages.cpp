@@ -138,6 +138,10 @@ msg::Image colour_image(const frames::Frame& frame, const msg::Header& header) {
     return image_message(rgb, "rgb8", header);
 }
 
+msg::Image temporal_image(const frames::Frame& frame, const msg::Header& header) {
+    return image_message(frame.temporal, "32FC1", header);
+}
+
 msg::CameraInfo camera_info(const rig::Intrinsics& camera, const msg::Header& header) {
     msg::CameraInfo info;
     info.header = header;

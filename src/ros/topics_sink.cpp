@@ -81,6 +81,7 @@ void TopicsSink::publish_frame(const frames::Frame& frame) {
     publish(topic::kColour, t, [&] { return colour_image(frame, h); });
     publish(topic::kColourInfo, t, info);
     if (points_) publish(topic::kPoints, t, [&] { return frame_cloud(frame, h); });
+    if (options_.temporal) publish(topic::kTemporal, t, [&] { return temporal_image(frame, h); });
     publish(topic::kTimeReference, t, [&] {
         msg::TimeReference ref;
         ref.header = h;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <optional>
 
 #include <ros/serialization.h>
 #include <nlohmann/json.hpp>
@@ -46,6 +47,7 @@ FoxgloveOutlet::FoxgloveOutlet(const ros::Names& names, ServerOptions options) {
     add_channel<ros::msg::Image>(names.absolute(t::kAlignedDepth));
     add_channel<ros::msg::PointCloud2>(names.absolute(t::kPoints));
     add_channel<ros::msg::TimeReference>(names.absolute(t::kTimeReference));
+    add_channel<ros::msg::Image>(names.absolute(t::kTemporal));
     add_channel<ros::msg::DiagnosticArray>(std::string(ros::kDiagnostics));
     add_channel<ros::msg::TFMessage>(std::string(ros::kTfStatic));
     options.subprotocol = kFoxgloveSubprotocol;
@@ -70,7 +72,8 @@ void FoxgloveOutlet::add_channel(const std::string& topic) {
 }
 
 void FoxgloveOutlet::opened(ClientId client) {
-    nlohmann::json info = {{"op", "serverInfo"}, {"name", "ergbd"}, {"capabilities", nlohmann::json::array()}};
+    nlohmann::json info = {
+        {"op", "serverInfo"}, {"name", "ergbd"}, {"capabilities", {"parameters", "parametersSubscribe"}}};
     nlohmann::json channels = nlohmann::json::array();
     for (const auto& [topic, c] : channels_) {
         channels.push_back({{"id", c.id},
@@ -90,6 +93,7 @@ void FoxgloveOutlet::opened(ClientId client) {
 void FoxgloveOutlet::closed(ClientId client) {
     const std::lock_guard lock(mutex_);
     subscriptions_.erase(client);
+    parameter_subscribers_.erase(client);
 }
 
 void FoxgloveOutlet::received(ClientId client, const std::string& text) {
@@ -125,6 +129,8 @@ void FoxgloveOutlet::received(ClientId client, const std::string& text) {
         for (const auto& id : request["subscriptionIds"]) {
             if (id.is_number_unsigned()) mine.erase(id.get<std::uint32_t>());
         }
+    } else if (op.ends_with("arameters") || op.ends_with("ParameterUpdates")) {
+        parameter_request(client, op, request);
     } else {
         status(1, "ergbd's server does not take '" + op + "'");
     }
@@ -140,9 +146,113 @@ void FoxgloveOutlet::received(ClientId client, const std::string& text) {
     }
 }
 
+void FoxgloveOutlet::add_parameter(Parameter parameter) {
+    const std::lock_guard lock(mutex_);
+    const std::string name = parameter.name;
+    parameters_[name] = std::move(parameter);
+}
+
+nlohmann::json FoxgloveOutlet::parameter_values(const std::vector<std::string>& names) {
+    nlohmann::json values = nlohmann::json::array();
+    const std::lock_guard lock(mutex_);
+    for (const auto& [name, p] : parameters_) {
+        if (!names.empty() && std::find(names.begin(), names.end(), name) == names.end()) continue;
+        std::visit([&](const auto& v) { values.push_back({{"name", name}, {"value", v}}); }, p.get());
+    }
+    return values;
+}
+
+void FoxgloveOutlet::parameters_changed(const std::vector<std::string>& names) {
+    std::vector<ClientId> to;
+    {
+        const std::lock_guard lock(mutex_);
+        for (const auto& [client, wanted] : parameter_subscribers_) {
+            const bool any = wanted.empty() || std::any_of(names.begin(), names.end(), [&](const std::string& n) {
+                                 return std::find(wanted.begin(), wanted.end(), n) != wanted.end();
+                             });
+            if (any) to.push_back(client);
+        }
+    }
+    if (to.empty()) return;
+    const std::string text = nlohmann::json{{"op", "parameterValues"}, {"parameters", parameter_values(names)}}.dump();
+    for (const ClientId client : to) server_->send_text(client, text);
+}
+
+// getParameters, setParameters, subscribeParameterUpdates, unsubscribeParameterUpdates: as the protocol's spec
+// says; an empty list of names means all of them.
+void FoxgloveOutlet::parameter_request(ClientId client, const std::string& op, const nlohmann::json& request) {
+    const auto status = [&](const std::string& message) {
+        server_->send_text(client, nlohmann::json{{"op", "status"}, {"level", 1}, {"message", message}}.dump());
+    };
+    std::vector<std::string> names;
+    const char* list = op == "setParameters" ? "parameters" : "parameterNames";
+    if (!request.contains(list) || !request[list].is_array()) {
+        status(op + ": expected an array '" + list + "'");
+        return;
+    }
+    if (op == "setParameters") {
+        for (const auto& p : request["parameters"]) {
+            if (!p.is_object() || !p.contains("name") || !p["name"].is_string() || !p.contains("value")) continue;
+            const auto name = p["name"].get<std::string>();
+            std::function<std::string(const ParameterValue&)> set;
+            ParameterValue now;
+            {
+                const std::lock_guard lock(mutex_);
+                const auto it = parameters_.find(name);
+                if (it == parameters_.end()) {
+                    status("setParameters: no parameter '" + name + "'");
+                    continue;
+                }
+                set = it->second.set;
+                now = it->second.get();
+            }
+            const nlohmann::json& v = p["value"];
+            std::optional<ParameterValue> value;
+            if (std::holds_alternative<bool>(now) && v.is_boolean()) value = v.get<bool>();
+            if (std::holds_alternative<double>(now) && v.is_number()) value = v.get<double>();
+            if (std::holds_alternative<std::string>(now) && v.is_string()) value = v.get<std::string>();
+            const std::string refused = !set     ? "it is read-only"
+                                        : !value ? "the value is not of its type (" + v.dump() + ")"
+                                                 : set(*value);
+            if (!refused.empty()) status("setParameters: " + name + ": " + refused);
+            names.push_back(name);
+        }
+        if (request.contains("id")) {
+            server_->send_text(client, nlohmann::json{{"op", "parameterValues"},
+                                                      {"parameters", parameter_values(names)},
+                                                      {"id", request["id"]}}
+                                           .dump());
+        }
+        if (!names.empty()) parameters_changed(names);
+        return;
+    }
+    for (const auto& n : request["parameterNames"]) {
+        if (n.is_string()) names.push_back(n.get<std::string>());
+    }
+    if (op == "getParameters") {
+        nlohmann::json reply = {{"op", "parameterValues"}, {"parameters", parameter_values(names)}};
+        if (request.contains("id")) reply["id"] = request["id"];
+        server_->send_text(client, reply.dump());
+    } else if (op == "subscribeParameterUpdates") {
+        const std::lock_guard lock(mutex_);
+        auto& wanted = parameter_subscribers_[client];
+        wanted.insert(wanted.end(), names.begin(), names.end());
+        if (names.empty()) wanted.clear();
+    } else if (op == "unsubscribeParameterUpdates") {
+        const std::lock_guard lock(mutex_);
+        parameter_subscribers_.erase(client);
+    } else {
+        status("ergbd's server does not take '" + op + "'");
+    }
+}
+
+bool FoxgloveOutlet::passes(const std::string& topic) const {
+    return !paused_ || topic == ros::kDiagnostics || topic == ros::kTfStatic;
+}
+
 bool FoxgloveOutlet::wanted(const std::string& topic) {
     const auto it = channels_.find(absolute(topic));
-    if (it == channels_.end()) return false;
+    if (it == channels_.end() || !passes(it->first)) return false;
     if (topic == ros::kTfStatic) return true;  // latched: kept for whoever subscribes later
     std::vector<ClientId> subscribers;
     {
@@ -163,7 +273,7 @@ bool FoxgloveOutlet::wanted(const std::string& topic) {
 template <class M>
 void FoxgloveOutlet::put(const std::string& topic, const ::ros::Time& stamp, const M& m) {
     const auto it = channels_.find(absolute(topic));
-    if (it == channels_.end()) return;
+    if (it == channels_.end() || !passes(it->first)) return;
     const std::vector<std::uint8_t> payload = serialise(m);
     std::vector<std::pair<ClientId, std::uint32_t>> to;
     {

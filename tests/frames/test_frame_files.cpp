@@ -2,10 +2,12 @@
 
 #include <fstream>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "ergbd/frames/frame_files.hpp"
+#include "ergbd/io/errors.hpp"
 #include "test_support.hpp"
 
 namespace ergbd::frames {
@@ -84,6 +86,46 @@ TEST_F(FrameFiles, TheCloudHoldsEveryPixelWithDepthAndGreyWhereThereIsNoColour) 
     EXPECT_EQ(v[1].x, -100.0f);
     EXPECT_EQ(v[1].r, 128);  // no colour: grey
     EXPECT_EQ(v[1].b, 128);
+}
+
+TEST_F(FrameFiles, ReadBackTheyGiveTheDepthItsPointsAndTheColour) {
+    write_frame(small_frame(), dir_, "scan_00007_");
+    rig::Intrinsics camera;
+    camera.width = 4;
+    camera.height = 3;
+    camera.fx = camera.fy = 500;
+    camera.cx = 1.5;
+    camera.cy = 1;
+    const Frame f = read_frame(dir_, "scan_00007_", camera);
+    EXPECT_EQ(f.depth.at<float>(1, 2), 700.4f);
+    EXPECT_EQ(f.depth.at<float>(2, 0), 1234.6f);
+    EXPECT_EQ(cv::countNonZero(f.depth), 2);
+    // On the pixel's ray: x = (u - cx) / fx * z.
+    EXPECT_NEAR(f.points.at<cv::Vec3f>(1, 2)[0], (2 - 1.5) / 500 * 700.4, 1e-3);
+    EXPECT_NEAR(f.points.at<cv::Vec3f>(2, 0)[1], (2 - 1) / 500.0 * 1234.6, 1e-3);
+    EXPECT_EQ(f.points.at<cv::Vec3f>(2, 0)[2], 1234.6f);
+    EXPECT_EQ(f.colour.at<cv::Vec3f>(1, 2), cv::Vec3f(1, 0, 0));  // linear red, through sRGB 255, 0, 0
+    EXPECT_LT(f.colour.at<cv::Vec3f>(0, 0)[0], 0);                // none
+    EXPECT_TRUE(f.temporal.empty());                              // only a picture in the files
+}
+
+TEST_F(FrameFiles, ReadBackTheyRefuseAnotherCamerasSizeOrAMissingFile) {
+    write_frame(small_frame(), dir_);
+    rig::Intrinsics camera;
+    camera.width = 640;
+    camera.height = 480;
+    camera.fx = camera.fy = 500;
+    const auto message = [&](const std::string& stem) {
+        try {
+            (void)read_frame(dir_, stem, camera);
+        } catch (const FileError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_THAT(message(""), testing::AllOf(testing::HasSubstr("depth.tiff"), testing::HasSubstr("640x480")));
+    EXPECT_THAT(message("scan_00001_"),
+                testing::AllOf(testing::HasSubstr("scan_00001_depth.tiff"), testing::HasSubstr("cannot read")));
 }
 
 }  // namespace

@@ -1,17 +1,19 @@
-"""`ergbd run --view` as a Foxglove WebSocket client sees it: the server's info and channels, subscriptions,
-depth frames equal to the ones `reconstruct` writes, nothing for a channel nobody subscribes to, and HTTP that
-serves its folder and nothing outside it. (A slow client: tests/view/test_view.cpp.)"""
+"""`ergbd run --view` and `ergbd view` as a Foxglove WebSocket client sees them: the server's info and channels,
+subscriptions, depth frames equal to the ones `reconstruct` writes, nothing for a channel nobody subscribes to, the
+controls as parameters, and HTTP that serves its folder and nothing outside it. (A slow client:
+tests/view/test_view.cpp; the page: browser.test.mjs.)"""
 
 import asyncio
 import json
 import socket
 import struct
+import subprocess
 
 import numpy as np
 import websockets
 from PIL import Image
 
-from conftest import run_tool, serve
+from conftest import TOOL, free_port, run_tool, serve, wait_for_port
 
 SUBPROTOCOL = "foxglove.websocket.v1"
 
@@ -101,3 +103,136 @@ def test_http_serves_the_page_folder_and_nothing_outside_it(plane, tmp_path):
     finally:
         process.kill()
         process.wait()
+
+
+async def parameters(ws, request):
+    """Sends a parameter request; returns the parameterValues answer (and any status messages before it)."""
+    await ws.send(json.dumps(request))
+    statuses = []
+    while True:
+        m = await ws.recv()
+        if isinstance(m, str):
+            m = json.loads(m)
+            if m["op"] == "parameterValues" and m.get("id") == request.get("id"):
+                return {p["name"]: p["value"] for p in m["parameters"]}, statuses
+            if m["op"] == "status":
+                statuses.append(m["message"])
+
+
+def test_the_controls_are_parameters_and_pause_stops_the_frames(plane, tmp_path):
+    process, port = serve(plane / "recording.raw", tmp_path / "live", "--loop", 200)
+
+    async def session():
+        ws, info, channels = await connect(port)
+        assert {"parameters", "parametersSubscribe"} <= set(info["capabilities"])
+        values, _ = await parameters(ws, {"op": "getParameters", "parameterNames": [], "id": "all"})
+        assert values == {"paused": False, "frame_rate": 30, "recording": ""}
+        # A wrong type, a value out of range, a read-only or unknown name: refused with a status naming it.
+        values, statuses = await parameters(ws, {"op": "setParameters", "id": "bad", "parameters": [
+            {"name": "frame_rate", "value": "fast"}, {"name": "recording", "value": "mp4"},
+            {"name": "nonsense", "value": 1}]})
+        assert values == {"frame_rate": 30, "recording": ""}
+        assert any("frame_rate" in s and "type" in s for s in statuses)
+        assert any("recording" in s and '"bag" or "raw"' in s for s in statuses)
+        assert any("nonsense" in s for s in statuses)
+        depth = channels["/ergbd/depth/image_rect_raw"]["id"]
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": depth}]}))
+
+        async def frames_within(seconds):
+            n, end = 0, asyncio.get_running_loop().time() + seconds
+            while (left := end - asyncio.get_running_loop().time()) > 0:
+                try:
+                    m = await asyncio.wait_for(ws.recv(), timeout=left)
+                except asyncio.TimeoutError:
+                    break
+                n += isinstance(m, bytes) and message_data(m)[0] == 1
+            return n
+
+        assert await frames_within(1.5) > 3
+        values, _ = await parameters(ws, {"op": "setParameters", "id": "p", "parameters": [
+            {"name": "paused", "value": True}]})
+        assert values == {"paused": True}
+        await frames_within(0.3)  # those already sent
+        assert await frames_within(1.5) == 0
+        await parameters(ws, {"op": "setParameters", "id": "r", "parameters": [{"name": "paused", "value": False}]})
+        assert await frames_within(1.5) > 3
+        await ws.close()
+
+    try:
+        asyncio.run(session())
+    finally:
+        process.kill()
+        process.wait()
+
+
+def test_view_serves_a_finished_runs_frames_one_by_one(plane, tmp_path):
+    run_tool("reconstruct", plane / "recording.raw", "--out", tmp_path / "rec", "--every-frame")
+    scans = sorted((tmp_path / "rec" / "frames").glob("scan_*_depth.png"))
+    port = free_port()
+    process = subprocess.Popen([TOOL, "view", tmp_path / "rec", "--rig", plane / "rig.yaml", "--port", str(port)],
+                               stderr=subprocess.PIPE, text=True)
+    wait_for_port(port, process)
+
+    async def session():
+        ws, info, channels = await connect(port)
+        values, _ = await parameters(ws, {"op": "getParameters", "parameterNames": ["frame_count", "frame_name"],
+                                          "id": "n"})
+        assert values == {"frame_count": len(scans), "frame_name": f"scan {int(scans[0].name[5:10])}"}
+        depth = channels["/ergbd/depth/image_rect_raw"]["id"]
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": 7, "channelId": depth}]}))
+        for index in (len(scans) - 1, 1):
+            await parameters(ws, {"op": "setParameters", "id": f"i{index}",
+                                  "parameters": [{"name": "frame_index", "value": index}]})
+            expected = np.array(Image.open(scans[index])).astype("<u2").tobytes()
+            for _ in range(20):  # the frame shown before may still be on its way
+                m = await ws.recv()
+                if isinstance(m, bytes) and ImageMsg().deserialize(message_data(m)[2]).data == expected:
+                    break
+            else:
+                raise AssertionError(f"frame {index} never came")
+        values, statuses = await parameters(ws, {"op": "setParameters", "id": "x",
+                                                 "parameters": [{"name": "frame_index", "value": len(scans)}]})
+        assert values == {"frame_index": 1} and any(f"0 to {len(scans) - 1}" in s for s in statuses)
+        await ws.close()
+
+    from sensor_msgs.msg import Image as ImageMsg
+    try:
+        asyncio.run(session())
+    finally:
+        process.terminate()
+        assert process.wait(timeout=10) == 0
+
+
+def test_view_names_what_is_missing(plane, tmp_path):
+    (tmp_path / "empty").mkdir()
+    done = subprocess.run([TOOL, "view", tmp_path / "empty", "--rig", plane / "rig.yaml"], capture_output=True,
+                          text=True, timeout=30)
+    assert done.returncode != 0 and "no frame here" in done.stderr and str(tmp_path / "empty") in done.stderr
+    done = subprocess.run([TOOL, "view", tmp_path / "empty"], capture_output=True, text=True, timeout=30)
+    assert done.returncode != 0 and "--rig" in done.stderr
+
+
+def test_a_client_that_never_reads_costs_the_run_no_scan(tmp_path):
+    """Subscribed to every channel, it reads nothing (its library stops reading after one message): the server drops
+    what it cannot send, and the run, paced, never waits for it: it drops no scan. (At half speed and with 0.5 s of
+    lag allowed: this machine keeps up so without a client, where the default 40 ms drops a few scans at the start
+    while the latency is estimated, and a looped replay drops those at its seams.)"""
+    run_tool("simulate", "--scene", "plane", "--depth", 700, "--duration", 0.6, "--out", tmp_path / "sim")
+    process, port = serve(tmp_path / "sim" / "recording.raw", tmp_path / "live", "--speed", 0.5, "--max-lag-ms", 500)
+
+    async def stall():
+        ws = await websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL], max_size=None,
+                                      max_queue=1, read_limit=1024)
+        json.loads(await ws.recv())
+        channels = json.loads(await ws.recv())["channels"]
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+            {"id": c["id"], "channelId": c["id"]} for c in channels]}))
+        out, _ = await asyncio.get_running_loop().run_in_executor(None, process.communicate)
+        await ws.close()
+        return out
+
+    out = asyncio.run(stall())
+    summary = json.loads((tmp_path / "live" / "summary.json").read_text())
+    assert summary["scans_dropped"] == 0 and summary["frames"] > 40
+    dropped = int(out.split("messages dropped for slow clients")[0].split()[-1].replace(",", ""))
+    assert dropped > 0

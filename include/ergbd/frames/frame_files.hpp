@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "ergbd/frames/frame.hpp"
+#include "ergbd/rig/rig.hpp"
 
 namespace ergbd::frames {
 
@@ -36,6 +37,11 @@ std::string frame_file_names();
 /// cannot write.
 std::vector<std::filesystem::path> write_frame(const Frame& frame, const std::filesystem::path& dir,
                                                const std::string& stem = "");
+
+/// The frame write_frame() wrote into `dir` with `stem`, read back from its depth (the float TIFF) and colour: depth,
+/// points (through `camera`'s rays) and colour; the temporal map is only a picture there, so it stays empty.
+/// Throws FileError naming a file that is missing or not what write_frame() writes.
+Frame read_frame(const std::filesystem::path& dir, const std::string& stem, const rig::Intrinsics& camera);
 
 /// Binary little-endian PLY with x, y, z (float, mm) and red, green, blue (uchar) of every pixel with depth;
 /// colourless pixels are grey. Returns the number of points.

@@ -27,6 +27,8 @@ namespace ergbd::ros {
 [[nodiscard]] msg::Image depth_image(const frames::Frame& frame, const msg::Header& header);
 /// rgb8, sRGB, black where there is no colour (as colour.png).
 [[nodiscard]] msg::Image colour_image(const frames::Frame& frame, const msg::Header& header);
+/// 32FC1, the temporal map as the frame holds it (0..1, negative none).
+[[nodiscard]] msg::Image temporal_image(const frames::Frame& frame, const msg::Header& header);
 /// plumb_bob: the camera's K and distortion; R identity; P = [K | 0] (the images are not rectified further).
 [[nodiscard]] msg::CameraInfo camera_info(const rig::Intrinsics& camera, const msg::Header& header);
 /// Every pixel with depth: x, y, z (float32, m), rgb (a float32 holding 0x00RRGGBB; grey without colour).

@@ -19,6 +19,8 @@ inline constexpr std::string_view kColourInfo = "color/camera_info";
 inline constexpr std::string_view kAlignedDepth = "aligned_depth_to_color/image_raw";  ///< the same depth
 inline constexpr std::string_view kPoints = "depth/color/points";     ///< sensor_msgs/PointCloud2 x, y, z, rgb
 inline constexpr std::string_view kTimeReference = "time_reference";  ///< sensor_msgs/TimeReference, per frame
+/// sensor_msgs/Image 32FC1: the temporal map, each pixel's depth pattern 0..1 in scan order, negative none
+inline constexpr std::string_view kTemporal = "temporal/image_raw";
 }  // namespace topic
 
 /// Global topics.

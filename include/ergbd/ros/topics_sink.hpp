@@ -64,9 +64,10 @@ struct TopicsOptions {
     /// per scan is ~80 Hz, 350 MB/s of messages with the tagged events). The events and the tagged events' clouds
     /// are never thinned.
     double frame_rate_hz = 30;
-    bool events = true;  ///< the camera's events (event_camera_msgs/EventPacket)
-    bool tagged = true;  ///< the tagged events, a cloud per scan
-    bool points = true;  ///< each frame's coloured cloud
+    bool events = true;     ///< the camera's events (event_camera_msgs/EventPacket)
+    bool tagged = true;     ///< the tagged events, a cloud per scan
+    bool points = true;     ///< each frame's coloured cloud
+    bool temporal = false;  ///< each frame's temporal map (32-bit floats: for a viewer more than for a bag)
     PacketLimits packets;
     /// Host time follows the sensor's clock (a live or paced source); false: stamps are the host time the run
     /// started plus sensor time (a replay at full speed, the twin).
@@ -88,6 +89,7 @@ public:
     /// While it runs (from any thread): the frames' rate, and which of the optional topics are written. The tagged
     /// events can be turned on only if they were at the start (the reconstruction keeps them only then).
     void set_frame_rate_hz(double hz) { frame_rate_hz_ = hz; }
+    [[nodiscard]] double frame_rate_hz() const { return frame_rate_hz_; }
     void set_topics(bool events, bool tagged, bool points) {
         events_ = events;
         tagged_ = tagged && options_.tagged;

@@ -7,12 +7,17 @@
 //     ergbd::view::FoxgloveOutlet outlet(names, {.port = 8765});
 //     ergbd::ros::TopicsSink topics(outlet, rig, {});   // a sink of ergbd::live::run
 
+#include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "ergbd/ros/topics_sink.hpp"
 #include "ergbd/view/websocket_server.hpp"
@@ -20,6 +25,17 @@
 namespace ergbd::view {
 
 inline constexpr const char* kFoxgloveSubprotocol = "foxglove.websocket.v1";
+
+/// A setting a client reads and sets through the protocol's parameters (getParameters, setParameters,
+/// subscribeParameterUpdates): the viewer's controls, and Foxglove's Parameters panel.
+using ParameterValue = std::variant<bool, double, std::string>;
+struct Parameter {
+    std::string name;
+    std::function<ParameterValue()> get;
+    /// Applies a value a client sets (of the type get() gives); returns why it refused it, empty if it took it.
+    /// Empty function: read-only.
+    std::function<std::string(const ParameterValue&)> set;
+};
 
 class FoxgloveOutlet final : public ros::OutletOf<FoxgloveOutlet> {
 public:
@@ -33,6 +49,15 @@ public:
     void put(const std::string& topic, const ::ros::Time& stamp, const M& m);
     /// Whether any client subscribes to the topic's channel.
     [[nodiscard]] bool wanted(const std::string& topic) override;
+
+    /// Offers a parameter to the clients (before or while they are connected).
+    void add_parameter(Parameter parameter);
+    /// Sends the parameters' current values to the clients that subscribed to their updates (a value the run
+    /// changed itself: the frame a player shows).
+    void parameters_changed(const std::vector<std::string>& names);
+    /// While paused, only /diagnostics and /tf_static are sent (the run goes on; the view stands still).
+    void set_paused(bool paused) { paused_ = paused; }
+    [[nodiscard]] bool paused() const { return paused_; }
 
     [[nodiscard]] std::uint16_t port() const { return server_->port(); }
     /// Messages not sent to a client whose buffer was full.
@@ -48,13 +73,19 @@ private:
     void opened(ClientId client);
     void received(ClientId client, const std::string& text);
     void closed(ClientId client);
+    void parameter_request(ClientId client, const std::string& op, const nlohmann::json& request);
+    [[nodiscard]] nlohmann::json parameter_values(const std::vector<std::string>& names);
+    [[nodiscard]] bool passes(const std::string& topic) const;
 
     std::map<std::string, Channel> channels_;  // by topic (absolute); fixed once built
     std::mutex mutex_;
     std::map<ClientId, std::map<std::uint32_t, std::uint32_t>> subscriptions_;  // client: subscription -> channel
     std::optional<std::vector<std::uint8_t>> transforms_;  // the latched /tf_static, serialised, and its stamp
     std::uint64_t transforms_stamp_ = 0;
-    std::unique_ptr<WebSocketServer> server_;  // last: its thread stops first
+    std::atomic<bool> paused_ = false;
+    std::map<std::string, Parameter> parameters_;
+    std::map<ClientId, std::vector<std::string>> parameter_subscribers_;  // empty list: all
+    std::unique_ptr<WebSocketServer> server_;                             // last: its thread stops first
 };
 
 }  // namespace ergbd::view
