@@ -73,6 +73,9 @@ if(ERGBD_BUILD_ROS AND ERGBD_BUILD_PYTHON)
              WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(${area}_${name} PROPERTIES TIMEOUT 300 ENVIRONMENT
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ERGBD_TOOL=$<TARGET_FILE:ergbd>;ERGBD_ROS_NODE=$<TARGET_FILE:ergbd_ros_node>;ROS_PACKAGE_PATH=${PROJECT_BINARY_DIR}/ros;ERGBD_BUILD_DIR=${PROJECT_BINARY_DIR}")
+    if(name STREQUAL "test_slow_client")
+      set_tests_properties(${area}_${name} PROPERTIES RUN_SERIAL TRUE)  # it asserts no scan dropped when paced
+    endif()
   endforeach()
 endif()
 

@@ -14,6 +14,7 @@ _spec.loader.exec_module(_ros)
 free_port, plane, run_tool = _ros.free_port, _ros.plane, _ros.run_tool
 
 TOOL = os.environ.get("ERGBD_TOOL", "ergbd")
+SUBPROTOCOL = "foxglove.websocket.v1"
 
 
 def wait_for_port(port, process, seconds=20):

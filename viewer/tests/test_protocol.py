@@ -1,7 +1,7 @@
 """`ergbd run --view` and `ergbd view` as a Foxglove WebSocket client sees them: the server's info and channels,
 subscriptions, depth frames equal to the ones `reconstruct` writes, nothing for a channel nobody subscribes to, the
 controls as parameters, and HTTP that serves its folder and nothing outside it. (A slow client:
-tests/view/test_view.cpp; the page: browser.test.mjs.)"""
+test_slow_client.py, tests/view/test_view.cpp; the page: browser.test.mjs.)"""
 
 import asyncio
 import json
@@ -13,9 +13,7 @@ import numpy as np
 import websockets
 from PIL import Image
 
-from conftest import TOOL, free_port, run_tool, serve, wait_for_port
-
-SUBPROTOCOL = "foxglove.websocket.v1"
+from conftest import SUBPROTOCOL, TOOL, free_port, run_tool, serve, wait_for_port
 
 
 async def connect(port, **kwargs):
@@ -211,28 +209,3 @@ def test_view_names_what_is_missing(plane, tmp_path):
     done = subprocess.run([TOOL, "view", tmp_path / "empty"], capture_output=True, text=True, timeout=30)
     assert done.returncode != 0 and "--rig" in done.stderr
 
-
-def test_a_client_that_never_reads_costs_the_run_no_scan(tmp_path):
-    """Subscribed to every channel, it reads nothing (its library stops reading after one message): the server drops
-    what it cannot send, and the run, paced, never waits for it: it drops no scan. (At half speed and with 0.5 s of
-    lag allowed: this machine keeps up so without a client, where the default 40 ms drops a few scans at the start
-    while the latency is estimated, and a looped replay drops those at its seams.)"""
-    run_tool("simulate", "--scene", "plane", "--depth", 700, "--duration", 0.6, "--out", tmp_path / "sim")
-    process, port = serve(tmp_path / "sim" / "recording.raw", tmp_path / "live", "--speed", 0.5, "--max-lag-ms", 500)
-
-    async def stall():
-        ws = await websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL], max_size=None,
-                                      max_queue=1, read_limit=1024)
-        json.loads(await ws.recv())
-        channels = json.loads(await ws.recv())["channels"]
-        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
-            {"id": c["id"], "channelId": c["id"]} for c in channels]}))
-        out, _ = await asyncio.get_running_loop().run_in_executor(None, process.communicate)
-        await ws.close()
-        return out
-
-    out = asyncio.run(stall())
-    summary = json.loads((tmp_path / "live" / "summary.json").read_text())
-    assert summary["scans_dropped"] == 0 and summary["frames"] > 40
-    dropped = int(out.split("messages dropped for slow clients")[0].split()[-1].replace(",", ""))
-    assert dropped > 0
