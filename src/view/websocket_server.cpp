@@ -2,6 +2,7 @@
 #include "ergbd/view/websocket_server.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -150,14 +151,26 @@ WebSocketServer::WebSocketServer(ServerOptions options, ServerCallbacks callback
 
 WebSocketServer::~WebSocketServer() {
     Impl& d = *impl_;
-    std::error_code ec;
-    d.server.stop_listening(ec);
-    std::map<ClientId, websocketpp::connection_hdl> clients;
-    {
-        const std::lock_guard<std::mutex> lock(d.mutex);
-        clients = d.clients;
+    // The acceptor and the connections are asio objects of the server's thread: they are closed there (from this
+    // thread, closing raced its pending operations: a crash in a clean-clone run). Clients get a moment to answer
+    // the close; one that does not read is cut off by the stop.
+    asio::post(d.server.get_io_service(), [&d] {
+        std::error_code ec;
+        d.server.stop_listening(ec);
+        std::map<ClientId, websocketpp::connection_hdl> clients;
+        {
+            const std::lock_guard<std::mutex> lock(d.mutex);
+            clients = d.clients;
+        }
+        for (const auto& [id, hdl] : clients) d.server.close(hdl, websocketpp::close::status::going_away, "", ec);
+    });
+    for (int i = 0; i < 50; ++i) {
+        {
+            const std::lock_guard<std::mutex> lock(d.mutex);
+            if (d.clients.empty()) break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    for (const auto& [id, hdl] : clients) d.server.close(hdl, websocketpp::close::status::going_away, "", ec);
     d.server.stop();
     if (d.thread.joinable()) d.thread.join();
 }

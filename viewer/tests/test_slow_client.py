@@ -25,11 +25,12 @@ def test_a_client_that_never_reads_costs_the_run_no_scan(tmp_path):
         channels = json.loads(await ws.recv())["channels"]
         await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
             {"id": c["id"], "channelId": c["id"]} for c in channels]}))
-        out, _ = await asyncio.get_running_loop().run_in_executor(None, process.communicate)
+        out, err = await asyncio.get_running_loop().run_in_executor(None, process.communicate)
         await ws.close()
-        return out
+        return out, err
 
-    out = asyncio.run(stall())
+    out, err = asyncio.run(stall())
+    assert process.returncode == 0, err  # it closed the connection of a client that does not read, too
     summary = json.loads((tmp_path / "live" / "summary.json").read_text())
     assert summary["scans_dropped"] == 0 and summary["frames"] > 40
     dropped = int(out.split("messages dropped for slow clients")[0].split()[-1].replace(",", ""))
