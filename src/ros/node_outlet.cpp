@@ -9,7 +9,10 @@ void NodeOutlet::put(const std::string& topic, const ::ros::Time& /*stamp: the h
     {
         const std::lock_guard lock(mutex_);
         auto it = publishers_.find(topic);
-        if (it == publishers_.end()) it = publishers_.emplace(topic, node_.advertise<M>(topic, queue_, latched)).first;
+        if (it == publishers_.end()) {
+            const std::uint32_t queue = std::is_same_v<M, msg::EventPacket> ? event_queue_ : queue_;
+            it = publishers_.emplace(topic, node_.advertise<M>(topic, queue, latched)).first;
+        }
         publisher = it->second;
     }
     publisher.publish(m);  // roscpp's publish is thread-safe; subscribers that are not there cost a check

@@ -16,8 +16,10 @@ namespace ergbd::ros {
 class NodeOutlet final : public OutletOf<NodeOutlet> {
 public:
     /// Topics relative to `node`'s namespace; `queue` messages per topic wait for a slow subscriber (older ones are
-    /// dropped, as roscpp does).
-    explicit NodeOutlet(const ::ros::NodeHandle& node, std::uint32_t queue = 10) : node_(node), queue_(queue) {}
+    /// dropped, as roscpp does), and `event_queue` event packets: a second of them, the sensor's raw data, which a
+    /// subscriber busy for a few milliseconds would otherwise lose.
+    explicit NodeOutlet(const ::ros::NodeHandle& node, std::uint32_t queue = 10, std::uint32_t event_queue = 1000)
+        : node_(node), queue_(queue), event_queue_(event_queue) {}
 
     /// Until its first message a topic is not advertised, so it is wanted then; after, while it has subscribers.
     [[nodiscard]] bool wanted(const std::string& topic) override;
@@ -28,7 +30,7 @@ public:
 
 private:
     ::ros::NodeHandle node_;
-    std::uint32_t queue_;
+    std::uint32_t queue_, event_queue_;
     std::mutex mutex_;
     std::map<std::string, ::ros::Publisher> publishers_;
 };
