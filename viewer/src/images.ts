@@ -25,6 +25,10 @@ export function depthRange(mm: Uint16Array): [number, number] | null {
   return [low, Math.max(at(0.98), low + 1)];
 }
 
+// Turbo in 256 steps: a pixel is a look-up, not a polynomial.
+const TURBO_TABLE = new Uint8Array(256 * 3);
+for (let i = 0; i < 256; ++i) TURBO_TABLE.set(turbo(i / 255), 3 * i);
+
 function put(canvas: HTMLCanvasElement, width: number, height: number, fill: (rgba: Uint8ClampedArray) => void) {
   if (canvas.width !== width || canvas.height !== height) {
     canvas.width = width;
@@ -38,8 +42,6 @@ function put(canvas: HTMLCanvasElement, width: number, height: number, fill: (rg
 
 export function drawDepth(canvas: HTMLCanvasElement, mm: Uint16Array, width: number, height: number,
                           range: [number, number]): void {
-  const lut = new Uint8Array(256 * 3);
-  for (let i = 0; i < 256; ++i) lut.set(turbo(i / 255), 3 * i);
   const scale = 255 / (range[1] - range[0]);
   put(canvas, width, height, (rgba) => {
     for (let i = 0; i < width * height; ++i) {
@@ -49,9 +51,9 @@ export function drawDepth(canvas: HTMLCanvasElement, mm: Uint16Array, width: num
         rgba[j] = rgba[j + 1] = rgba[j + 2] = 0;
       } else {
         const k = 3 * Math.min(255, Math.max(0, Math.round((d - range[0]) * scale)));
-        rgba[j] = lut[k];
-        rgba[j + 1] = lut[k + 1];
-        rgba[j + 2] = lut[k + 2];
+        rgba[j] = TURBO_TABLE[k];
+        rgba[j + 1] = TURBO_TABLE[k + 1];
+        rgba[j + 2] = TURBO_TABLE[k + 2];
       }
       rgba[j + 3] = 255;
     }
@@ -107,10 +109,10 @@ export function drawTemporal(canvas: HTMLCanvasElement, values: Float32Array, wi
       if (!(t >= 0)) {
         rgba[j] = rgba[j + 1] = rgba[j + 2] = 0;
       } else {
-        const [r, g, b] = turbo(t);
-        rgba[j] = r;
-        rgba[j + 1] = g;
-        rgba[j + 2] = b;
+        const k = 3 * Math.round(255 * Math.min(1, t));
+        rgba[j] = TURBO_TABLE[k];
+        rgba[j + 1] = TURBO_TABLE[k + 1];
+        rgba[j + 2] = TURBO_TABLE[k + 2];
       }
       rgba[j + 3] = 255;
     }

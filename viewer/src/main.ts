@@ -92,19 +92,6 @@ connection.on(`${camera}/time_reference`, (m) => {
   if (t > 0) $("frame").textContent = `frame at ${t.toFixed(3)} s of the recording`; // a folder's frames have no time
 });
 
-connection.on(`${camera}/color/image_raw`, (m) => {
-  if (m.encoding !== "rgb8") return;
-  state.colour = m.data as Uint8Array;
-  cloud.setColour(state.colour);
-  state.coverage = drawColour($("colour"), state.colour, m.width, m.height, state.depth);
-  $("coverage").textContent = `${(100 * state.coverage).toFixed(0)}% of the pixels with depth have a colour`;
-});
-
-connection.on(`${camera}/temporal/image_raw`, (m) => {
-  $("temporal-view").hidden = false;
-  if (m.encoding === "32FC1") drawTemporal($("temporal"), typed(m.data, Float32Array, m.width * m.height), m.width, m.height);
-});
-
 connection.on("/diagnostics", (m) => {
   const status = m.status?.[0];
   if (!status) return;

@@ -40,7 +40,7 @@ function serve(...args) {
       const url = /http:\/\/127\.0\.0\.1:\d+/.exec(stderr);
       if (url) {
         clearTimeout(timer);
-        resolve({ child, url: url[0] });
+        resolve({ child, url: url[0], stderr: () => stderr });
       }
     });
     child.on("exit", (code) => reject(new Error(`ergbd exited (${code}): ${stderr}`)));
@@ -80,9 +80,12 @@ after(async () => {
 async function open(url) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
   const page = await context.newPage();
+  // Generous: a shared CI machine drew the page 3-60 times slower than an idle one, and a control's answer waits
+  // behind the frames already on their way (docs/viewer.md).
+  page.setDefaultTimeout(60000);
   page.on("pageerror", (e) => console.error("page error:", e.message));
   await page.goto(url);
-  await page.waitForFunction(() => window.ergbd?.frames >= 2 && window.ergbd.intrinsics, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.ergbd?.frames >= 2 && window.ergbd.intrinsics);
   return page;
 }
 
@@ -110,7 +113,7 @@ describe("live: ergbd run --view", () => {
     assert.equal(await frames(page), paused, "frames arrived while paused");
     assert.equal(await page.textContent("#pause"), "Resume");
     await page.click("#pause");
-    await page.waitForFunction((n) => window.ergbd.frames > n, paused, { timeout: 20000 });
+    await page.waitForFunction((n) => window.ergbd.frames > n, paused);
   });
 
   test("the point cloud shows the scene, each point in its depth's colour", async () => {
@@ -153,7 +156,7 @@ describe("live: ergbd run --view", () => {
     const downloads = [];
     page.on("download", (d) => downloads.push(d));
     await page.click("#snapshot");
-    const deadline = Date.now() + 20000;
+    const deadline = Date.now() + 60000;
     while (downloads.length < 5 && Date.now() < deadline) await page.waitForTimeout(100);
     const files = Object.fromEntries(await Promise.all(downloads.map(async (d) =>
       [d.suggestedFilename().replace(/^.*_/, ""), readFileSync(await d.path())])));
@@ -193,7 +196,9 @@ describe("live: ergbd run --view", () => {
     for (const format of ["raw", "bag"]) {
       await page.selectOption("#record-format", format);
       await page.click("#record");
-      await page.waitForFunction(() => window.ergbd.parameters.get("recording"), null, { timeout: 10000 });
+      await page.waitForFunction(() => window.ergbd.parameters.get("recording")).catch((e) => {
+        throw new Error(`${e.message}\nergbd said:\n${server.stderr()}`);
+      });
       const path = await parameter(page, "recording");
       assert.match(path, new RegExp(`recording_\\d{8}_\\d{6}(_\\d+)?\\.${format}$`));
       await page.waitForTimeout(1000);
@@ -250,7 +255,7 @@ describe("a finished run: ergbd view", () => {
     await page.click("#play");
     await page.waitForFunction(() => window.ergbd.parameters.get("playing") === true);
     const start = await parameter(page, "frame_index");
-    await page.waitForFunction((s) => window.ergbd.parameters.get("frame_index") !== s, start, { timeout: 5000 });
+    await page.waitForFunction((s) => window.ergbd.parameters.get("frame_index") !== s, start);
     await page.click("#play");
     await page.waitForFunction(() => window.ergbd.parameters.get("playing") === false);
   });

@@ -118,7 +118,7 @@ async def parameters(ws, request):
 
 
 def test_the_controls_are_parameters_and_pause_stops_the_frames(plane, tmp_path):
-    process, port = serve(plane / "recording.raw", tmp_path / "live", "--loop", 200)
+    process, port = serve(plane / "recording.raw", tmp_path / "live", "--loop", 5000, "--keep-every-scan")  # ended by the test
 
     async def session():
         ws, info, channels = await connect(port)
@@ -136,9 +136,11 @@ def test_the_controls_are_parameters_and_pause_stops_the_frames(plane, tmp_path)
         depth = channels["/ergbd/depth/image_rect_raw"]["id"]
         await ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": depth}]}))
 
-        async def frames_within(seconds):
+        async def frames_within(seconds, enough=None):
+            """Depth frames received in `seconds`, or as soon as `enough` have (a loaded machine is slow to make
+            them: the run reconstructs as it goes)."""
             n, end = 0, asyncio.get_running_loop().time() + seconds
-            while (left := end - asyncio.get_running_loop().time()) > 0:
+            while (left := end - asyncio.get_running_loop().time()) > 0 and n != enough:
                 try:
                     m = await asyncio.wait_for(ws.recv(), timeout=left)
                 except asyncio.TimeoutError:
@@ -146,14 +148,14 @@ def test_the_controls_are_parameters_and_pause_stops_the_frames(plane, tmp_path)
                 n += isinstance(m, bytes) and message_data(m)[0] == 1
             return n
 
-        assert await frames_within(1.5) > 3
+        assert await frames_within(30, enough=4) == 4
         values, _ = await parameters(ws, {"op": "setParameters", "id": "p", "parameters": [
             {"name": "paused", "value": True}]})
         assert values == {"paused": True}
         await frames_within(0.3)  # those already sent
         assert await frames_within(1.5) == 0
         await parameters(ws, {"op": "setParameters", "id": "r", "parameters": [{"name": "paused", "value": False}]})
-        assert await frames_within(1.5) > 3
+        assert await frames_within(30, enough=4) == 4
         await ws.close()
 
     try:

@@ -17,8 +17,8 @@ struct ServerOptions {
     std::string subprotocol;         ///< a WebSocket client must ask for it
     std::string page_dir;            ///< files served over HTTP (empty: none)
     /// A client's unsent bytes beyond which messages to it are dropped (a slow client loses messages, never slows
-    /// the sender).
-    std::size_t max_buffered_bytes = std::size_t{16} << 20;
+    /// the sender). About a frame's images: more only delays what follows (a control's answer) for a slow client.
+    std::size_t max_buffered_bytes = std::size_t{4} << 20;
 };
 
 using ClientId = std::uint64_t;
