@@ -218,6 +218,12 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
     origin_ = schedule.origin_us;
     period_ = schedule.period_us;
     base_period_ = period_ > 0 ? static_cast<std::int64_t>(std::floor((now_ - origin_) / period_)) - 1 : 0;
+    // A moving scene's schedule comes window by window, and most pixels' lights are those of the window before:
+    // those are taken as they were prepared (a logarithm and two exponentials a step saved).
+    std::swap(lights_, previous_lights_);
+    std::swap(first_, previous_first_);
+    const bool had = previous_first_.size() == n + 1 && previous_period_ == period_;
+    previous_period_ = period_;
     first_.assign(n + 1, 0);
     lights_.clear();
     lights_.reserve(schedule.steps.size() + n);
@@ -227,10 +233,21 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
         const std::uint32_t e = schedule.first[i + 1];
         if (e < b)
             throw std::invalid_argument(fmt::format("light schedule: pixel {}'s steps end before they start", i));
+        std::size_t before = had ? previous_first_[j] : 0;
+        const std::size_t before_end = had ? previous_first_[j + 1] : 0;
+        bool same = true;
+        const auto add = [&](double offset, float irradiance) {
+            if (same && before < before_end && previous_lights_[before].offset == offset &&
+                previous_lights_[before].irradiance == irradiance) {
+                lights_.push_back(previous_lights_[before++]);
+            } else {
+                same = false;
+                lights_.push_back(prepare(offset, irradiance));
+            }
+        };
         // The start comes first: at offset 0 of every period, or before everything.
-        if (period_ == 0 || b == e || schedule.steps[b].offset_us > 0) {
-            lights_.push_back(prepare(period_ > 0 ? 0.0 : -kNever, schedule.start[i]));
-        }
+        if (period_ == 0 || b == e || schedule.steps[b].offset_us > 0)
+            add(period_ > 0 ? 0.0 : -kNever, schedule.start[i]);
         double last = -kNever;
         for (std::uint32_t k = b; k < e; ++k) {
             const double offset = schedule.steps[k].offset_us;
@@ -240,14 +257,15 @@ void PixelArray::set_schedule(const LightSchedule& schedule, double t0) {
                     period_ > 0 ? fmt::format(" and within the period of {} us", period_) : std::string()));
             }
             last = offset;
-            lights_.push_back(prepare(offset, schedule.steps[k].irradiance));
+            add(offset, schedule.steps[k].irradiance);
         }
         first_[j + 1] = static_cast<std::uint32_t>(lights_.size());
         // Each light's decay until the next step, when that is known: as relax() computes exp(-(until - t) / tau).
         const std::size_t begin = first_[j];
         const std::size_t end = first_[j + 1];
-        for (std::size_t k = begin; k < end; ++k) {
+        for (std::size_t k = begin; k < end && !(same && before == before_end); ++k) {
             Light& light = lights_[k];
+            light.hold_decay = -1;
             if (light.tau <= 0 || !std::isfinite(light.offset)) continue;
             double hold = 0;
             if (k + 1 < end) {

@@ -5,8 +5,10 @@
 #include <deque>
 #include <optional>
 #include <stdexcept>
+#include <tuple>
 
 #include <fmt/format.h>
+#include <opencv2/core/utility.hpp>
 
 #include "ergbd/pattern/render.hpp"
 #include "ergbd/sim/view.hpp"
@@ -41,6 +43,11 @@ void check_options(const SimulationOptions& o, const rig::Rig& rig) {
     o.sensor.check();
 }
 
+GroundTruth deep_copy(const GroundTruth& gt) {
+    return {gt.depth.clone(),   gt.albedo.clone(),        gt.projector_x.clone(), gt.projector_y.clone(),
+            gt.visible.clone(), gt.depth_pattern.clone(), gt.white_light.clone()};
+}
+
 }  // namespace
 
 struct Simulator::Impl {
@@ -57,18 +64,22 @@ struct Simulator::Impl {
     int width = 0;
     timestamp_us end = 0;
     GroundTruth truth;
-    std::vector<cv::Mat1b> natives;              // per state, the DMD image
-    std::vector<pattern::Led> leds;              // per state
-    std::vector<std::vector<float>> irradiance;  // dynamic scenes: per state, row-major, the scene at time 0
+    std::vector<cv::Mat1b> natives;  // moving scenes, until their lights are set up: per state, the DMD image
+    std::vector<pattern::Led> leds;  // per state
     int dark = 0;
     std::vector<Interval> timeline;  // one scan
 
-    // Dynamic scenes: the view of the current render step and its irradiance per state, computed when needed.
+    // Moving scenes: the view of the current render step and its light in every state (state-major, row-major),
+    // both updated where a moving object can have changed them; the ground truth of the scan simulated last, and
+    // the pixels changed since it was made.
     bool moving = false;
-    std::optional<CameraView> step_view;
+    std::optional<MovingView> moving_view;
+    std::optional<PatternLights> step_lights;
     double step_view_us = -1;
     std::vector<std::vector<float>> step_irradiance;
-    GroundTruth scan_truth;  // of the scan simulated last
+    std::vector<std::uint32_t> changed;
+    std::vector<std::uint8_t> truth_stale;
+    GroundTruth scan_truth;
     int scan_truth_index = -1;
 
     PixelArray pixels;
@@ -113,15 +124,18 @@ struct Simulator::Impl {
         }
         const cv::Mat1b off(pattern::Dmd::kRows, pattern::Dmd::kColumns, static_cast<unsigned char>(0));
         auto native = [&](int state) { return state == dark ? off : pattern::render_native(seq, state); };
-        const CameraView view =
-            render_view(moving ? scene.at(0) : scene, rig, moving ? o.samples_per_side_dynamic : o.samples_per_side);
         if (moving) {
-            // Re-rendered window by window (and re-lit, with flicker): keep every state's image and light.
+            // Re-rendered step by step where the moving objects pass (and re-lit, with flicker).
             for (int state = 0; state <= dark; ++state) natives.push_back(native(state));
-            irradiance = all_irradiance(view);
-            truth = make_ground_truth(view, irradiance);
+            moving_view.emplace(scene, rig, o.samples_per_side_dynamic);
+            view_at(0);
+            // Each scan's ground truth starts from this one, made again where the view changes.
+            scan_truth = make_ground_truth(moving_view->view(), step_irradiance);
+            std::fill(truth_stale.begin(), truth_stale.end(), 0);
+            truth = deep_copy(scan_truth);
             return;
         }
+        const CameraView view = render_view(scene, rig, o.samples_per_side);
         // A static scene: every pixel's light in every state, pixel by pixel, straight into the periodic schedule
         // and the ground truth.
         PatternLights lights(view, rig, scene, dark + 1);
@@ -161,15 +175,6 @@ struct Simulator::Impl {
         pixels.set_schedule(schedule, 0.0);
     }
 
-    [[nodiscard]] std::vector<std::vector<float>> all_irradiance(const CameraView& view) const {
-        std::vector<std::vector<float>> out;
-        out.reserve(natives.size());
-        for (std::size_t s = 0; s < natives.size(); ++s) {
-            out.push_back(pattern_irradiance(view, rig, scene, natives[s], leds[s], seq.led_scale()));
-        }
-        return out;
-    }
-
     // What the projector shows at time t. It runs continuously: before the first scan, the scans before it.
     [[nodiscard]] int state_at(timestamp_us time) const {
         const timestamp_us offset =
@@ -204,7 +209,7 @@ struct Simulator::Impl {
         std::sort(cuts.begin(), cuts.end());
         cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
 
-        const std::size_t n = irradiance.front().size();
+        const std::size_t n = step_irradiance.front().size();
         LightSchedule schedule;
         schedule.origin_us = static_cast<double>(t0);
         std::vector<std::pair<std::uint32_t, LightSchedule::Step>> changes;  // (pixel, step), in time order
@@ -212,24 +217,10 @@ struct Simulator::Impl {
         for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
             const timestamp_us a = cuts[c];
             const int state = state_at(a);
-            const std::vector<float>* light = &irradiance[static_cast<std::size_t>(state)];
-            const std::vector<float>* ambient = &irradiance[static_cast<std::size_t>(dark)];
-            if (moving) {
-                const double step = options.render_step_us;
-                const double middle = (std::floor(static_cast<double>(a) / step) + 0.5) * step;
-                view_at(middle);
-                if (step_irradiance[static_cast<std::size_t>(state)].empty()) {
-                    step_irradiance[static_cast<std::size_t>(state)] =
-                        pattern_irradiance(*step_view, rig, scene, natives[static_cast<std::size_t>(state)],
-                                           leds[static_cast<std::size_t>(state)], seq.led_scale());
-                }
-                light = &step_irradiance[static_cast<std::size_t>(state)];
-                if (flicker_on() && step_irradiance[static_cast<std::size_t>(dark)].empty()) {
-                    step_irradiance[static_cast<std::size_t>(dark)] = pattern_irradiance(
-                        *step_view, rig, scene, natives[static_cast<std::size_t>(dark)], pattern::Led::Off);
-                }
-                ambient = &step_irradiance[static_cast<std::size_t>(dark)];
-            }
+            const double step = options.render_step_us;
+            view_at((std::floor(static_cast<double>(a) / step) + 0.5) * step);
+            const std::vector<float>* light = &step_irradiance[static_cast<std::size_t>(state)];
+            const std::vector<float>* ambient = &step_irradiance[static_cast<std::size_t>(dark)];
             // Flicker scales the ambient part of the light.
             const double m =
                 flicker_on() ? scene.ambient_factor(1e-6 * 0.5 * static_cast<double>(a + cuts[c + 1])) : 1.0;
@@ -262,39 +253,66 @@ struct Simulator::Impl {
     // Flicker is followed in steps of a twentieth of its period.
     [[nodiscard]] double flicker_step_us() const { return std::max(1.0, 1e6 / (20 * scene.flicker_hz)); }
 
+    // The moving view at a render step's time, and every state's light where it changed.
     void view_at(double time_us) {
-        if (step_view && step_view_us == time_us) return;
-        step_view = render_view(scene.at(1e-6 * time_us), rig, options.samples_per_side_dynamic);
+        if (step_view_us == time_us) return;
+        const CameraView& view = moving_view->at(1e-6 * time_us, changed);
         step_view_us = time_us;
-        step_irradiance.assign(natives.size(), {});
+        const auto states = static_cast<std::size_t>(dark) + 1;
+        if (!step_lights) {
+            step_lights.emplace(view, rig, scene, dark + 1);
+            for (int state = 0; state <= dark; ++state) {
+                step_lights->set_state(state, natives[static_cast<std::size_t>(state)],
+                                       leds[static_cast<std::size_t>(state)], seq.led_scale());
+            }
+            natives = {};  // in the mirrors' bits now
+            const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
+            step_irradiance.assign(states, std::vector<float>(n));
+            truth_stale.assign(n, 1);
+        }
+        cv::parallel_for_(cv::Range(0, static_cast<int>(changed.size())), [&](const cv::Range& range) {
+            std::vector<float> light(states);
+            for (int k = range.start; k < range.end; ++k) {
+                const std::uint32_t i = changed[static_cast<std::size_t>(k)];
+                step_lights->pixel(i, light.data());
+                for (std::size_t s = 0; s < states; ++s) step_irradiance[s][i] = light[s];
+            }
+        });
+        for (const std::uint32_t i : changed) truth_stale[i] = 1;
+    }
+
+    // One pixel's ground truth but its depth pattern, from the view.
+    void truth_pixel(const CameraView& view, std::size_t i, GroundTruth& gt) const {
+        const int x = static_cast<int>(i % static_cast<std::size_t>(view.width));
+        const int y = static_cast<int>(i / static_cast<std::size_t>(view.width));
+        gt.depth(y, x) = view.depth(y, x);
+        gt.albedo(y, x) = view.albedo(y, x);
+        gt.projector_x(y, x) = view.projector_x(y, x);
+        gt.projector_y(y, x) = view.projector_y(y, x);
+        gt.visible(y, x) = gt.depth(y, x) > 0 && !std::isnan(gt.projector_x(y, x)) ? 255 : 0;
+        const int spp = view.samples_per_pixel();
+        const auto ambient = static_cast<float>(scene.ambient);
+        cv::Vec3f sum(0, 0, 0);
+        for (int k = 0; k < spp; ++k) {
+            const Sample& s = view.samples[i * static_cast<std::size_t>(spp) + static_cast<std::size_t>(k)];
+            const float white = (s.mirror >= 0 ? s.shade : 0.0f) + ambient;
+            sum += cv::Vec3f(s.albedo[0], s.albedo[1], s.albedo[2]) * white;
+        }
+        gt.white_light(y, x) = sum / static_cast<float>(spp);
     }
 
     // Everything of the ground truth but the depth pattern, from the view.
     [[nodiscard]] GroundTruth base_truth(const CameraView& view) const {
         GroundTruth gt;
-        gt.depth = view.depth.clone();
-        gt.albedo = view.albedo.clone();
-        gt.projector_x = view.projector_x.clone();
-        gt.projector_y = view.projector_y.clone();
-        gt.visible = cv::Mat1b(view.height, view.width, static_cast<unsigned char>(0));
+        gt.depth = cv::Mat1f(view.height, view.width);
+        gt.albedo = cv::Mat3f(view.height, view.width);
+        gt.projector_x = cv::Mat1f(view.height, view.width);
+        gt.projector_y = cv::Mat1f(view.height, view.width);
+        gt.visible = cv::Mat1b(view.height, view.width);
         gt.depth_pattern = cv::Mat1w(view.height, view.width, static_cast<unsigned short>(0));
-        gt.white_light = cv::Mat3f(view.height, view.width, cv::Vec3f(0, 0, 0));
-        const int spp = view.samples_per_pixel();
-        const auto ambient = static_cast<float>(scene.ambient);
-        for (int y = 0; y < view.height; ++y) {
-            for (int x = 0; x < view.width; ++x) {
-                const std::size_t i =
-                    static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + static_cast<std::size_t>(x);
-                if (gt.depth(y, x) > 0 && !std::isnan(gt.projector_x(y, x))) gt.visible(y, x) = 255;
-                cv::Vec3f sum(0, 0, 0);
-                for (int k = 0; k < spp; ++k) {
-                    const Sample& s = view.samples[i * static_cast<std::size_t>(spp) + static_cast<std::size_t>(k)];
-                    const float white = (s.mirror >= 0 ? s.shade : 0.0f) + ambient;
-                    sum += cv::Vec3f(s.albedo[0], s.albedo[1], s.albedo[2]) * white;
-                }
-                gt.white_light(y, x) = sum / static_cast<float>(spp);
-            }
-        }
+        gt.white_light = cv::Mat3f(view.height, view.width);
+        const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
+        for (std::size_t i = 0; i < n; ++i) truth_pixel(view, i, gt);
         return gt;
     }
 
@@ -307,15 +325,24 @@ struct Simulator::Impl {
     [[nodiscard]] unsigned short depth_pattern_of(const float* light) const {
         const SensorModel& m = options.sensor;
         const double d = m.dark_irradiance;
-        // Each interval's target and its decay over the interval, the same in both passes.
+        // Each interval's target and its decay over the interval, the same in both passes. A pixel's light takes
+        // few values and the intervals few lengths (most patterns leave it dark): each pair is computed once.
         thread_local std::vector<std::pair<double, double>> relax;
+        thread_local std::vector<std::tuple<float, double, std::pair<double, double>>> known;
         relax.resize(timeline.size());
+        known.clear();
         for (std::size_t k = 0; k < timeline.size(); ++k) {
-            const int state = timeline[k].state;
+            const float value = light[timeline[k].state];
             const timestamp_us next = k + 1 < timeline.size() ? timeline[k + 1].offset : seq.duration_us;
             const double duration = static_cast<double>(next - timeline[k].offset);
-            const double tau = m.tau_us * (1.0 + d) / (static_cast<double>(light[state]) + d);
-            relax[k] = {std::log(static_cast<double>(light[state]) + d), tau > 0 ? std::exp(-duration / tau) : 0.0};
+            const auto same = [&](const auto& e) { return std::get<0>(e) == value && std::get<1>(e) == duration; };
+            if (const auto it = std::find_if(known.begin(), known.end(), same); it != known.end()) {
+                relax[k] = std::get<2>(*it);
+                continue;
+            }
+            const double tau = m.tau_us * (1.0 + d) / (static_cast<double>(value) + d);
+            relax[k] = {std::log(static_cast<double>(value) + d), tau > 0 ? std::exp(-duration / tau) : 0.0};
+            if (known.size() < 16) known.emplace_back(value, duration, relax[k]);
         }
         double filtered = std::log(static_cast<double>(light[dark]) + d), reference = filtered, best = 0;
         unsigned short index = 0;
@@ -394,10 +421,22 @@ struct Simulator::Impl {
         } while (t1 <= t0);  // no time before the first scan
         if (moving) pixels.set_schedule(window_schedule(t0, t1), static_cast<double>(t0));
         if (moving && scan > 0) {
-            // The ground truth of the scan this window simulates, at its middle.
+            // The ground truth of the scan this window simulates, at its middle: made again where it changed.
             view_at((std::floor(0.5 * static_cast<double>(t0 + t1) / options.render_step_us) + 0.5) *
                     options.render_step_us);
-            scan_truth = make_ground_truth(*step_view, all_irradiance(*step_view));
+            const CameraView& view = moving_view->view();
+            const auto n = static_cast<int>(truth_stale.size());
+            cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+                std::vector<float> light(step_irradiance.size());
+                for (int k = range.start; k < range.end; ++k) {
+                    const auto i = static_cast<std::size_t>(k);
+                    if (!truth_stale[i]) continue;
+                    truth_pixel(view, i, scan_truth);
+                    for (std::size_t s = 0; s < light.size(); ++s) light[s] = step_irradiance[s][i];
+                    scan_truth.depth_pattern(k) = depth_pattern_of(light.data());
+                    truth_stale[i] = 0;
+                }
+            });
             scan_truth_index = scan - 1;
         }
         pixels.advance(static_cast<double>(t1), fired);

@@ -1,5 +1,6 @@
 #include "ergbd/sim/view.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -14,14 +15,19 @@ namespace {
 
 constexpr double kReferenceDistanceMm = 600;
 
-// Owns an Embree device and scene built from the scene's meshes (geometry ID = object index).
+// Owns an Embree device and scene built from the scene's meshes (geometry ID = object index). `still_only`: the
+// objects that do not move, alone. The moving ones can be moved (their vertices rewritten, their trees refitted).
 class RayScene {
 public:
-    explicit RayScene(const Scene& scene) {
+    explicit RayScene(const Scene& scene, bool still_only = false) : scene_(scene) {
         device_ = rtcNewDevice(nullptr);
         if (device_ == nullptr) throw std::runtime_error("Embree could not start");
-        scene_ = rtcNewScene(device_);
-        for (const Object& o : scene.objects) {
+        scene_handle_ = rtcNewScene(device_);
+        if (scene.moves() && !still_only) rtcSetSceneFlags(scene_handle_, RTC_SCENE_FLAG_DYNAMIC);
+        for (std::size_t id = 0; id < scene.objects.size(); ++id) {
+            const Object& o = scene.objects[id];
+            const bool moving = o.motion.moves();
+            if (still_only && moving) continue;
             RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
             auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                                   3 * sizeof(float), o.vertices.size()));
@@ -34,18 +40,39 @@ public:
                 for (int k = 0; k < 3; ++k)
                     t[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(o.triangles[i][k]);
             }
+            if (moving) rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_REFIT);  // a rigid motion keeps its tree good
             rtcCommitGeometry(g);
-            rtcAttachGeometry(scene_, g);
-            rtcReleaseGeometry(g);
+            rtcAttachGeometryByID(scene_handle_, g, static_cast<unsigned>(id));
+            if (moving) {
+                moving_.push_back({id, g, v});  // kept: its vertices are rewritten at every move
+            } else {
+                rtcReleaseGeometry(g);
+            }
         }
-        rtcCommitScene(scene_);
+        rtcCommitScene(scene_handle_);
     }
     ~RayScene() {
-        rtcReleaseScene(scene_);
+        for (const Moving& m : moving_) rtcReleaseGeometry(m.geometry);
+        rtcReleaseScene(scene_handle_);
         rtcReleaseDevice(device_);
     }
     RayScene(const RayScene&) = delete;
     RayScene& operator=(const RayScene&) = delete;
+
+    /// Every moving object where it is at time t (seconds), as Scene::at() puts it.
+    void move_to(double t_s) {
+        for (const Moving& m : moving_) {
+            const Object& o = scene_.objects[m.object];
+            const Eigen::Affine3f pose = o.motion.at(t_s).cast<float>();
+            for (std::size_t i = 0; i < o.vertices.size(); ++i) {
+                const Eigen::Vector3f p = pose * o.vertices[i];
+                for (int k = 0; k < 3; ++k) m.vertices[3 * i + static_cast<std::size_t>(k)] = p[k];
+            }
+            rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+            rtcCommitGeometry(m.geometry);
+        }
+        rtcCommitScene(scene_handle_);
+    }
 
     struct Hit {
         bool hit = false;
@@ -70,7 +97,7 @@ public:
         rh.ray.tfar = std::numeric_limits<float>::infinity();
         rh.ray.mask = 0xFFFFFFFF;
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene_, &context, &rh);
+        rtcIntersect1(scene_handle_, &context, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
         return {true,
                 rh.ray.tfar,
@@ -93,39 +120,55 @@ public:
         ray.tnear = 1e-3f * distance;  // leave the surface the ray starts on
         ray.tfar = distance * (1 - 1e-4f);
         ray.mask = 0xFFFFFFFF;
-        rtcOccluded1(scene_, &context, &ray);
+        rtcOccluded1(scene_handle_, &context, &ray);
         return ray.tfar < 0;  // Embree sets tfar to -inf on a hit
     }
 
 private:
+    struct Moving {
+        std::size_t object;
+        RTCGeometry geometry;
+        float* vertices;
+    };
+    const Scene& scene_;
     RTCDevice device_ = nullptr;
-    RTCScene scene_ = nullptr;
+    RTCScene scene_handle_ = nullptr;
+    std::vector<Moving> moving_;
 };
 
-}  // namespace
+// A pixel's rays, as unit directions: its S x S sub-pixel rays, then its centre's (the ground truth's).
+void pixel_rays(const rig::Rig& rig, int x, int y, int S, Eigen::Vector3f* out) {
+    for (int sy = 0; sy < S; ++sy) {
+        for (int sx = 0; sx < S; ++sx) {
+            *out++ = rig.camera.ray(x - 0.5 + (sx + 0.5) / S, y - 0.5 + (sy + 0.5) / S).cast<float>().normalized();
+        }
+    }
+    *out = rig.camera.ray(x, y).cast<float>().normalized();
+}
 
-CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_side) {
+CameraView empty_view(const rig::Rig& rig, int samples_per_side) {
     if (samples_per_side < 1 || samples_per_side > 8) {
         throw std::invalid_argument(fmt::format("samples_per_side {}: expected 1 to 8", samples_per_side));
     }
-    const RayScene rays(scene);
     CameraView view;
     view.width = rig.camera.width;
     view.height = rig.camera.height;
     view.samples_per_side = samples_per_side;
-    const int S = samples_per_side;
-    view.samples.resize(static_cast<std::size_t>(view.width) * view.height * S * S);
+    view.samples.resize(static_cast<std::size_t>(view.width) * view.height * view.samples_per_pixel());
     view.depth = cv::Mat1f(view.height, view.width, 0.0f);
     view.albedo = cv::Mat3f(view.height, view.width, cv::Vec3f(0, 0, 0));
     view.projector_x = cv::Mat1f(view.height, view.width, std::numeric_limits<float>::quiet_NaN());
     view.projector_y = view.projector_x.clone();
-    const Eigen::Vector3f projector_center = rig.projector_center().cast<float>();
-    const Eigen::Matrix3d R = rig.R;
-    const Eigen::Vector3d T = rig.T;
+    return view;
+}
 
-    // Follows one camera ray: where it lands and how the projector sees that point.
-    auto trace = [&](double u, double v, Sample& sample, float* depth, cv::Vec3f* albedo, float* px, float* py) {
-        const Eigen::Vector3f dir = rig.camera.ray(u, v).cast<float>().normalized();
+// Follows one pixel's rays (pixel_rays()) into `view`: where each lands and how the projector sees that point.
+void trace_pixel(const RayScene& rays, const Scene& scene, const rig::Rig& rig, int x, int y,
+                 const Eigen::Vector3f* dirs, CameraView& view) {
+    const Eigen::Vector3f projector_center = rig.projector_center().cast<float>();
+    auto trace = [&](const Eigen::Vector3f& dir, Sample& sample, float* depth, cv::Vec3f* albedo, float* px,
+                     float* py) {
+        sample = Sample{};
         const RayScene::Hit hit = rays.intersect(Eigen::Vector3f::Zero(), dir);
         if (!hit.hit) return;
         const Eigen::Vector3f point = dir * hit.t;
@@ -142,7 +185,7 @@ CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_
         if (n.dot(dir) > 0) n = -n;  // face the camera
         const float cos_incidence = n.dot(l);
         if (cos_incidence <= 0 || rays.occluded(point, l, distance)) return;
-        const Eigen::Vector3d in_projector = R * point.cast<double>() + T;
+        const Eigen::Vector3d in_projector = rig.R * point.cast<double>() + rig.T;
         if (in_projector.z() <= 0) return;
         const Eigen::Vector2d p = rig.projector.project(in_projector);
         const auto [column, row] = pattern::Dmd::mirror_at(p.x(), p.y());
@@ -154,25 +197,202 @@ CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_
             *py = static_cast<float>(p.y());
         }
     };
+    const int spp = view.samples_per_pixel();
+    Sample* pixel = &view.samples[(static_cast<std::size_t>(y) * view.width + x) * static_cast<std::size_t>(spp)];
+    // One sample a pixel is its centre's ray: traced once.
+    const int samples = spp == 1 && dirs[0] == dirs[1] ? 0 : spp;
+    for (int k = 0; k < samples; ++k) trace(dirs[k], pixel[k], nullptr, nullptr, nullptr, nullptr);
+    view.depth(y, x) = 0;
+    view.albedo(y, x) = cv::Vec3f(0, 0, 0);
+    view.projector_x(y, x) = view.projector_y(y, x) = std::numeric_limits<float>::quiet_NaN();
+    Sample centre;
+    trace(dirs[spp], centre, &view.depth(y, x), &view.albedo(y, x), &view.projector_x(y, x), &view.projector_y(y, x));
+    if (samples == 0) pixel[0] = centre;
+}
 
+}  // namespace
+
+CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_side) {
+    CameraView view = empty_view(rig, samples_per_side);
+    const RayScene rays(scene);
+    const int S = samples_per_side;
     // Rows on OpenCV's threads: each pixel's rays write only that pixel (Embree's queries are thread-safe).
     cv::parallel_for_(cv::Range(0, view.height), [&](const cv::Range& rows) {
+        std::vector<Eigen::Vector3f> dirs(static_cast<std::size_t>(S * S + 1));
         for (int y = rows.start; y < rows.end; ++y) {
             for (int x = 0; x < view.width; ++x) {
-                Sample* pixel = &view.samples[(static_cast<std::size_t>(y) * view.width + x) * S * S];
-                for (int sy = 0; sy < S; ++sy) {
-                    for (int sx = 0; sx < S; ++sx) {
-                        trace(x - 0.5 + (sx + 0.5) / S, y - 0.5 + (sy + 0.5) / S, pixel[sy * S + sx], nullptr, nullptr,
-                              nullptr, nullptr);
-                    }
-                }
-                Sample centre;
-                trace(x, y, centre, &view.depth(y, x), &view.albedo(y, x), &view.projector_x(y, x),
-                      &view.projector_y(y, x));
+                pixel_rays(rig, x, y, S, dirs.data());
+                trace_pixel(rays, scene, rig, x, y, dirs.data(), view);
             }
         }
     });
     return view;
+}
+
+// The pixels are grouped in tiles; a tile's rays, and the still surfaces they land on as the projector sees them,
+// are each bounded by a cone. A moving object's bounding sphere outside both cones cannot change the tile.
+struct MovingView::Impl {
+    static constexpr int kTile = 8;
+    struct Cone {
+        Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();
+        float half_angle = -1;  // radians; negative: nothing to bound
+        float far = 0;          // the farthest point's distance from the apex (the shadow cone's)
+    };
+    struct Sphere {
+        std::size_t object;
+        Eigen::Vector3f centre;  // at time 0
+        float radius;
+    };
+
+    Scene scene;
+    rig::Rig rig;
+    RayScene rays;
+    CameraView view;
+    int tiles_x = 0, tiles_y = 0;
+    std::vector<Eigen::Vector3f> dirs;  // per pixel, pixel_rays()
+    std::vector<Cone> seen, shadowed;   // per tile: its rays from the camera; its still surfaces from the projector
+    std::vector<Sphere> spheres;
+    double last_t = 0;
+    bool first = true;
+
+    Impl(const Scene& s, const rig::Rig& r, int samples_per_side)
+        : scene(s), rig(r), rays(scene), view(empty_view(rig, samples_per_side)) {
+        const int per_pixel = view.samples_per_pixel() + 1;
+        const auto n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height);
+        dirs.resize(n * static_cast<std::size_t>(per_pixel));
+        cv::parallel_for_(cv::Range(0, view.height), [&](const cv::Range& rows) {
+            for (int y = rows.start; y < rows.end; ++y) {
+                for (int x = 0; x < view.width; ++x)
+                    pixel_rays(rig, x, y, view.samples_per_side, &dirs[pixel(x, y) * per_pixel]);
+            }
+        });
+        tiles_x = (view.width + kTile - 1) / kTile;
+        tiles_y = (view.height + kTile - 1) / kTile;
+        seen.resize(static_cast<std::size_t>(tiles_x * tiles_y));
+        shadowed.resize(seen.size());
+        const RayScene still(scene, true);
+        const Eigen::Vector3f projector = rig.projector_center().cast<float>();
+        cv::parallel_for_(cv::Range(0, tiles_x * tiles_y), [&](const cv::Range& range) {
+            std::vector<Eigen::Vector3f> from_camera, from_projector;
+            for (int tile = range.start; tile < range.end; ++tile) {
+                from_camera.clear();
+                from_projector.clear();
+                for_each_pixel(tile, [&](int x, int y) {
+                    for (int k = 0; k < per_pixel; ++k) {
+                        const Eigen::Vector3f& d = dirs[pixel(x, y) * per_pixel + static_cast<std::size_t>(k)];
+                        from_camera.push_back(d);
+                        const RayScene::Hit hit = still.intersect(Eigen::Vector3f::Zero(), d);
+                        if (hit.hit) from_projector.push_back(d * hit.t - projector);
+                    }
+                });
+                seen[static_cast<std::size_t>(tile)] = bound(from_camera);
+                shadowed[static_cast<std::size_t>(tile)] = bound(from_projector);
+            }
+        });
+        for (std::size_t id = 0; id < scene.objects.size(); ++id) {
+            const Object& o = scene.objects[id];
+            if (!o.motion.moves() || o.vertices.empty()) continue;
+            Eigen::AlignedBox3f box;
+            for (const auto& v : o.vertices) box.extend(v);
+            float radius = 0;
+            for (const auto& v : o.vertices) radius = std::max(radius, (v - box.center()).norm());
+            spheres.push_back({id, box.center(), radius * 1.001f + 1e-3f});
+        }
+    }
+
+    [[nodiscard]] std::size_t pixel(int x, int y) const {
+        return static_cast<std::size_t>(y) * static_cast<std::size_t>(view.width) + static_cast<std::size_t>(x);
+    }
+
+    template <typename F>
+    void for_each_pixel(int tile, F&& f) const {
+        const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+        for (int y = y0; y < std::min(y0 + kTile, view.height); ++y) {
+            for (int x = x0; x < std::min(x0 + kTile, view.width); ++x) f(x, y);
+        }
+    }
+
+    // The narrowest cone about the mean direction that holds every vector (and their farthest length).
+    static Cone bound(const std::vector<Eigen::Vector3f>& vectors) {
+        Cone cone;
+        if (vectors.empty()) return cone;
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        for (const auto& v : vectors) sum += v.normalized();
+        cone.axis = sum.normalized();
+        cone.half_angle = 0;
+        for (const auto& v : vectors) {
+            cone.half_angle =
+                std::max(cone.half_angle, std::acos(std::clamp(cone.axis.dot(v.normalized()), -1.0f, 1.0f)));
+            cone.far = std::max(cone.far, v.norm());
+        }
+        return cone;
+    }
+
+    // Whether a sphere seen from `apex` can meet the cone's rays (shadow: and lie before its farthest point).
+    static bool meets(const Cone& cone, const Eigen::Vector3f& apex, const Eigen::Vector3f& centre, float radius,
+                      bool shadow) {
+        if (cone.half_angle < 0) return false;
+        const Eigen::Vector3f to = centre - apex;
+        const float distance = to.norm();
+        if (distance <= radius) return true;
+        if (shadow && cone.far < distance - radius) return false;
+        const float angle = std::acos(std::clamp(cone.axis.dot(to / distance), -1.0f, 1.0f));
+        return angle <= cone.half_angle + std::asin(radius / distance) + 1e-4f;
+    }
+
+    void mark(double t_s, std::vector<std::uint8_t>& tiles) const {
+        const Eigen::Vector3f projector = rig.projector_center().cast<float>();
+        for (const Sphere& s : spheres) {
+            const Eigen::Vector3f c = scene.objects[s.object].motion.at(t_s).cast<float>() * s.centre;
+            for (std::size_t t = 0; t < tiles.size(); ++t) {
+                if (!tiles[t] && (meets(seen[t], Eigen::Vector3f::Zero(), c, s.radius, false) ||
+                                  meets(shadowed[t], projector, c, s.radius, true))) {
+                    tiles[t] = 1;
+                }
+            }
+        }
+    }
+
+    const CameraView& at(double t_s, std::vector<std::uint32_t>& changed) {
+        changed.clear();
+        std::vector<std::uint8_t> tiles(seen.size(), first ? 1 : 0);
+        if (!first) {
+            mark(last_t, tiles);
+            mark(t_s, tiles);
+        }
+        for (std::size_t t = 0; t < tiles.size(); ++t) {
+            if (tiles[t])
+                for_each_pixel(static_cast<int>(t),
+                               [&](int x, int y) { changed.push_back(static_cast<std::uint32_t>(pixel(x, y))); });
+        }
+        rays.move_to(t_s);
+        const auto per_pixel = static_cast<std::size_t>(view.samples_per_pixel() + 1);
+        cv::parallel_for_(cv::Range(0, static_cast<int>(changed.size())), [&](const cv::Range& range) {
+            for (int k = range.start; k < range.end; ++k) {
+                const std::uint32_t i = changed[static_cast<std::size_t>(k)];
+                const int x = static_cast<int>(i % static_cast<std::uint32_t>(view.width));
+                const int y = static_cast<int>(i / static_cast<std::uint32_t>(view.width));
+                trace_pixel(rays, scene, rig, x, y, &dirs[i * per_pixel], view);
+            }
+        });
+        std::sort(changed.begin(), changed.end());
+        last_t = t_s;
+        first = false;
+        return view;
+    }
+};
+
+MovingView::MovingView(const Scene& scene, const rig::Rig& rig, int samples_per_side)
+    : impl_(std::make_unique<Impl>(scene, rig, samples_per_side)) {}
+
+MovingView::~MovingView() = default;
+
+const CameraView& MovingView::at(double t_s, std::vector<std::uint32_t>& changed) {
+    return impl_->at(t_s, changed);
+}
+
+const CameraView& MovingView::view() const {
+    return impl_->view;
 }
 
 namespace {

@@ -134,5 +134,47 @@ TEST(CameraView, TheProjectorsLightFollowsEachLedsCurrent) {
     EXPECT_DOUBLE_EQ(s[2], 0.5);
 }
 
+// A moving view, re-traced only where a moving object passes, against a full render of the scene where it is then:
+// the thrown ball (it shades the wall it passes before) and a box turned and carried by keyframes.
+void expect_moving_view_is_the_full_render(const Scene& scene, int samples_per_side, const std::vector<double>& times) {
+    const rig::Rig rig = rig::default_rig();
+    MovingView moving(scene, rig, samples_per_side);
+    std::vector<std::uint32_t> changed;
+    std::size_t retraced = 0;
+    for (const double t : times) {
+        const CameraView& view = moving.at(t, changed);
+        if (t != times.front()) retraced += changed.size();
+        const CameraView full = render_view(scene.at(t), rig, samples_per_side);
+        std::size_t differing = 0, shaded = 0;
+        for (std::size_t k = 0; k < full.samples.size(); ++k) {
+            const Sample& a = view.samples[k];
+            const Sample& b = full.samples[k];
+            differing += a.mirror != b.mirror || a.shade != b.shade || a.albedo != b.albedo;
+            shaded += b.mirror < 0 && b.albedo[0] > 0;  // in a shadow, or facing away
+        }
+        // Embree's refitted tree may split an edge's tie otherwise than a fresh one: a handful of rays at most.
+        EXPECT_LE(differing, full.samples.size() / 100000) << "t = " << t;
+        EXPECT_GT(shaded, 100u);
+        const double depth_error = cv::norm(view.depth, full.depth, cv::NORM_INF);
+        EXPECT_LT(cv::countNonZero(cv::abs(view.depth - full.depth) > 1e-3f), 10) << "t = " << t << ", " << depth_error;
+    }
+    const std::size_t pixels = static_cast<std::size_t>(rig.camera.width) * static_cast<std::size_t>(rig.camera.height);
+    EXPECT_GT(retraced, 0u);
+    EXPECT_LT(retraced, pixels * (times.size() - 1) / 4);  // far fewer than a full render each time
+}
+
+TEST(MovingView, EqualsAFullRenderWhereverTheBallIs) {
+    expect_moving_view_is_the_full_render(builtin_scene("ball", 600), 1, {0.0, 0.001, 0.002, 0.0105, 0.05, 0.1});
+}
+
+TEST(MovingView, EqualsAFullRenderOfAKeyframedTurningBox) {
+    Scene scene = builtin_scene("plane", 800);
+    Object box = make_box("box", {60, -20, 500}, {60, 40, 30}, {0.3f, 0.6f, 0.2f});
+    box.motion.pivot = {60, -20, 500};
+    box.motion.keyframes = {{0.0, {0, 0, 0}, {0, 0, 0}}, {0.1, {-80, 30, 50}, {0.3, 0.8, 0.2}}};
+    scene.objects.push_back(std::move(box));
+    expect_moving_view_is_the_full_render(scene, 2, {0.0, 0.004, 0.008, 0.03, 0.1, 0.2});
+}
+
 }  // namespace
 }  // namespace ergbd::sim

@@ -191,6 +191,9 @@ private:
     std::int64_t base_period_ = 0;      // periodic: the period pixels count theirs from
     std::vector<std::uint32_t> first_;  // per slot, into lights_
     std::vector<Light> lights_;
+    std::vector<std::uint32_t> previous_first_;  // the schedule before (set_schedule() takes what has not changed)
+    std::vector<Light> previous_lights_;
+    double previous_period_ = -1;
     std::vector<std::uint32_t> hot_;
     std::uint64_t seed_;
     Random noise_rng_;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -40,6 +41,26 @@ struct CameraView {
 
 /// Renders the view (Embree: camera rays, then a shadow ray from each hit to the projector).
 CameraView render_view(const Scene& scene, const rig::Rig& rig, int samples_per_side = 3);
+
+/// The view of a scene whose objects move, time after time: the rays and the still objects are set up once, and
+/// each call re-traces only the pixels a moving object can change (its bounding sphere as the camera sees it, or as
+/// it shades the still surfaces from the projector, now or at the call before). Each view is render_view() of
+/// Scene::at(t) but where Embree's refitted trees split a tie otherwise.
+class MovingView {
+public:
+    MovingView(const Scene& scene, const rig::Rig& rig, int samples_per_side);
+    ~MovingView();
+    MovingView(const MovingView&) = delete;
+    MovingView& operator=(const MovingView&) = delete;
+    /// The view at time t (seconds); `changed` gets the pixels (row-major, ascending) re-traced since the call
+    /// before: every pixel on the first call.
+    const CameraView& at(double t_s, std::vector<std::uint32_t>& changed);
+    [[nodiscard]] const CameraView& view() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 /// Each LED's light relative to the rig's (pattern::Sequence::led_scale(): its current against the power-up one).
 using LedScale = std::array<double, 3>;
