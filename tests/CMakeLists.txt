@@ -12,6 +12,7 @@ add_executable(ergbd_tests
   eval/test_metrics.cpp
   frames/test_depth_filters.cpp
   frames/test_frame_files.cpp
+  frames/test_persistent_colour.cpp
   frames/test_scan_accumulator.cpp
   frames/test_scan_passes.cpp
   image/test_image.cpp

@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ergbd/colour/srgb.hpp"
 #include "ergbd/frames/frame_files.hpp"
+#include "ergbd/image/colour_map.hpp"
+#include "ergbd/image/image_file.hpp"
 #include "ergbd/io/errors.hpp"
 #include "ergbd/io/text_file.hpp"
 
@@ -13,14 +16,15 @@ std::string folder_files_help() {
     std::string help;
     for (const frames::FrameFile& f : frames::kFrameFiles) help += fmt::format("{}: {}; ", f.name, f.content);
     return fmt::format(
-        "{}all of the last complete frame. {}: what the run found and where its time went. With --every-frame, "
-        "every frame's files in {}/",
-        help, kSummaryFile, kEveryFrameFolder);
+        "{}all of the last complete frame. {}: every pixel's latest colour over the run; {}: how old each is at the "
+        "end; {}: what the run found and where its time went. With --every-frame, every frame's files in {}/",
+        help, kLatestColourFile, kColourAgeFile, kSummaryFile, kEveryFrameFolder);
 }
 
 namespace {
 
-nlohmann::json summary_json(const RunReport& run, const std::optional<frames::Frame>& written) {
+nlohmann::json summary_json(const RunReport& run, const std::optional<frames::Frame>& written,
+                            const frames::PersistentColour& latest) {
     nlohmann::json outcomes;
     for (std::size_t o = 0; o < tag::kOutcomes; ++o) outcomes[std::string(tag::kOutcomeNames[o])] = run.outcomes[o];
     const auto& s = run.sequencer;
@@ -28,12 +32,16 @@ nlohmann::json summary_json(const RunReport& run, const std::optional<frames::Fr
     for (std::size_t c = 0; c < run.scans_per_sequence.size(); ++c) {
         if (run.scans_per_sequence[c] > 0) scans[run.sequence_names[c]] = run.scans_per_sequence[c];
     }
-    nlohmann::json frame;
+    nlohmann::json frame, colour_coverage;
     if (written) {
         frame = {{"first_scan", written->first_scan},
                  {"last_scan", written->last_scan},
                  {"start_us", written->start},
                  {"end_us", written->end}};
+        // Of the pixels the frame has a depth for: what a real run can count (it knows no visible pixels).
+        const cv::Mat1b with_depth(written->depth > 0);
+        colour_coverage = {{"frame", frames::colour_coverage(written->colour, with_depth)},
+                           {"latest_over_the_run", latest.coverage(with_depth)}};
     }
     return {{"source", run.source},
             {"events", run.events},
@@ -61,6 +69,7 @@ nlohmann::json summary_json(const RunReport& run, const std::optional<frames::Fr
             {"rejected_depth_events", run.frames.rejected},
             {"isolated_pixels", run.frames.isolated},
             {"frame_written", frame},
+            {"colour_coverage", colour_coverage},
             {"stopped", run.stopped},
             {"seconds", run.seconds},
             {"setup_seconds", run.setup_seconds},
@@ -77,7 +86,7 @@ FolderSink::FolderSink(std::filesystem::path dir, FolderOptions options) : dir_(
     std::filesystem::create_directories(dir_, ec);
     if (ec) throw FileError(fmt::format("{}: cannot create the folder: {}", dir_.string(), ec.message()));
     for (const frames::FrameFile& f : frames::kFrameFiles) std::filesystem::remove(dir_ / f.name, ec);
-    std::filesystem::remove(dir_ / kSummaryFile, ec);
+    for (const auto name : {kSummaryFile, kLatestColourFile, kColourAgeFile}) std::filesystem::remove(dir_ / name, ec);
     const auto every = dir_ / kEveryFrameFolder;
     if (options_.every_frame && std::filesystem::is_directory(every, ec)) {
         for (const auto& entry : std::filesystem::directory_iterator(every, ec)) {
@@ -96,14 +105,25 @@ void FolderSink::take(const Output& output) {
         // The frame made at the end may hold a scan cut short: the last complete one goes to the top.
         if (!output.at_end) last_complete_ = f;
         last_any_ = f;
+        latest_colour_.add(f);
     }
 }
 
 void FolderSink::finish(const RunReport& report) {
     written_ = last_complete_ ? last_complete_ : last_any_;
     if (written_) add(frames::write_frame(*written_, dir_));
+    if (latest_colour_.frames() > 0) {
+        files_.push_back(dir_ / kLatestColourFile);
+        image::write_image(files_.back(), colour::to_srgb8(latest_colour_.colour()));
+        const cv::Mat1f age = latest_colour_.age_s(latest_colour_.latest());
+        double oldest = 0;
+        cv::minMaxLoc(age, nullptr, &oldest);
+        files_.push_back(dir_ / kColourAgeFile);
+        image::write_image(files_.back(), image::colour_mapped(age, cv::Mat1b(age >= 0), 0, std::max(oldest, 1e-3),
+                                                               "age of the colour (s)"));
+    }
     files_.push_back(dir_ / kSummaryFile);
-    write_text_file(files_.back(), summary_json(report, written_).dump(2) + "\n");
+    write_text_file(files_.back(), summary_json(report, written_, latest_colour_).dump(2) + "\n");
 }
 
 void FolderSink::add(const std::vector<std::filesystem::path>& files) {
