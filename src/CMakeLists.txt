@@ -66,6 +66,7 @@ ergbd_stage(rig STAGES pattern colour PRIVATE yaml-cpp opencv_core)
 # On the rig: the digital twin, the trigger pulses to patterns, the depth tables.
 ergbd_stage(sim STAGES rig image PRIVATE opencv_imgproc nlohmann_json::nlohmann_json yaml-cpp embree assimp::assimp)
 ergbd_stage(trigger STAGES pattern)
+ergbd_stage(adapt STAGES pattern PRIVATE yaml-cpp)
 ergbd_stage(depth STAGES rig)
 # The reconstruction: events tagged, scans to frames, the stream that ties them.
 ergbd_stage(tag STAGES trigger depth)

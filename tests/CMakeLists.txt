@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(ergbd_tests
+  adapt/test_controller.cpp
   calib/test_calibration.cpp
   calib/test_colour_calibration.cpp
   colour/test_response.cpp

@@ -1,0 +1,19 @@
+# ergbd's default adaptive policy (adapt::default_policy(), the paper's priorities). After each scan the first rule
+# that holds chooses the next scan's sequence; with none, the fallback. A rule holds from when its signal passes
+# its threshold until it passes back beyond its release; two switches are at least hold_scans apart.
+sequences: [M3L45, M3L23, M2L45, M2L23]  # what the projector holds
+fallback: M3L45                          # lines, then colour: the most detail
+hold_scans: 3
+rules:
+  - name: power low                      # lines and depth alone: the fewest flashes
+    when: {signal: power, below: 0.2, release: 0.3}
+    use: M2L23
+  - name: bus saturated                  # no colour flashes, which fill the bus
+    when: {signal: bus_load, above: 0.95, release: 0.8}
+    use: M2L45
+  - name: fast motion                    # fewer lines: a scan in half the time, mm per scan
+    when: {signal: motion_mm, above: 20, release: 10}
+    use: M3L23
+  - name: no colour wanted
+    when: {signal: colour_wanted, below: 0.5}
+    use: M2L45
