@@ -66,14 +66,14 @@ ergbd_stage(rig STAGES pattern colour PRIVATE yaml-cpp opencv_core)
 # On the rig: the digital twin, the trigger pulses to patterns, the depth tables.
 ergbd_stage(sim STAGES rig image PRIVATE opencv_imgproc nlohmann_json::nlohmann_json yaml-cpp embree assimp::assimp)
 ergbd_stage(trigger STAGES pattern)
-ergbd_stage(adapt STAGES pattern PRIVATE yaml-cpp)
 ergbd_stage(depth STAGES rig)
 # The reconstruction: events tagged, scans to frames, the stream that ties them.
 ergbd_stage(tag STAGES trigger depth)
 ergbd_stage(frames STAGES tag image PRIVATE opencv_imgproc)
 ergbd_stage(reconstruct STAGES frames)
+ergbd_stage(adapt STAGES pattern frames PRIVATE yaml-cpp)
 # The live sensor: sources (recordings, growing files, pipes, the twin), the reconstruction and sinks on threads.
-ergbd_stage(live STAGES reconstruct sim PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+ergbd_stage(live STAGES reconstruct sim adapt PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 # On it: its output as ROS topics, from a node or into a bag.
 if(ERGBD_BUILD_ROS)
   ergbd_stage(ros STAGES live PUBLIC ergbd_ros_deps PRIVATE opencv_imgproc NO_PYTHON)

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(ergbd_tests
   adapt/test_controller.cpp
+  adapt/test_scan_meter.cpp
   calib/test_calibration.cpp
   calib/test_colour_calibration.cpp
   colour/test_response.cpp

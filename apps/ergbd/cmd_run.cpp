@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "ergbd/live/adaptive_sink.hpp"
 #include "ergbd/pattern/lightcrafter.hpp"
 #include "ergbd/pattern/sequence.hpp"
 #include "ergbd/pattern/session.hpp"
@@ -43,6 +44,7 @@ struct RunCommand {
     std::string bind = "127.0.0.1";
     std::uint16_t port = 8765;
     std::string view_page;
+    std::string adaptive;
     ReconstructionCliOptions reconstruction;
 };
 
@@ -146,6 +148,14 @@ void run_live(const RunCommand& c) {
     if (c.projector) start_projector(c);
     const FileSinks sinks = file_sinks(o, setup.rig, *source);
     std::vector<live::Sink*> all = sinks.all();
+    std::unique_ptr<live::AdaptiveSink> adaptive;
+    if (!c.adaptive.empty()) {
+        adaptive = std::make_unique<live::AdaptiveSink>(
+            c.adaptive == "default" ? adapt::default_policy() : adapt::load_policy(c.adaptive), 1.0, true,
+            o.run_options().bus_capacity_ev_per_s,
+            [](const adapt::Decision& d) { fmt::print(stderr, "ergbd run: adaptive: {}\n", d.text()); });
+        all.push_back(adaptive.get());
+    }
 #if ERGBD_WITH_ROS
     // --view: the topics to Foxglove's protocol on a port of this host, the page over HTTP on the same port, and
     // the controls as the protocol's parameters (docs/viewer.md).
@@ -195,6 +205,10 @@ void run_live(const RunCommand& c) {
         return live::run(*source, setup.rig, setup.candidates, all, options);
     }();
     print_report(o, run, sinks, setup);
+    if (adaptive) {
+        fmt::print("  {:<11} {} decisions, {} switches (advice: the projector and the twin run one sequence)\n",
+                   "adaptive", adaptive->decisions().size(), adaptive->switches());
+    }
 #if ERGBD_WITH_ROS
     if (viewer) fmt::print("  {:<11} {} messages dropped for slow clients\n", "viewer", with_commas(viewer->dropped()));
 #endif
@@ -263,6 +277,9 @@ void add_run_command(CLI::App& app) {
                   "Serve the viewer: its page at http://HOST:PORT in a browser, and the topics over the Foxglove "
                   "WebSocket protocol on the same port (Foxglove, Lichtblick connect to ws://HOST:PORT); its Record "
                   "button writes into --out (docs/viewer.md)");
+    cmd->add_option("--adaptive", c->adaptive,
+                    "A policy file (docs/adaptive.md), or 'default': after each scan its decision for the next, "
+                    "printed as it switches. Advice only: the projector and the twin run one sequence");
     cmd->add_option("--port", c->port, "--view: the port (0: any free one)")->capture_default_str();
     cmd->add_option("--bind", c->bind, "--view: the address to listen on (127.0.0.1: this host only)")
         ->capture_default_str();

@@ -16,7 +16,7 @@ namespace ergbd::adapt {
 /// What the rig measured of the scan just done, and what it is told from outside.
 struct ScanStats {
     std::int64_t scan = 0;
-    double bus_load = 0;   ///< the readout's busiest millisecond against its capacity, 0-1
+    double bus_load = 0;   ///< events read per second of event time against the bus capacity, 0-1
     double fill = 1;       ///< the share of the lit pixels the scan gave a depth
     double motion_mm = 0;  ///< the median change of depth from the scan before, mm
     double ambient = 0;    ///< events per pixel per second during the blank ID pattern

@@ -1,0 +1,40 @@
+#pragma once
+// The adaptive controller on a live run, as advice: each frame measured (adapt::ScanMeter) with the run's event rate,
+// and the policy's decision for the next scan made and kept with its reason. Nothing follows the decisions yet (the
+// projector and the twin run one sequence): they say what the policy would have chosen, scan by scan.
+
+#include <atomic>
+#include <functional>
+#include <vector>
+
+#include "ergbd/adapt/controller.hpp"
+#include "ergbd/adapt/scan_meter.hpp"
+#include "ergbd/live/pipeline.hpp"
+
+namespace ergbd::live {
+
+class AdaptiveSink final : public Sink {
+public:
+    /// `power`, `colour_wanted`: what the rig is told (ScanStats); `bus_capacity_ev_per_s`: the readout's, for the
+    /// bus load; `on_switch`: called with each decision that switches, on the sinks' thread.
+    AdaptiveSink(adapt::Policy policy, double power = 1, bool colour_wanted = true, double bus_capacity_ev_per_s = 50e6,
+                 std::function<void(const adapt::Decision&)> on_switch = {});
+    void take(const Output& output) override;
+    void take_status(const Status& status) override;
+    void finish(const RunReport& report) override;
+    /// After finish(): every decision, one a frame.
+    [[nodiscard]] const std::vector<adapt::Decision>& decisions() const { return decisions_; }
+    [[nodiscard]] std::size_t switches() const;
+
+private:
+    adapt::Controller controller_;
+    adapt::ScanMeter meter_;
+    double power_;
+    bool colour_wanted_;
+    double bus_capacity_;
+    std::function<void(const adapt::Decision&)> on_switch_;
+    std::atomic<double> bus_load_{0};  // the latest status period's (set on the caller's thread)
+    std::vector<adapt::Decision> decisions_;
+};
+
+}  // namespace ergbd::live

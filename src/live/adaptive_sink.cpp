@@ -1,0 +1,39 @@
+#include "ergbd/live/adaptive_sink.hpp"
+
+#include <algorithm>
+
+namespace ergbd::live {
+
+AdaptiveSink::AdaptiveSink(adapt::Policy policy, double power, bool colour_wanted, double bus_capacity_ev_per_s,
+                           std::function<void(const adapt::Decision&)> on_switch)
+    : controller_(std::move(policy)),
+      power_(power),
+      colour_wanted_(colour_wanted),
+      bus_capacity_(bus_capacity_ev_per_s),
+      on_switch_(std::move(on_switch)) {}
+
+void AdaptiveSink::take(const Output& output) {
+    for (const frames::Frame& f : output.frames) {
+        if (f.depth.empty()) continue;
+        adapt::ScanStats s = meter_.measure(f);
+        s.bus_load = bus_load_;
+        s.power = power_;
+        s.colour_wanted = colour_wanted_;
+        decisions_.push_back(controller_.decide(s));
+        if (decisions_.back().switched() && on_switch_) on_switch_(decisions_.back());
+    }
+}
+
+void AdaptiveSink::take_status(const Status& status) {
+    // Per second of event time (a run faster or slower than the clock reads more or fewer events a wall second).
+    if (status.realtime > 0) bus_load_ = status.events_in_per_s / status.realtime / bus_capacity_;
+}
+
+void AdaptiveSink::finish(const RunReport& /*report*/) {}
+
+std::size_t AdaptiveSink::switches() const {
+    return static_cast<std::size_t>(
+        std::count_if(decisions_.begin(), decisions_.end(), [](const adapt::Decision& d) { return d.switched(); }));
+}
+
+}  // namespace ergbd::live
