@@ -207,7 +207,7 @@ void run_live(const RunCommand& c) {
     print_report(o, run, sinks, setup);
     if (adaptive) {
         fmt::print("  {:<11} {} decisions, {} switches (advice: the projector and the twin run one sequence)\n",
-                   "adaptive", adaptive->decisions().size(), adaptive->switches());
+                   "adaptive", adaptive->decided(), adaptive->switches());
     }
 #if ERGBD_WITH_ROS
     if (viewer) fmt::print("  {:<11} {} messages dropped for slow clients\n", "viewer", with_commas(viewer->dropped()));

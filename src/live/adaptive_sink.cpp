@@ -1,7 +1,5 @@
 #include "ergbd/live/adaptive_sink.hpp"
 
-#include <algorithm>
-
 namespace ergbd::live {
 
 AdaptiveSink::AdaptiveSink(adapt::Policy policy, double power, bool colour_wanted, double bus_capacity_ev_per_s,
@@ -19,8 +17,11 @@ void AdaptiveSink::take(const Output& output) {
         s.bus_load = bus_load_;
         s.power = power_;
         s.colour_wanted = colour_wanted_;
-        decisions_.push_back(controller_.decide(s));
-        if (decisions_.back().switched() && on_switch_) on_switch_(decisions_.back());
+        const adapt::Decision d = controller_.decide(s);
+        ++decided_;
+        if (!d.switched()) continue;
+        ++switches_;
+        if (on_switch_) on_switch_(d);
     }
 }
 
@@ -30,10 +31,5 @@ void AdaptiveSink::take_status(const Status& status) {
 }
 
 void AdaptiveSink::finish(const RunReport& /*report*/) {}
-
-std::size_t AdaptiveSink::switches() const {
-    return static_cast<std::size_t>(
-        std::count_if(decisions_.begin(), decisions_.end(), [](const adapt::Decision& d) { return d.switched(); }));
-}
 
 }  // namespace ergbd::live

@@ -48,7 +48,7 @@ TEST(AdaptiveSink, AdvisesTheFasterScanWhileTheSceneMovesAndBackWhenItStops) {
     EXPECT_EQ(switches[0].text(), "scan 10: M3L45 -> M3L23: fast motion: motion_mm 40 > 20");
     EXPECT_EQ(switches[1].scan, 20);
     EXPECT_EQ(switches[1].to, "M3L45");
-    EXPECT_EQ(sink.decisions().size(), 30u);
+    EXPECT_EQ(sink.decided(), 30u);
     EXPECT_EQ(sink.switches(), 2u);
 }
 

@@ -4,8 +4,8 @@
 // projector and the twin run one sequence): they say what the policy would have chosen, scan by scan.
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
-#include <vector>
 
 #include "ergbd/adapt/controller.hpp"
 #include "ergbd/adapt/scan_meter.hpp"
@@ -22,9 +22,9 @@ public:
     void take(const Output& output) override;
     void take_status(const Status& status) override;
     void finish(const RunReport& report) override;
-    /// After finish(): every decision, one a frame.
-    [[nodiscard]] const std::vector<adapt::Decision>& decisions() const { return decisions_; }
-    [[nodiscard]] std::size_t switches() const;
+    /// The decisions made (one a frame) and the switches among them; a run of any length keeps only counts.
+    [[nodiscard]] std::uint64_t decided() const { return decided_; }
+    [[nodiscard]] std::uint64_t switches() const { return switches_; }
 
 private:
     adapt::Controller controller_;
@@ -34,7 +34,7 @@ private:
     double bus_capacity_;
     std::function<void(const adapt::Decision&)> on_switch_;
     std::atomic<double> bus_load_{0};  // the latest status period's (set on the caller's thread)
-    std::vector<adapt::Decision> decisions_;
+    std::uint64_t decided_ = 0, switches_ = 0;
 };
 
 }  // namespace ergbd::live
