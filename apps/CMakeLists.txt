@@ -14,6 +14,7 @@ add_executable(ergbd
   ergbd/cmd_calibrate.cpp
   ergbd/cmd_calibrate_colour.cpp
   ergbd/cmd_evaluate.cpp
+  ergbd/cmd_evaluate_adaptive.cpp
 )
 target_link_libraries(ergbd PRIVATE ergbd::ergbd CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(ergbd PRIVATE ${ERGBD_WARNINGS})

@@ -91,6 +91,8 @@ ergbd_stage(eval STAGES image colour PRIVATE opencv_imgproc opencv_imgcodecs nlo
 ergbd_stage(esl STAGES tag PRIVATE opencv_imgproc)
 ergbd_stage(compare STAGES esl eval reconstruct PRIVATE opencv_imgproc)
 ergbd_stage(calib STAGES reconstruct eval PRIVATE opencv_imgproc opencv_calib3d opencv_features2d)
+# Adaptive policies judged in the twin: scenarios, each run with the policy and with every fixed sequence.
+ergbd_stage(scenario STAGES live eval PRIVATE yaml-cpp opencv_imgproc NO_PYTHON)
 set_source_files_properties(sim/scene.cpp PROPERTIES COMPILE_DEFINITIONS "ERGBD_BUNNY_PATH=\"${ERGBD_BUNNY_PATH}\"")
 
 add_library(ergbd_lib INTERFACE)

@@ -35,6 +35,7 @@ add_executable(ergbd_tests
   reconstruct/test_reconstruct.cpp
   reconstruct/test_sequence_switch.cpp
   rig/test_rig.cpp
+  scenario/test_scenario.cpp
   sim/test_scene.cpp
   sim/test_sensor.cpp
   sim/test_simulate.cpp

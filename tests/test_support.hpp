@@ -20,6 +20,18 @@ inline std::filesystem::path real_data(const std::string& name) {
     return std::filesystem::path(ERGBD_REAL_DATA_DIR) / name;
 }
 
+/// The default rig with a camera of 1/n the resolution (same field of view): cheaper for tests of whole runs.
+inline rig::Rig small_rig(int n) {
+    rig::Rig rig = rig::default_rig();
+    rig.camera.width /= n;
+    rig.camera.height /= n;
+    rig.camera.fx /= n;
+    rig.camera.fy /= n;
+    rig.camera.cx = (rig.camera.width - 1) / 2.0;
+    rig.camera.cy = (rig.camera.height - 1) / 2.0;
+    return rig;
+}
+
 inline std::vector<std::uint8_t> read_bytes(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

@@ -47,6 +47,8 @@ struct RunCommand {
     std::uint16_t port = 8765;
     std::string view_page;
     std::string adaptive;
+    double power = 1;
+    bool no_colour = false;
     ReconstructionCliOptions reconstruction;
 };
 
@@ -172,11 +174,12 @@ void run_live(const RunCommand& c) {
     std::vector<live::Sink*> all = sinks.all();
     std::unique_ptr<live::AdaptiveSink> adaptive;
     if (policy) {
-        adaptive = std::make_unique<live::AdaptiveSink>(*policy, 1.0, true, o.run_options().bus_capacity_ev_per_s,
-                                                        [twin_projector](const adapt::Decision& d) {
-                                                            fmt::print(stderr, "ergbd run: adaptive: {}\n", d.text());
-                                                            if (twin_projector) twin_projector->request(d.to);
-                                                        });
+        adaptive =
+            std::make_unique<live::AdaptiveSink>(*policy, c.power, !c.no_colour, o.run_options().bus_capacity_ev_per_s,
+                                                 [twin_projector](const adapt::Decision& d) {
+                                                     fmt::print(stderr, "ergbd run: adaptive: {}\n", d.text());
+                                                     if (twin_projector) twin_projector->request(d.to);
+                                                 });
         all.push_back(adaptive.get());
     }
 #if ERGBD_WITH_ROS
@@ -306,6 +309,9 @@ void add_run_command(CLI::App& app) {
                     "A policy file (docs/adaptive.md), or 'default': after each scan its decision for the next, "
                     "printed as it switches. With --sim the twin holds the policy's sequences and switches as "
                     "decided (dark as long as a LightCrafter 4500 would be); on other sources it is advice");
+    cmd->add_option("--power", c->power, "--adaptive: the power budget told to the policy, 0-1 (its 'power' signal)")
+        ->check(CLI::Range(0.0, 1.0));
+    cmd->add_flag("--no-colour", c->no_colour, "--adaptive: tell the policy colour is not wanted");
 #if ERGBD_WITH_ROS
     cmd->add_flag("--view", c->view,
                   "Serve the viewer: its page at http://HOST:PORT in a browser, and the topics over the Foxglove "

@@ -16,6 +16,7 @@ void add_reconstruct_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_view_command(CLI::App& app);  // with ROS (the viewer)
 void add_evaluate_command(CLI::App& app);
+void add_evaluate_adaptive_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 void add_calibrate_colour_command(CLI::App& app);

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
     ergbd::cli::add_view_command(app);
 #endif
     ergbd::cli::add_evaluate_command(app);
+    ergbd::cli::add_evaluate_adaptive_command(app);
     ergbd::cli::add_compare_command(app);
     ergbd::cli::add_calibrate_command(app);
     ergbd::cli::add_calibrate_colour_command(app);

@@ -36,6 +36,11 @@ void Policy::check() const {
     for (const Rule& r : rules) {
         (void)signal_value({}, r.signal);
         held(r.use, fmt::format("rule '{}'", r.name));
+        if (!(r.led_current > 0 && r.led_current <= 1.8)) {
+            throw std::invalid_argument(fmt::format(
+                "rule '{}': led_current {}: expected more than 0 and at most 1.8 (of the power-up current)", r.name,
+                r.led_current));
+        }
         if (r.above ? r.release > r.threshold : r.release < r.threshold) {
             throw std::invalid_argument(fmt::format("rule '{}': release {} is on the wrong side of its threshold {}",
                                                     r.name, r.release, r.threshold));
@@ -44,12 +49,23 @@ void Policy::check() const {
     if (hold_scans < 1) throw std::invalid_argument(fmt::format("hold_scans {}: expected at least 1", hold_scans));
 }
 
+std::vector<std::pair<std::string, double>> Policy::choices() const {
+    std::vector<std::pair<std::string, double>> out;
+    for (const std::string& name : sequences) out.emplace_back(name, 1.0);
+    for (const Rule& r : rules) {
+        if (std::find(out.begin(), out.end(), std::pair{r.use, r.led_current}) == out.end()) {
+            out.emplace_back(r.use, r.led_current);
+        }
+    }
+    return out;
+}
+
 Policy default_policy() {
     Policy p;
-    p.sequences = {"M3L45", "M3L23", "M2L45", "M2L23"};
-    p.fallback = "M3L45";
+    p.sequences = {"M3L45-gap", "M3L45", "M3L23", "M2L45", "M2L23"};
+    p.fallback = "M3L45-gap";
     p.rules = {
-        {"power low", "power", false, 0.2, 0.3, "M2L23"},
+        {"power low", "power", false, 0.2, 0.3, "M3L45-gap", 0.33},
         {"bus saturated", "bus_load", true, 0.95, 0.8, "M2L45"},
         {"fast motion", "motion_mm", true, 20, 10, "M3L23"},
         {"no colour wanted", "colour_wanted", false, 0.5, 0.5, "M2L45"},
@@ -92,6 +108,7 @@ Policy parse_policy(const std::string& yaml, const std::string& where) {
             rule.release = when["release"] ? when["release"].as<double>() : rule.threshold;
             if (!r["use"]) throw std::runtime_error(fmt::format("{}: rule '{}': expected 'use'", at(r), rule.name));
             rule.use = r["use"].as<std::string>();
+            if (r["led_current"]) rule.led_current = r["led_current"].as<double>();
             if (rule.name.empty()) rule.name = rule.signal;
             p.rules.push_back(rule);
         }
@@ -115,7 +132,10 @@ Policy load_policy(const std::filesystem::path& path) {
 }
 
 std::string Decision::text() const {
-    return fmt::format("scan {}: {} -> {}: {}", scan, from, to, reason);
+    const auto shown = [](const std::string& name, double led) {
+        return led == 1 ? name : fmt::format("{} at {:.0f}% LED", name, 100 * led);
+    };
+    return fmt::format("scan {}: {} -> {}: {}", scan, shown(from, from_led), shown(to, to_led), reason);
 }
 
 Controller::Controller(Policy policy)
@@ -144,14 +164,16 @@ Decision Controller::decide(const ScanStats& stats) {
         }
     }
     const std::string wanted = chosen != nullptr ? chosen->use : policy_.fallback;
+    const double wanted_led = chosen != nullptr ? chosen->led_current : 1.0;
     if (chosen == nullptr) why = "no rule holds";
-    Decision d{stats.scan, current_, current_, why};
-    if (wanted != current_) {
+    Decision d{stats.scan, current_, current_, why, current_led_, current_led_};
+    if (wanted != current_ || wanted_led != current_led_) {
         if (stats.scan - last_switch_ < policy_.hold_scans) {
             d.reason = fmt::format("{}, but held: {} scans since the last switch, {} wanted", why,
                                    stats.scan - last_switch_, policy_.hold_scans);
         } else {
             d.to = current_ = wanted;
+            d.to_led = current_led_ = wanted_led;
             last_switch_ = stats.scan;
         }
     }

@@ -6,8 +6,9 @@
 
 namespace ergbd::adapt {
 
-ScanMeter::ScanMeter(int window) : window_(window) {
+ScanMeter::ScanMeter(int window, double bus_capacity_ev_per_s) : window_(window), bus_capacity_(bus_capacity_ev_per_s) {
     if (window < 1) throw std::invalid_argument("a scan meter's window is at least one frame");
+    if (!(bus_capacity_ev_per_s > 0)) throw std::invalid_argument("a scan meter's bus capacity is above 0");
 }
 
 ScanStats ScanMeter::measure(const frames::Frame& frame) {
@@ -15,7 +16,11 @@ ScanStats ScanMeter::measure(const frames::Frame& frame) {
     ScanStats s;
     s.scan = frame.last_scan;
     if (frame.blank_us > 0) {
-        s.ambient = static_cast<double>(frame.blank_events) / frame.depth.total() / (1e-6 * frame.blank_us);
+        s.ambient = static_cast<double>(frame.blank_events) / static_cast<double>(frame.depth.total()) /
+                    (1e-6 * frame.blank_us);
+    }
+    if (frame.depth_us > 0) {
+        s.bus_load = static_cast<double>(frame.depth_events) / (1e-6 * frame.depth_us) / bus_capacity_;
     }
     const cv::Mat with_depth = frame.depth > 0;  // 255 where the frame has a depth
     if (!previous_.empty() && previous_.size() == frame.depth.size()) {

@@ -18,6 +18,8 @@ Frame average_scans(std::span<const Frame> scans, const depth::DepthLookup& look
         f.isolated += s.isolated;
         f.blank_events += s.blank_events;
         f.blank_us += s.blank_us;
+        f.depth_events += s.depth_events;
+        f.depth_us += s.depth_us;
     }
     f.depth = cv::Mat(height, width, CV_32F, cv::Scalar(0));
     f.points = cv::Mat(height, width, CV_32FC3, cv::Scalar::all(0));

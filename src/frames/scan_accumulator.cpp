@@ -24,6 +24,7 @@ struct ScanAccumulator::State {
     int sequence = 0;
     timestamp_us start = 0, end = 0;
     std::uint64_t blank_events = 0;  // during its ID pattern
+    std::uint64_t depth_events = 0;  // during its depth patterns
     // Closed scans waiting to be averaged into a frame.
     std::vector<Frame> recent;
     std::array<cv::Mat, 4> work;  // a scan's images, reused when nobody holds them any more
@@ -51,7 +52,12 @@ struct ScanAccumulator::State {
         f.end = end;
         f.sequence = sequence;
         f.blank_events = blank_events;
-        f.blank_us = tables->sequences()[static_cast<std::size_t>(sequence)].id_exposure_us();
+        const pattern::Sequence& seq = tables->sequences()[static_cast<std::size_t>(sequence)];
+        f.blank_us = seq.id_exposure_us();
+        f.depth_events = depth_events;
+        for (const pattern::Pattern& p : seq.patterns) {
+            if (p.role == pattern::Role::Depth) f.depth_us += p.period_us;
+        }
         last_colour.release();  // so that its image can be reused
         f.colour = image(2, CV_32FC3);
         if (options.depth) {
@@ -148,9 +154,12 @@ void ScanAccumulator::add(std::span<const tag::TaggedEvent> events) {
             s.scan = te.scan;
             s.sequence = te.sequence;
             s.blank_events = 0;
+            s.depth_events = 0;
             s.start = s.end = te.t - static_cast<timestamp_us>(te.since_onset);
         }
         if (te.outcome == tag::Outcome::Blank && te.pattern == 0) ++s.blank_events;
+        s.depth_events += te.outcome != tag::Outcome::Colour && te.outcome != tag::Outcome::Blank &&
+                          te.outcome != tag::Outcome::NoPattern;
         const timestamp_us slot_start = te.t - static_cast<timestamp_us>(te.since_onset);
         s.start = std::min(s.start, slot_start);
         s.end = std::max(s.end, slot_start);

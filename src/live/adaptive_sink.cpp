@@ -5,16 +5,15 @@ namespace ergbd::live {
 AdaptiveSink::AdaptiveSink(adapt::Policy policy, double power, bool colour_wanted, double bus_capacity_ev_per_s,
                            std::function<void(const adapt::Decision&)> on_switch)
     : controller_(std::move(policy)),
+      meter_(10, bus_capacity_ev_per_s),
       power_(power),
       colour_wanted_(colour_wanted),
-      bus_capacity_(bus_capacity_ev_per_s),
       on_switch_(std::move(on_switch)) {}
 
 void AdaptiveSink::take(const Output& output) {
     for (const frames::Frame& f : output.frames) {
         if (f.depth.empty()) continue;
         adapt::ScanStats s = meter_.measure(f);
-        s.bus_load = bus_load_;
         s.power = power_;
         s.colour_wanted = colour_wanted_;
         const adapt::Decision d = controller_.decide(s);
@@ -27,11 +26,6 @@ void AdaptiveSink::take(const Output& output) {
         }
         if (on_switch_) on_switch_(d);
     }
-}
-
-void AdaptiveSink::take_status(const Status& status) {
-    // Per second of event time (a run faster or slower than the clock reads more or fewer events a wall second).
-    if (status.realtime > 0) bus_load_ = status.events_in_per_s / status.realtime / bus_capacity_;
 }
 
 std::string AdaptiveSink::latest() const {

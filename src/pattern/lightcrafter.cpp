@@ -482,6 +482,13 @@ SwitchCost switch_cost(const FlashSet& flash, int from, int to, const SwitchTimi
     return switch_cost(switch_stream(b), a, b, timing);
 }
 
+SwitchCost led_current_cost(const SwitchTiming& timing) {
+    SwitchCost c;
+    c.reports = 2;
+    c.usb = 2 * timing.report;
+    return c;
+}
+
 std::vector<std::uint8_t> led_current_bytes(const std::array<int, 3>& current) {
     std::vector<std::uint8_t> bytes;
     for (const int c : current) {

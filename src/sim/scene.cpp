@@ -87,7 +87,11 @@ bool Scene::moves() const {
 }
 
 bool Scene::dynamic() const {
-    return moves() || (flicker_hz > 0 && flicker_depth > 0);
+    return moves() || ambient_varies();
+}
+
+bool Scene::ambient_varies() const {
+    return (flicker_hz > 0 && flicker_depth > 0) || !ambient_changes.empty();
 }
 
 Scene Scene::at(double t_s) const {
@@ -101,8 +105,28 @@ Scene Scene::at(double t_s) const {
 }
 
 double Scene::ambient_factor(double t_s) const {
-    if (flicker_hz <= 0) return 1.0;
-    return 1.0 + flicker_depth * std::cos(2 * std::numbers::pi * flicker_hz * t_s);
+    double level = 1.0;
+    for (const AmbientChange& c : ambient_changes) {
+        if (c.t_s <= t_s) level = c.ambient / ambient;
+    }
+    if (flicker_hz <= 0) return level;
+    return level * (1.0 + flicker_depth * std::cos(2 * std::numbers::pi * flicker_hz * t_s));
+}
+
+void check_ambient_changes(const Scene& scene, const std::string& where) {
+    double t = 0;
+    for (const AmbientChange& c : scene.ambient_changes) {
+        if (!(c.t_s >= t) || !(c.ambient >= 0) || !std::isfinite(c.ambient)) {
+            throw std::invalid_argument(
+                fmt::format("{}: expected changes in time order from 0 s, each ambient 0 or more (got {} at {} s)",
+                            where, c.ambient, c.t_s));
+        }
+        t = c.t_s;
+    }
+    if (!scene.ambient_changes.empty() && !(scene.ambient > 0)) {
+        throw std::invalid_argument(
+            fmt::format("{}: the ambient before the changes is {}: expected above 0", where, scene.ambient));
+    }
 }
 
 Object make_plane(const std::string& name, const Eigen::Vector3d& center, const Eigen::Vector3d& normal, double width,
@@ -399,6 +423,17 @@ Scene load_scene(const std::filesystem::path& path) {
         if (root["ambient"]) scene.ambient = root["ambient"].as<double>();
         if (root["flicker_hz"]) scene.flicker_hz = root["flicker_hz"].as<double>();
         if (root["flicker_depth"]) scene.flicker_depth = root["flicker_depth"].as<double>();
+        if (const YAML::Node changes = root["ambient_changes"]) {
+            for (const auto& c : changes) {
+                scene.ambient_changes.push_back({c["t_s"].as<double>(), c["ambient"].as<double>()});
+            }
+            try {
+                check_ambient_changes(scene,
+                                      fmt::format("{}: line {}: ambient_changes", file, changes.Mark().line + 1));
+            } catch (const std::invalid_argument& e) {
+                throw std::runtime_error(e.what());
+            }
+        }
         const YAML::Node objects = root["objects"];
         if (!objects || !objects.IsSequence())
             throw std::runtime_error(fmt::format("{}: expected a list 'objects'", file));

@@ -508,7 +508,10 @@ void PixelArray::advance(double t1, std::vector<PendingEvent>& out) {
         for (auto k = static_cast<std::int64_t>(std::ceil(now_ / flicker_step_us_));; ++k) {
             const double c = static_cast<double>(k) * flicker_step_us_;
             if (!(c < t1)) break;
-            flicker_steps_.emplace_back(c, flicker_at(c));
+            // Only where the light changes: a room light switched on changes it once.
+            const double factor = flicker_at(c);
+            const double before = flicker_steps_.empty() ? flicker_now_ : flicker_steps_.back().second;
+            if (factor != before) flicker_steps_.emplace_back(c, factor);
         }
     }
     stripe_events_.resize(stripes);

@@ -144,6 +144,7 @@ struct Simulator::Impl {
           bus(o.sensor, rig_in.camera.width),
           trigger_rng(o.seed ^ 0x7269676765727321ULL) {
         if (sequences.empty()) throw std::invalid_argument("no sequence to project: expected one or more");
+        check_ambient_changes(scene, fmt::format("scene {}: ambient changes", scene.name));
         add_states();
         runs.push_back({0, 0, options.first_scan_us});
         if (moving) {
@@ -252,7 +253,7 @@ struct Simulator::Impl {
     }
 
     void add_flicker(LightSchedule& schedule) {
-        if (!flicker_on()) return;
+        if (!scene.ambient_varies()) return;
         schedule.ambient = dark_schedule.start;
         schedule.flicker_step_us = flicker_step_us();
         schedule.flicker_factor = [this](double t_us) { return scene.ambient_factor(1e-6 * t_us); };
@@ -298,6 +299,7 @@ struct Simulator::Impl {
         };
         if (moving) add_steps(options.render_step_us);
         if (flicker_on()) add_steps(flicker_step_us());
+        for (const AmbientChange& change : scene.ambient_changes) cuts.push_back(std::llround(change.t_s * 1e6));
         std::erase_if(cuts, [&](timestamp_us c) { return c < t0 || c > t1; });
         std::sort(cuts.begin(), cuts.end());
         cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
@@ -316,7 +318,7 @@ struct Simulator::Impl {
             const std::vector<float>* ambient = &step_irradiance[static_cast<std::size_t>(dark)];
             // Flicker scales the ambient part of the light.
             const double m =
-                flicker_on() ? scene.ambient_factor(1e-6 * 0.5 * static_cast<double>(a + cuts[c + 1])) : 1.0;
+                scene.ambient_varies() ? scene.ambient_factor(1e-6 * 0.5 * static_cast<double>(a + cuts[c + 1])) : 1.0;
             std::vector<float> next(*light);
             if (m != 1.0) {
                 for (std::size_t i = 0; i < n; ++i) next[i] += static_cast<float>((m - 1.0) * (*ambient)[i]);
@@ -343,8 +345,10 @@ struct Simulator::Impl {
     }
 
     [[nodiscard]] bool flicker_on() const { return scene.flicker_hz > 0 && scene.flicker_depth > 0; }
-    // Flicker is followed in steps of a twentieth of its period.
-    [[nodiscard]] double flicker_step_us() const { return std::max(1.0, 1e6 / (20 * scene.flicker_hz)); }
+    // Flicker is followed in steps of a twentieth of its period; the room's light switched, to 100 us.
+    [[nodiscard]] double flicker_step_us() const {
+        return flicker_on() ? std::max(1.0, 1e6 / (20 * scene.flicker_hz)) : 100.0;
+    }
 
     // The moving view at a render step's time, and every state's light where it changed.
     void view_at(double time_us) {
@@ -662,6 +666,10 @@ SimulationCounts Simulator::counts() const {
 
 const GroundTruth& Simulator::ground_truth() const {
     return impl_->truth;
+}
+
+const cv::Mat1w& Simulator::depth_pattern(int index) const {
+    return impl_->programs.at(static_cast<std::size_t>(index)).depth_pattern;
 }
 
 const GroundTruth* Simulator::scan_ground_truth(int& scan) const {

@@ -23,11 +23,11 @@ ScanStats scan(std::int64_t k, double motion_mm = 0, double power = 1, double bu
 
 TEST(Controller, FastMotionSwitchesToTheFasterScanAndSaysWhy) {
     Controller c(default_policy());
-    EXPECT_EQ(c.current(), "M3L45");
+    EXPECT_EQ(c.current(), "M3L45-gap");
     EXPECT_FALSE(c.decide(scan(411, 5)).switched());
     const Decision d = c.decide(scan(412, 38));
     EXPECT_TRUE(d.switched());
-    EXPECT_EQ(d.text(), "scan 412: M3L45 -> M3L23: fast motion: motion_mm 38 > 20");
+    EXPECT_EQ(d.text(), "scan 412: M3L45-gap -> M3L23: fast motion: motion_mm 38 > 20");
     EXPECT_EQ(c.current(), "M3L23");
     const Decision slower = c.decide(scan(416, 15));  // below the threshold, above the release: still moving
     EXPECT_EQ(slower.to, "M3L23");
@@ -37,10 +37,15 @@ TEST(Controller, FastMotionSwitchesToTheFasterScanAndSaysWhy) {
 TEST(Controller, TheFirstRuleThatHoldsChooses) {
     Controller c(default_policy());
     const Decision d = c.decide(scan(1, 38, 0.1, 0.99));  // power low, bus saturated and fast motion at once
-    EXPECT_EQ(d.to, "M2L23");
-    EXPECT_NE(d.reason.find("power low"), std::string::npos) << d.reason;
-    c.decide(scan(10, 38, 1.0, 0.99));  // the power back: the bus comes next
+    EXPECT_EQ(d.to, "M3L45-gap");  // the same sequence at a lower current is a switch of its own
+    EXPECT_EQ(d.to_led, 0.33);
+    EXPECT_TRUE(d.switched());
+    EXPECT_EQ(d.text(), "scan 1: M3L45-gap -> M3L45-gap at 33% LED: power low: power 0.1 < 0.2");
+    EXPECT_EQ(c.current_led(), 0.33);
+    const Decision back = c.decide(scan(10, 38, 1.0, 0.99));  // the power back: the bus comes next
     EXPECT_EQ(c.current(), "M2L45");
+    EXPECT_EQ(back.to_led, 1.0);
+    EXPECT_EQ(back.text().rfind("scan 10: M3L45-gap at 33% LED -> M2L45: bus saturated", 0), 0u) << back.text();
 }
 
 TEST(Controller, AHeldSwitchWaitsItsScansAndSaysSo) {
@@ -49,7 +54,7 @@ TEST(Controller, AHeldSwitchWaitsItsScansAndSaysSo) {
     const Decision d = c.decide(scan(2, 0));  // back to still at once: held for hold_scans
     EXPECT_FALSE(d.switched());
     EXPECT_NE(d.reason.find("held: 1 scans since the last switch, 3 wanted"), std::string::npos) << d.reason;
-    EXPECT_EQ(c.decide(scan(4, 0)).to, "M3L45");
+    EXPECT_EQ(c.decide(scan(4, 0)).to, "M3L45-gap");
 }
 
 // A signal that hovers about a threshold: with the release level and the hold, a switch or two; without, one every
@@ -105,8 +110,8 @@ TEST(Policy, TheExampleFileIsTheDefaultPolicy) {
     ASSERT_EQ(file.rules.size(), built.rules.size());
     for (std::size_t r = 0; r < built.rules.size(); ++r) {
         const Rule &a = file.rules[r], &b = built.rules[r];
-        EXPECT_EQ(std::tie(a.name, a.signal, a.above, a.threshold, a.release, a.use),
-                  std::tie(b.name, b.signal, b.above, b.threshold, b.release, b.use));
+        EXPECT_EQ(std::tie(a.name, a.signal, a.above, a.threshold, a.release, a.use, a.led_current),
+                  std::tie(b.name, b.signal, b.above, b.threshold, b.release, b.use, b.led_current));
     }
     EXPECT_THROW((void)load_policy("/nonexistent/policy.yaml"), std::runtime_error);
 }
@@ -128,6 +133,9 @@ TEST(Policy, BadFilesAreRefusedNamingWhatIsWrong) {
     refused("sequences: [M3L45]\nrules:\n  - name: x\n    when: {signal: fill, below: 0.5}\n",
             "p.yaml: line 3: rule 'x': expected 'use'");
     refused("sequences: [M9Q1]\n", "M9Q1");
+    refused("sequences: [M3L45]\nrules:\n  - name: dim\n    when: {signal: power, below: 0.5}\n    use: M3L45\n"
+            "    led_current: 0\n",
+            "rule 'dim': led_current 0: expected more than 0 and at most 1.8");
     refused("rules: []\n", "expected a list 'sequences'");
     refused("sequences: [M3L45\n", "p.yaml: line");
 }

@@ -43,6 +43,16 @@ TEST(ScanMeter, AmbientIsTheBlankPatternsEventsPerPixelPerSecond) {
     EXPECT_NEAR(meter.measure(f).ambient, 1e6 / 270.0, 1e-6);
 }
 
+TEST(ScanMeter, BusLoadIsTheDepthPatternsEventsAgainstTheReadout) {
+    ScanMeter meter(10, 50e6);
+    frames::Frame f = plane(0, 600);
+    EXPECT_EQ(meter.measure(f).bus_load, 0);  // nothing known of the depth patterns: none measured
+    f.depth_events = 264'375;                 // 25 Mev/s over M3L45's 45 lines of 235 us
+    f.depth_us = 45 * 235;
+    EXPECT_NEAR(meter.measure(f).bus_load, 0.5, 1e-12);
+    EXPECT_THROW(ScanMeter(10, 0), std::invalid_argument);
+}
+
 TEST(AdaptiveSink, AdvisesTheFasterScanWhileTheSceneMovesAndBackWhenItStops) {
     std::vector<Decision> switches;
     live::AdaptiveSink sink(default_policy(), 1.0, true, 50e6, [&](const Decision& d) { switches.push_back(d); });
@@ -55,16 +65,16 @@ TEST(AdaptiveSink, AdvisesTheFasterScanWhileTheSceneMovesAndBackWhenItStops) {
         sink.take(out);
     }
     ASSERT_EQ(switches.size(), 2u);
-    EXPECT_EQ(switches[0].text(), "scan 10: M3L45 -> M3L23: fast motion: motion_mm 40 > 20");
+    EXPECT_EQ(switches[0].text(), "scan 10: M3L45-gap -> M3L23: fast motion: motion_mm 40 > 20");
     EXPECT_EQ(switches[1].scan, 20);
-    EXPECT_EQ(switches[1].to, "M3L45");
+    EXPECT_EQ(switches[1].to, "M3L45-gap");
     EXPECT_EQ(sink.decided(), 30u);
     EXPECT_EQ(sink.switches(), 2u);
     // The latest switch, for the status line and the diagnostics a viewer shows.
     EXPECT_EQ(sink.latest(), switches[1].text());
     live::Status status;
     status.adaptive = sink.latest();
-    EXPECT_NE(live::status_line(status).find("| scan 20: M3L23 -> M3L45"), std::string::npos)
+    EXPECT_NE(live::status_line(status).find("| scan 20: M3L23 -> M3L45-gap"), std::string::npos)
         << live::status_line(status);
 }
 

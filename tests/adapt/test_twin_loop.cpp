@@ -90,7 +90,7 @@ TEST(AdaptiveTwin, TheSameSeedGivesTheSameRunAndTheStopComesTheHostsDelayAfterTh
     options.simulation.duration_s = 0.75;
     std::vector<timestamp_us> starts, made;  // each frame's start, and when the twin had simulated to then
     const auto run = live::run_adaptive_twin(sim::builtin_scene("plane", 600), rig::default_rig(), always_m3l23(),
-                                             options, [&](const frames::Frame& f, const sim::Simulator& twin) {
+                                             options, [&](const frames::Frame& f, const sim::Simulator& twin, const sim::GroundTruth*) {
                                                  starts.push_back(f.start);
                                                  made.push_back(twin.now_us());
                                              });

@@ -248,14 +248,28 @@ has "would send"
 cmp -s "$work/live_stdin/depth.tiff" "$work/rec/depth.tiff" || fail "run --stdin: not reconstruct's depth"
 grep -q "name: M3L45" "$work/live_stdin/session.yaml" || fail "run --projector wrote no session naming M3L45"
 run 2 "$ergbd" run --stdin --out "$work/live_x" < /dev/null;  has "--rig"
-# The adaptive loop in the twin: a rule that holds at once switches M3L45 to M3L23; the twin's projector goes dark.
+# The adaptive loop in the twin: a rule that holds at once switches M3L45 to M3L23; the twin's projector goes dark
+# (0.3 s: the twin runs ahead of the frames by what the queues hold, and the switch must land before its end).
 printf 'sequences: [M3L45, M3L23]\nfallback: M3L45\nrules:\n  - name: always\n    when: {signal: fill, below: 2}\n    use: M3L23\n' \
   > "$work/always.yaml"
-run 0 "$ergbd" run --sim plane --adaptive "$work/always.yaml" --duration 0.1 --out "$work/live_adaptive" --quiet
+run 0 "$ergbd" run --sim plane --adaptive "$work/always.yaml" --duration 0.3 --out "$work/live_adaptive" --quiet
 has "adaptive: scan 0: M3L45 -> M3L23: always: fill"; has "1 switches, the twin's projector dark"
 printf 'sequences: [M3L45]\nfallback: M3L23\n' > "$work/bad_policy.yaml"
 run 1 "$ergbd" run --sim plane --adaptive "$work/bad_policy.yaml" --duration 0.1 --out "$work/live_x"
 has "bad_policy.yaml: the fallback uses M3L23, which the projector does not hold"
+# Told from outside: colour not wanted, the default policy drops the colour flashes after the first scan.
+run 0 "$ergbd" run --sim plane --adaptive default --no-colour --duration 0.1 --out "$work/live_nocolour" --quiet
+has "adaptive: scan 0: M3L45-gap -> M2L45: no colour wanted: colour_wanted 0 < 0.5"
+# A policy judged on a scenario: the policy's run and each fixed sequence's, the table, the CSV and the plot.
+printf 'name: still\ndescription: a still plane\nscene: plane\nduration_s: 0.1\nmetric: fill\n' > "$work/still.yaml"
+run 0 "$ergbd" evaluate-adaptive --scenario "$work/still.yaml" --policy "$work/always.yaml" --out "$work/ea"
+has "adaptive: scan 0: M3L45 -> M3L23: always"; has "| still | fill |"
+[[ $(grep -c '^still,' "$work/ea/adaptive.csv") -eq 3 ]] || fail "evaluate-adaptive: not 3 runs in adaptive.csv"
+[[ -s "$work/ea/still.png" && -s "$work/ea/adaptive.md" ]] || fail "evaluate-adaptive wrote no plot or table"
+printf 'name: x\nscene: plane\nmetric: speed\n' > "$work/bad_scenario.yaml"
+run 1 "$ergbd" evaluate-adaptive --scenario "$work/bad_scenario.yaml" --out "$work/ea_x"
+has "bad_scenario.yaml: line 3: metric 'speed': expected fill"
+run 0 "$ergbd" evaluate-adaptive --help; has "power-drop"; has "fill_at_budget"
 "$ergbd" run --replay "$work/plane/recording.raw" --speed 0.01 --out "$work/live_int" > "$work/int.log" 2>&1 &
 pid=$!
 sleep 1.5

@@ -122,6 +122,24 @@ TEST(ScanAccumulator, AFrameCountsTheEventsOfItsBlankIdPatternsAndTheirTime) {
     EXPECT_EQ(made[0].blank_events, 5u);
     // M3L45's ID shows 270 us (240 + 10 x the mode), twice.
     EXPECT_DOUBLE_EQ(made[0].blank_us, 2 * 270.0);
+    // And the events of its depth patterns (the one depth event; not the blank ones), in its 45 lines' 235 us each.
+    EXPECT_EQ(made[0].depth_events, 1u);
+    EXPECT_DOUBLE_EQ(made[0].depth_us, 2 * 45 * 235.0);
+}
+
+TEST(ScanAccumulator, AFrameCountsTheEventsOfItsDepthPatternsWhateverTheirOutcomeButNotColour) {
+    ScanAccumulator acc(m3l45(), FrameOptions{});
+    auto off = depth_event(0, 6, 6, 3, 2000);
+    off.outcome = tag::Outcome::Off;
+    auto far = depth_event(0, 7, 7, 4, 2300);
+    far.outcome = tag::Outcome::OutOfRange;
+    acc.add(std::vector{depth_event(0, 5, 5, 2, 1500), off, far, colour_event(0, 8, 8, 0, true, 11000),
+                        depth_event(1, 5, 5, 2, 13000)});
+    acc.finish();
+    const std::vector<Frame> made = acc.take_frames();
+    ASSERT_GE(made.size(), 1u);
+    EXPECT_EQ(made[0].depth_events, 3u);
+    EXPECT_DOUBLE_EQ(made[0].depth_us, 45 * 235.0);
 }
 
 TEST(ScanAccumulator, ColourAloneGivesTheSameColourAsTheWholeScanAndNoFrames) {

@@ -18,17 +18,7 @@
 namespace ergbd::sim {
 namespace {
 
-// The default rig with a camera of 1/n the resolution (same field of view): cheaper for tests of whole runs.
-rig::Rig small_rig(int n) {
-    rig::Rig rig = rig::default_rig();
-    rig.camera.width /= n;
-    rig.camera.height /= n;
-    rig.camera.fx /= n;
-    rig.camera.fy /= n;
-    rig.camera.cx = (rig.camera.width - 1) / 2.0;
-    rig.camera.cy = (rig.camera.height - 1) / 2.0;
-    return rig;
-}
+using test::small_rig;
 
 TEST(Motion, ABallisticPathAndSpinFollowTheirEquations) {
     Motion m;
@@ -240,6 +230,62 @@ TEST(MovingScenes, MainsFlickerMakesEventsInTheAmbientLightAtItsFrequency) {
             EXPECT_EQ(count, n) << period;
         }
     }
+}
+
+TEST(MovingScenes, TheRoomLightSwitchedOnMakesEveryUnlitPixelFireItsStepOnce) {
+    // The ambient from 0.05 to 0.5 at 20 ms: a pixel no line lights sees its log light rise once by at most ln 10
+    // = 2.30 (the projector's black level adds to both), which the ideal sensor (threshold 0.25, no refractory
+    // period or latency) answers with 8 or 9 ON events at once, and nothing before or after; within the 100 us
+    // steps the change is followed in.
+    Scene scene = builtin_scene("plane", 600);
+    scene.ambient = 0.05;
+    scene.ambient_changes = {{0.02, 0.5}};
+    ASSERT_TRUE(scene.dynamic());
+    SimulationOptions options;
+    options.sensor = SensorModel::preset("ideal");
+    options.duration_s = 0.04;
+    Simulator sim(scene, small_rig(10), pattern::make_sequence(pattern::parse_sequence_name("M2L1")), options);
+    ASSERT_EQ(sim.ground_truth().depth_pattern(24, 60), 0);
+    EventBatch batch;
+    std::vector<timestamp_us> on;
+    int off = 0;
+    while (sim.next(batch)) {
+        for (const auto& e : batch.cd) {
+            if (e.x != 60 || e.y != 24) continue;
+            if (e.p == 1) on.push_back(e.t);
+            off += e.p == 0;
+        }
+    }
+    EXPECT_GE(on.size(), 8u);
+    EXPECT_LE(on.size(), 9u);
+    EXPECT_EQ(off, 0);
+    for (const timestamp_us t : on) {
+        EXPECT_GE(t, 20'000);
+        EXPECT_LT(t, 20'100);
+    }
+}
+
+TEST_F(SceneFiles, TheRoomsLightChangesAreReadAndCheckedFromAFile) {
+    const std::string objects =
+        "objects:\n  - type: plane\n    center: [0, 0, 600]\n    normal: [0, 0, -1]\n"
+        "    size: [400, 300]\n";
+    write("scene.yaml", "ambient: 0.02\nambient_changes: [{t_s: 1, ambient: 0.3}, {t_s: 2, ambient: 0.1}]\n" + objects);
+    const Scene scene = load_scene(path("scene.yaml"));
+    ASSERT_EQ(scene.ambient_changes.size(), 2u);
+    EXPECT_DOUBLE_EQ(scene.ambient_factor(0.5), 1.0);
+    EXPECT_DOUBLE_EQ(scene.ambient_factor(1.5), 15.0);
+    EXPECT_DOUBLE_EQ(scene.ambient_factor(2.5), 5.0);
+    write("bad.yaml", "ambient: 0.02\nambient_changes: [{t_s: 2, ambient: 0.3}, {t_s: 1, ambient: 0.1}]\n" + objects);
+    try {
+        (void)load_scene(path("bad.yaml"));
+        FAIL() << "accepted changes out of time order";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("line 2: ambient_changes: expected changes in time order"),
+                  std::string::npos)
+            << e.what();
+    }
+    write("bad.yaml", "ambient: 0\nambient_changes: [{t_s: 1, ambient: 0.3}]\n" + objects);
+    EXPECT_THROW((void)load_scene(path("bad.yaml")), std::runtime_error);
 }
 
 }  // namespace

@@ -36,6 +36,9 @@ struct Rule {
     double threshold = 0;
     double release = 0;  ///< once holding, it lets go only past this (below it for `above`, above it otherwise)
     std::string use;     ///< the sequence it chooses
+    /// and its LED currents, as a share of the power-up ones (pattern::kDefaultLedCurrent): a lower current draws
+    /// less power, and changing only the current needs no stop of the projector
+    double led_current = 1;
 };
 
 struct Policy {
@@ -46,10 +49,15 @@ struct Policy {
     /// Throws std::invalid_argument naming what is wrong (a sequence not held, an unknown signal, a release on the
     /// wrong side of its threshold).
     void check() const;
+    /// What the projector may be asked to show: each sequence at its LED currents (1), and each rule's choice at its
+    /// own, each once.
+    [[nodiscard]] std::vector<std::pair<std::string, double>> choices() const;
 };
 
-/// The paper's priorities: lines before dots; when the power runs low, lines and depth alone; when the bus
-/// saturates, no colour flashes; when the scene moves fast, fewer lines (a faster scan); else M3L45.
+/// The paper's priorities: lines before dots; when the power runs low, a lower LED current; when the bus saturates,
+/// no colour flashes; when the scene moves fast, fewer lines (a faster scan); else M3L45-gap (the paper's M3L45 with
+/// a dark gap after each pattern: a scan takes twice as long, but still scenes get the most depth and colour,
+/// docs/adaptive.md).
 Policy default_policy();
 /// A policy file (docs/adaptive.md); throws std::runtime_error naming the file, the line and the key.
 Policy load_policy(const std::filesystem::path& path);
@@ -59,8 +67,10 @@ struct Decision {
     std::int64_t scan = 0;
     std::string from, to;  ///< the sequence of the scan done, and of the next
     std::string reason;    ///< what holds (or held it back), e.g. "fast motion: motion_mm 38 > 20"
-    [[nodiscard]] bool switched() const { return from != to; }
-    /// "scan 412: M3L45 -> M3L23: fast motion: motion_mm 38 > 20"
+    double from_led = 1, to_led = 1;  ///< their LED currents (Rule::led_current)
+    [[nodiscard]] bool switched() const { return from != to || from_led != to_led; }
+    /// "scan 412: M3L45 -> M3L23: fast motion: motion_mm 38 > 20"; a current not the power-up one as
+    /// "M3L45 at 15% LED"
     [[nodiscard]] std::string text() const;
 };
 
@@ -70,12 +80,14 @@ public:
     /// After each scan, in order: the sequence for the next.
     Decision decide(const ScanStats& stats);
     [[nodiscard]] const std::string& current() const { return current_; }
+    [[nodiscard]] double current_led() const { return current_led_; }
     [[nodiscard]] const Policy& policy() const { return policy_; }
 
 private:
     Policy policy_;
     std::vector<bool> holding_;  // per rule
     std::string current_;
+    double current_led_ = 1;
     std::int64_t last_switch_;
 };
 

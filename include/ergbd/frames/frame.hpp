@@ -25,6 +25,10 @@ struct Frame {
     /// frames (0 from fixed-rate ones).
     std::uint64_t blank_events = 0;
     double blank_us = 0;
+    /// Events during the scans' depth patterns (whatever they were tagged), and those patterns' time: the bus load
+    /// the depth sees, without the colour flashes' bursts, which fill the bus for a moment on any scene.
+    std::uint64_t depth_events = 0;
+    double depth_us = 0;
 };
 
 /// What a frame maker has made so far.

@@ -1,5 +1,5 @@
 #pragma once
-// The adaptive controller on a live run: each frame measured (adapt::ScanMeter) with the run's event rate, and the
+// The adaptive controller on a live run: each frame measured (adapt::ScanMeter), and the
 // policy's decision for the next scan made with its reason; each switch goes to `on_switch` (the twin's projector
 // follows it, a real one is switched by `ergbd projector switch`), and the latest is kept for the status.
 
@@ -22,7 +22,6 @@ public:
     AdaptiveSink(adapt::Policy policy, double power = 1, bool colour_wanted = true, double bus_capacity_ev_per_s = 50e6,
                  std::function<void(const adapt::Decision&)> on_switch = {});
     void take(const Output& output) override;
-    void take_status(const Status& status) override;
     void finish(const RunReport& report) override;
     /// The decisions made (one a frame) and the switches among them; a run of any length keeps only counts.
     [[nodiscard]] std::uint64_t decided() const { return decided_; }
@@ -36,9 +35,7 @@ private:
     adapt::ScanMeter meter_;
     double power_;
     bool colour_wanted_;
-    double bus_capacity_;
     std::function<void(const adapt::Decision&)> on_switch_;
-    std::atomic<double> bus_load_{0};  // the latest status period's (set on the caller's thread)
     std::uint64_t decided_ = 0, switches_ = 0;
     mutable std::mutex mutex_;
     std::string latest_;

@@ -12,6 +12,7 @@
 //                                                     [](const ergbd::frames::Frame& f) { /* each frame */ });
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "ergbd/adapt/controller.hpp"
@@ -24,6 +25,8 @@ namespace ergbd::live {
 struct AdaptiveTwinOptions {
     sim::SimulationOptions simulation;
     reconstruct::ReconstructOptions reconstruct;
+    /// The rig the reconstruction uses, as a calibration gives it; the twin's true rig if none.
+    std::optional<rig::Rig> calibrated;
     timestamp_us host_delay_us = 2000;  ///< from a frame made to the stop reaching the projector
     double bus_capacity_ev_per_s = 50e6;
     /// What the rig is told, over the run's time (seconds): the power left and whether colour is wanted.
@@ -32,18 +35,22 @@ struct AdaptiveTwinOptions {
 };
 
 struct AdaptiveTwinRun {
-    std::vector<adapt::Decision> switches;    ///< each switch made, with its reason
-    std::vector<std::string> scan_sequences;  ///< per frame, the sequence its scan showed
+    std::vector<adapt::Decision> switches;     ///< each switch made, with its reason
+    std::vector<std::string> scan_sequences;   ///< per frame, the sequence its scan showed
+    std::vector<double> scan_led;              ///< per frame, the LED currents its scan showed (Rule::led_current)
+    std::vector<adapt::ScanStats> scan_stats;  ///< per frame, what the policy saw
     int frames = 0;
-    timestamp_us dark_us = 0;  ///< the projector dark for the switches
+    timestamp_us dark_us = 0;  ///< the projector dark for the switches (none for a change of LED current alone)
     sim::SimulationCounts counts;
 };
 
 /// Runs the loop over the twin of `scene` whose projector holds the policy's sequences (its fallback first, the
-/// reconstruction taking them all as candidates and the rig as calibrated). `on_frame` sees each frame with the
-/// simulator (for its ground truth) before the policy decides.
-AdaptiveTwinRun run_adaptive_twin(
-    const sim::Scene& scene, const rig::Rig& rig, const adapt::Policy& policy, const AdaptiveTwinOptions& options,
-    const std::function<void(const frames::Frame&, const sim::Simulator&)>& on_frame = {});
+/// reconstruction taking them all as candidates, with `options.calibrated` or the true rig). `on_frame` sees each
+/// frame, the twin, and the ground truth of the frame's scan (its depth_pattern that of the scan's sequence; nullptr
+/// for a moving scene's scan whose truth has gone: the twin keeps the last 16), before the policy decides.
+using AdaptiveFrameCallback =
+    std::function<void(const frames::Frame&, const sim::Simulator&, const sim::GroundTruth* truth)>;
+AdaptiveTwinRun run_adaptive_twin(const sim::Scene& scene, const rig::Rig& rig, const adapt::Policy& policy,
+                                  const AdaptiveTwinOptions& options, const AdaptiveFrameCallback& on_frame = {});
 
 }  // namespace ergbd::live

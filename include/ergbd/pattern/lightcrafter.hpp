@@ -138,6 +138,9 @@ SwitchCost switch_cost(const std::vector<HidMessage>& stream, const Program& fro
                        const SwitchTiming& timing = {});
 /// The cost of switching a flash set's program `from` to its program `to` (indices into FlashSet::programs).
 SwitchCost switch_cost(const FlashSet& flash, int from, int to, const SwitchTiming& timing = {});
+/// The cost of changing only the LED currents of the sequence running: one write (0x0B01) and its answer, with no
+/// stop (the DLPC350 takes it while the sequence runs).
+SwitchCost led_current_cost(const SwitchTiming& timing = {});
 
 /// The link to the DLPC350: 64-byte reports out, its answers back. hidapi's for the device; tests give a simulated one.
 class Link {

@@ -48,22 +48,35 @@ struct Object {
     [[nodiscard]] Eigen::Vector3f albedo_at(unsigned triangle, float b1, float b2) const;
 };
 
+/// The room's light switched: from t_s on, the ambient is `ambient` (flicker, if any, scales it as before).
+struct AmbientChange {
+    double t_s = 0;
+    double ambient = 0;
+};
+
 struct Scene {
     std::string name;
     std::vector<Object> objects;
     /// Ambient irradiance in units of the projector's full white on a surface 600 mm away.
     double ambient = 0.02;
-    double flicker_hz = 0;     ///< mains flicker of the ambient light (100 or 120 Hz), 0 for none
-    double flicker_depth = 0;  ///< its relative amplitude, 0-1: ambient x (1 + depth cos(2 pi f t))
+    double flicker_hz = 0;                       ///< mains flicker of the ambient light (100 or 120 Hz), 0 for none
+    double flicker_depth = 0;                    ///< its relative amplitude, 0-1: ambient x (1 + depth cos(2 pi f t))
+    std::vector<AmbientChange> ambient_changes;  ///< by time (the ambient before the first must be above 0)
 
-    /// Whether anything changes with time (moving objects or flicker).
+    /// Whether anything changes with time (moving objects, flicker or the room's light switched).
     [[nodiscard]] bool dynamic() const;
     [[nodiscard]] bool moves() const;
     /// The scene with every object where it is at time t (seconds).
     [[nodiscard]] Scene at(double t_s) const;
-    /// The ambient light's factor at time t (1 without flicker).
+    /// The ambient light at time t against `ambient` (1 without flicker or changes).
     [[nodiscard]] double ambient_factor(double t_s) const;
+    /// Whether the ambient light changes with time (flicker or changes).
+    [[nodiscard]] bool ambient_varies() const;
 };
+
+/// Throws std::invalid_argument, `where` first, unless the ambient changes are in time order, at 0 s or later, not
+/// negative, and the ambient before them above 0 (they scale it).
+void check_ambient_changes(const Scene& scene, const std::string& where);
 
 /// A triangle mesh from a PLY, OBJ or OFF file (or anything else assimp reads), in the file's units times `scale`,
 /// rotated by `rotation` (axis times angle, radians) about its bounding box's centre, which lands at `center`; its

@@ -89,6 +89,8 @@ public:
     [[nodiscard]] SimulationCounts counts() const;
     /// The truth of a still scene; its depth_pattern is that of the sequence running now.
     [[nodiscard]] const GroundTruth& ground_truth() const;
+    /// A still scene's truth.depth_pattern under sequences()[index] (throws std::out_of_range for an index not held).
+    [[nodiscard]] const cv::Mat1w& depth_pattern(int index) const;
     [[nodiscard]] const pattern::Sequence& sequence() const;  ///< the one running now (or, in a switch, next)
     [[nodiscard]] const std::vector<pattern::Sequence>& sequences() const;
     [[nodiscard]] int running() const;  ///< sequence()'s index in sequences()
