@@ -45,6 +45,7 @@ void run_evaluate_adaptive(const EvaluateAdaptiveOptions& o) {
         for (const auto& d : results.back().runs.front().switches) fmt::print("  adaptive: {}\n", d.text());
         plots.push_back((out / (s.name + ".png")).string());
         image::write_image(plots.back(), scenario::plot(results.back()));
+        write_text_file(out / (s.name + "_scans.csv"), scenario::scans_csv(results.back()));
     }
     write_text_file(out / "adaptive.md", scenario::table_markdown(results));
     write_text_file(out / "adaptive.csv", scenario::table_csv(results));
@@ -64,7 +65,9 @@ void add_evaluate_adaptive_command(CLI::App& app) {
         "and judges each run by the scenario's metric over the same span: fill (the depth fill rate), moving_rmse "
         "(minus the RMSE on the moving object), fill_at_budget (the fill rate scaled by the share of a sequence's "
         "LED light the power budget allows) or colour_coverage. Writes OUT/adaptive.md and OUT/adaptive.csv (one row "
-        "per scenario and run) and OUT/SCENARIO.png (the sequence shown as a band, fill rate and bus load over time). "
+        "per scenario and run), OUT/SCENARIO.png (the sequence shown as a band, fill rate and bus load over time) and "
+        "OUT/SCENARIO_scans.csv (every frame of every run: its time, sequence, fill rate, RMSE, colour coverage, bus "
+        "load). "
         "Built-in scenarios: {}. A scenario file is YAML (docs/adaptive.md). The five built-in ones take about four "
         "minutes on two cores.\n\n"
         "Examples:\n  ergbd evaluate-adaptive --out out/adaptive\n"

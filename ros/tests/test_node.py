@@ -115,7 +115,9 @@ def test_every_topic_arrives_with_the_tools_values(rospy, master, plane, referen
 
     depth_frames, reference_clouds = reference
     inbox = Inbox(rospy, {
-        "/ergbd/events": rospy.AnyMsg, "/ergbd/events/tagged": PointCloud2, "/ergbd/events_rate": UInt32,
+        # The tagged clouds as bytes, read after the run: deserialised as they come, a loaded machine's subscriber
+        # falls behind the node's queue of 10 and roscpp drops the oldest (seen in a clean-clone run).
+        "/ergbd/events": rospy.AnyMsg, "/ergbd/events/tagged": rospy.AnyMsg, "/ergbd/events_rate": UInt32,
         "/ergbd/depth/image_rect_raw": ImageMsg, "/ergbd/depth/camera_info": CameraInfo,
         "/ergbd/color/image_raw": ImageMsg, "/ergbd/aligned_depth_to_color/image_raw": ImageMsg,
         "/ergbd/depth/color/points": PointCloud2, "/ergbd/time_reference": TimeReference,
@@ -170,7 +172,8 @@ def test_every_topic_arrives_with_the_tools_values(rospy, master, plane, referen
     assert (offset == offset[0]).all() and offset[0] > 0
 
     # The tagged events: a cloud per scan, each one of the tool's.
-    matched = sum(tagged_key(c) in reference_clouds for c in got["/ergbd/events/tagged"])
+    clouds = [PointCloud2().deserialize(m._buff) for m in got["/ergbd/events/tagged"]]
+    matched = sum(tagged_key(c) in reference_clouds for c in clouds)
     assert matched >= len(reference_clouds) - 1  # the pass's last scan is cut short where the next pass begins
 
     diagnostics = got["/diagnostics"]

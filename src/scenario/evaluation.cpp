@@ -256,6 +256,22 @@ std::string table_csv(const std::vector<ScenarioResult>& results) {
     return out;
 }
 
+std::string scans_csv(const ScenarioResult& result) {
+    const auto rms = [](double sq, std::size_t n) {
+        return n > 0 ? fmt::format("{:.3f}", std::sqrt(sq / static_cast<double>(n))) : std::string();
+    };
+    std::string out =
+        "run,t_s,end_s,sequence,led_current,fill_rate,rmse_mm,moving_rmse_mm,colour_coverage,bus_load,budget\n";
+    for (const RunResult& run : result.runs) {
+        for (const ScanRecord& s : run.scans) {
+            out += fmt::format("{},{:.6f},{:.6f},{},{:.3f},{:.4f},{},{},{:.4f},{:.4f},{:.3f}\n", run.label, s.t_s,
+                               s.end_s, s.sequence, s.led, s.fill, rms(s.sq_error_mm2, s.compared),
+                               rms(s.moving_sq_error_mm2, s.moving_compared), s.colour_coverage, s.bus_load, s.budget);
+        }
+    }
+    return out;
+}
+
 std::string table_markdown(const std::vector<ScenarioResult>& results) {
     std::string out =
         "| scenario | sequence | score | relative | fill rate | fill at budget | RMSE mm | moving RMSE mm | colour "

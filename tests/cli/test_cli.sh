@@ -266,6 +266,7 @@ run 0 "$ergbd" evaluate-adaptive --scenario "$work/still.yaml" --policy "$work/a
 has "adaptive: scan 0: M3L45 -> M3L23: always"; has "| still | fill |"
 [[ $(grep -c '^still,' "$work/ea/adaptive.csv") -eq 3 ]] || fail "evaluate-adaptive: not 3 runs in adaptive.csv"
 [[ -s "$work/ea/still.png" && -s "$work/ea/adaptive.md" ]] || fail "evaluate-adaptive wrote no plot or table"
+grep -q '^M3L23,.*,M3L23,1.000,' "$work/ea/still_scans.csv" || fail "evaluate-adaptive: no M3L23 frames in still_scans.csv"
 printf 'name: x\nscene: plane\nmetric: speed\n' > "$work/bad_scenario.yaml"
 run 1 "$ergbd" evaluate-adaptive --scenario "$work/bad_scenario.yaml" --out "$work/ea_x"
 has "bad_scenario.yaml: line 3: metric 'speed': expected fill"

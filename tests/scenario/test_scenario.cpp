@@ -180,6 +180,19 @@ TEST(AdaptiveEvaluation, TheFiguresOverTimeAreTheFixedRunsPiecedTogether) {
     int rows = 1;
     while (std::getline(lines, row)) ++rows;
     EXPECT_EQ(rows, 3);
+    // Every frame of every run over time, its RMSE from its own squared errors.
+    std::istringstream scans(scans_csv(r));
+    std::getline(scans, header);
+    EXPECT_EQ(header.rfind("run,t_s,end_s,sequence,led_current,fill_rate,rmse_mm,", 0), 0u) << header;
+    std::getline(scans, row);
+    const ScanRecord& first = adaptive.scans.front();
+    EXPECT_EQ(row,
+              fmt::format("adaptive,{:.6f},{:.6f},M3L45,1.000,{:.4f},{:.3f},,{:.4f},{:.4f},1.000", first.t_s,
+                          first.end_s, first.fill, std::sqrt(first.sq_error_mm2 / static_cast<double>(first.compared)),
+                          first.colour_coverage, first.bus_load));
+    std::size_t scan_rows = 1;
+    while (std::getline(scans, row)) ++scan_rows;
+    EXPECT_EQ(scan_rows, adaptive.scans.size() + m3.scans.size() + m2.scans.size());
     const std::string md = table_markdown({r});
     EXPECT_NE(md.find("| plane | fill_at_budget |"), std::string::npos) << md;
     const cv::Mat3b picture = plot(r);
@@ -217,8 +230,8 @@ rules:
     EXPECT_EQ(adaptive.switches[0].text().substr(adaptive.switches[0].text().find(':') + 2),
               "M3L45 -> M3L45 at 15% LED: power low: power 0.15 < 0.2");
     EXPECT_EQ(adaptive.dark_s, 0);
-    const double period = 1e-6 * static_cast<double>(
-                                     pattern::make_sequence(pattern::parse_sequence_name("M3L45")).duration_us);
+    const double period =
+        1e-6 * static_cast<double>(pattern::make_sequence(pattern::parse_sequence_name("M3L45")).duration_us);
     // Full current until the budget falls, 15% from a few scans after (the frame that tells it comes three scans
     // after its scan), and never a gap in the scans.
     int dimmed = 0;

@@ -86,6 +86,9 @@ ScenarioResult evaluate_scenario(const Scenario& scenario, const adapt::Policy& 
 /// One row per scenario and run: scenario, sequence ("adaptive" for the policy's run), score, then the other
 /// figures.
 std::string table_csv(const std::vector<ScenarioResult>& results);
+/// Every frame of every run of a scenario, over time: run, t_s, end_s, sequence, led_current, fill_rate, rmse_mm,
+/// moving_rmse_mm, colour_coverage, bus_load, budget (a figure with no pixels to it empty).
+std::string scans_csv(const ScenarioResult& result);
 /// The same as Markdown, with a verdict per scenario (within 5% of the best fixed) and the mean relative score over
 /// the scenarios of each run.
 std::string table_markdown(const std::vector<ScenarioResult>& results);
