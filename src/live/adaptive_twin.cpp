@@ -61,9 +61,7 @@ AdaptiveTwinRun run_adaptive_twin(const sim::Scene& scene, const rig::Rig& rig, 
         int k = -1;
         const sim::GroundTruth* t = twin.scan_ground_truth(k);
         if (t == nullptr || (!scan_truths.empty() && scan_truths.back().first == k)) return;
-        scan_truths.emplace_back(
-            k, sim::GroundTruth{t->depth.clone(), t->albedo.clone(), t->projector_x.clone(), t->projector_y.clone(),
-                                t->visible.clone(), t->depth_pattern.clone(), t->white_light.clone()});
+        scan_truths.emplace_back(k, sim::deep_copy(*t));
         if (scan_truths.size() > 16) scan_truths.pop_front();
     };
     const auto truth_of = [&](const frames::Frame& f) -> std::optional<sim::GroundTruth> {

@@ -117,14 +117,11 @@ RunResult run_one(const Scenario& scenario, const sim::Scene& scene, const adapt
                   const std::string& label, const EvaluationOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
     live::AdaptiveTwinOptions o;
-    o.simulation.duration_s = scenario.duration_s * options.duration_scale;
+    o.simulation.duration_s = scenario.duration_s;
     o.simulation.seed = options.seed;
     o.calibrated = options.calibrated;
-    const double scale = options.duration_scale;
-    o.power = [&](double t) { return value_at(scenario.power, t / scale, 1.0); };
-    o.colour_wanted = [&](double t) { return value_at(scenario.colour_wanted, t / scale, 1.0) >= 0.5; };
-    Scenario scaled = scenario;
-    for (Step& s : scaled.power) s.t_s *= scale;
+    o.power = [&](double t) { return value_at(scenario.power, t, 1.0); };
+    o.colour_wanted = [&](double t) { return value_at(scenario.colour_wanted, t, 1.0) >= 0.5; };
     RunResult run;
     run.label = label;
     cv::Mat1b lit;
@@ -140,10 +137,10 @@ RunResult run_one(const Scenario& scenario, const sim::Scene& scene, const adapt
             if (scene.moves()) {
                 cv::Mat1b mine(truth->depth_pattern > 0);
                 mine.setTo(0, truth->depth <= 0);
-                run.scans.push_back(score_frame(f, *truth, mine, scaled, seq));
+                run.scans.push_back(score_frame(f, *truth, mine, scenario, seq));
             } else {
                 if (lit.empty()) lit = lit_by_any(twin, *truth);
-                run.scans.push_back(score_frame(f, *truth, lit, scaled, seq));
+                run.scans.push_back(score_frame(f, *truth, lit, scenario, seq));
             }
             frame_of_scan.push_back(frame);
         });
@@ -193,22 +190,25 @@ ScenarioResult evaluate_scenario(const Scenario& scenario, const adapt::Policy& 
     if (!(options.duration_scale > 0)) {
         throw std::invalid_argument(fmt::format("duration scale {}: expected more than 0", options.duration_scale));
     }
+    // Every time in the scenario scaled once; the runs and the plot see the scaled one.
     Scenario scaled = scenario;
+    scaled.duration_s *= options.duration_scale;
     for (sim::AmbientChange& c : scaled.ambient_changes) c.t_s *= options.duration_scale;
+    for (Step& s : scaled.power) s.t_s *= options.duration_scale;
+    for (Step& s : scaled.colour_wanted) s.t_s *= options.duration_scale;
     const sim::Scene scene = scaled.make_scene();
     ScenarioResult result;
-    result.scenario = scenario;
-    result.duration_s = scenario.duration_s * options.duration_scale;
+    result.scenario = scaled;
     const auto done = [&](const RunResult& r) {
         if (options.progress) {
             options.progress(fmt::format("{}: {}: {} frames, {} switches, {:.1f} s", scenario.name, r.label,
                                          r.scans.size(), r.switches.size(), r.wall_s));
         }
     };
-    result.runs.push_back(run_one(scenario, scene, policy, "adaptive", options));
+    result.runs.push_back(run_one(scaled, scene, policy, "adaptive", options));
     done(result.runs.back());
     for (const std::string& name : policy.sequences) {
-        result.runs.push_back(run_one(scenario, scene, fixed_policy(policy, name), name, options));
+        result.runs.push_back(run_one(scaled, scene, fixed_policy(policy, name), name, options));
         done(result.runs.back());
     }
     // The same span for every run: from the first scan to where every sequence of the set has shown its last
@@ -218,10 +218,10 @@ ScenarioResult evaluate_scenario(const Scenario& scenario, const adapt::Policy& 
         longest = std::max(longest, pattern::make_sequence(pattern::parse_sequence_name(name)).duration_us);
     }
     result.span_start_s = 1e-6 * static_cast<double>(sim::SimulationOptions{}.first_scan_us);
-    result.span_end_s = result.duration_s - 1e-6 * static_cast<double>(longest);
+    result.span_end_s = result.scenario.duration_s - 1e-6 * static_cast<double>(longest);
     if (!(result.span_end_s > result.span_start_s)) {
         throw std::runtime_error(fmt::format("scenario {}: no span that every run has frames for (duration {} s)",
-                                             scenario.name, result.duration_s));
+                                             scenario.name, result.scenario.duration_s));
     }
     for (RunResult& r : result.runs) summarise(r, scaled, result.span_start_s, result.span_end_s);
     return result;
@@ -311,7 +311,7 @@ cv::Mat3b plot(const ScenarioResult& result) {
     constexpr int kWidth = 1000, kLeft = 110, kRight = 20, kRow = 90, kBand = 14, kTop = 48;
     const int rows = static_cast<int>(result.runs.size());
     cv::Mat3b img(kTop + rows * kRow + 50, kWidth, cv::Vec3b(255, 255, 255));
-    const double t0 = 0, t_end = result.duration_s;
+    const double t0 = 0, t_end = result.scenario.duration_s;
     const auto x_of = [&](double t) {
         return kLeft + static_cast<int>(std::lround((t - t0) / (t_end - t0) * (kWidth - kLeft - kRight)));
     };
@@ -366,10 +366,9 @@ cv::Mat3b plot(const ScenarioResult& result) {
             return plot_bottom - static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * (plot_bottom - plot_top)));
         };
         if (!result.scenario.power.empty()) {
-            const double scale = result.duration_s / result.scenario.duration_s;
             for (int x = x_of(t0); x < x_of(t_end); x += 6) {
                 const double t = t0 + (x - kLeft) * (t_end - t0) / (kWidth - kLeft - kRight);
-                const int y = y_of(value_at(result.scenario.power, t / scale, 1.0));
+                const int y = y_of(value_at(result.scenario.power, t, 1.0));
                 cv::line(img, {x, y}, {x + 3, y}, {150, 150, 150});
             }
         }

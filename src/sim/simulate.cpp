@@ -45,12 +45,12 @@ void check_options(const SimulationOptions& o, const rig::Rig& rig) {
     o.sensor.check();
 }
 
+}  // namespace
+
 GroundTruth deep_copy(const GroundTruth& gt) {
     return {gt.depth.clone(),   gt.albedo.clone(),        gt.projector_x.clone(), gt.projector_y.clone(),
             gt.visible.clone(), gt.depth_pattern.clone(), gt.white_light.clone()};
 }
-
-}  // namespace
 
 struct Simulator::Impl {
     // What the projector shows: a state is a pattern lit (with its LED and current), numbered over every sequence

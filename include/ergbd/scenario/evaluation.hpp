@@ -58,9 +58,8 @@ struct RunResult {
 };
 
 struct ScenarioResult {
-    Scenario scenario;
+    Scenario scenario;                        ///< as run: its times scaled by EvaluationOptions::duration_scale
     std::vector<RunResult> runs;              ///< the policy's first, then each fixed sequence in the policy's order
-    double duration_s = 0;                    ///< of the runs (the scenario's, scaled)
     double span_start_s = 0, span_end_s = 0;  ///< what the scores are over
     [[nodiscard]] const RunResult& best_fixed() const;
     /// A run's score against the best fixed run's (for RMSE, the best's RMSE over the run's): 1 is as good.

@@ -57,6 +57,9 @@ struct GroundTruth {
     cv::Mat3f white_light;  ///< linear RGB seen under the projector's full white plus the ambient (preview)
 };
 
+/// A copy of every image (GroundTruth's members share their pixels when copied).
+GroundTruth deep_copy(const GroundTruth& gt);
+
 /// Counts over the whole simulation.
 struct SimulationCounts {
     SensorCounts sensor;
