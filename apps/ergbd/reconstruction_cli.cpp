@@ -215,9 +215,9 @@ void print_report(const ReconstructionCliOptions& o, const live::RunReport& run,
         row("wrote", fmt::format("{}/ {}, {}", o.out, frames::frame_file_names(), live::kSummaryFile));
         row("", fmt::format("(frame of scans {} to {})", folder.frame()->first_scan, folder.frame()->last_scan));
         const cv::Mat1b with_depth(folder.frame()->depth > 0);
-        row("", fmt::format("{}, {}: every pixel's latest colour over the {} frames, {:.1f}% of the frame's pixels "
-                            "with depth (the frame alone: {:.1f}%), and its age",
-                            live::kLatestColourFile, live::kColourAgeFile, folder.latest_colour().frames(),
+        row("", fmt::format("colour.png, {}: every pixel's latest colour over the {} frames, {:.1f}% of the frame's "
+                            "pixels with depth (the frame alone: {:.1f}%), and its age",
+                            live::kColourAgeFile, folder.latest_colour().frames(),
                             100 * folder.latest_colour().coverage(with_depth),
                             100 * frames::colour_coverage(folder.frame()->colour, with_depth)));
     } else {

@@ -16,9 +16,10 @@ std::string folder_files_help() {
     std::string help;
     for (const frames::FrameFile& f : frames::kFrameFiles) help += fmt::format("{}: {}; ", f.name, f.content);
     return fmt::format(
-        "{}all of the last complete frame. {}: every pixel's latest colour over the run; {}: how old each is at the "
-        "end; {}: what the run found and where its time went. With --every-frame, every frame's files in {}/",
-        help, kLatestColourFile, kColourAgeFile, kSummaryFile, kEveryFrameFolder);
+        "{}all of the last complete frame, but colour.png (and the cloud's colours): every pixel's latest colour over "
+        "the run; {}: how old each is at the end; {}: what the run found and where its time went. With --every-frame, "
+        "every frame's files (each with its own colour) in {}/",
+        help, kColourAgeFile, kSummaryFile, kEveryFrameFolder);
 }
 
 namespace {
@@ -87,7 +88,7 @@ FolderSink::FolderSink(std::filesystem::path dir, FolderOptions options) : dir_(
     std::filesystem::create_directories(dir_, ec);
     if (ec) throw FileError(fmt::format("{}: cannot create the folder: {}", dir_.string(), ec.message()));
     for (const frames::FrameFile& f : frames::kFrameFiles) std::filesystem::remove(dir_ / f.name, ec);
-    for (const auto name : {kSummaryFile, kLatestColourFile, kColourAgeFile}) std::filesystem::remove(dir_ / name, ec);
+    for (const auto name : {kSummaryFile, kColourAgeFile}) std::filesystem::remove(dir_ / name, ec);
     const auto every = dir_ / kEveryFrameFolder;
     if (options_.every_frame && std::filesystem::is_directory(every, ec)) {
         for (const auto& entry : std::filesystem::directory_iterator(every, ec)) {
@@ -112,10 +113,13 @@ void FolderSink::take(const Output& output) {
 
 void FolderSink::finish(const RunReport& report) {
     written_ = last_complete_ ? last_complete_ : last_any_;
-    if (written_) add(frames::write_frame(*written_, dir_));
+    if (written_) {
+        // The colour as it stands at the end: each pixel's latest, so that a still scene's colour is whole.
+        frames::Frame top = *written_;
+        if (latest_colour_.frames() > 0) top.colour = latest_colour_.colour();
+        add(frames::write_frame(top, dir_));
+    }
     if (latest_colour_.frames() > 0) {
-        files_.push_back(dir_ / kLatestColourFile);
-        image::write_image(files_.back(), colour::to_srgb8(latest_colour_.colour()));
         const cv::Mat1f age = latest_colour_.age_s(latest_colour_.latest());
         double oldest = 0;
         cv::minMaxLoc(age, nullptr, &oldest);

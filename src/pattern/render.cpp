@@ -56,6 +56,13 @@ cv::Mat1b render_native(const Sequence& seq, int p) {
         case PatternKind::DepthUnion:
             for (int m = 0; m < seq.spec.count; ++m) draw_depth(seq, m, img);
             break;
+        case PatternKind::Mask:
+            for (int row = 0; row < Dmd::kRows; ++row) {
+                for (int column = 0; column < Dmd::kColumns; ++column) {
+                    if (seq.mask_of(column, row) == pattern.mask_index) img(row, column) = 255;
+                }
+            }
+            break;
     }
     return img;
 }

@@ -176,14 +176,27 @@ void build_patterns(const SequenceSpec& spec, Sequence& seq) {
     }
     if (spec.mode == 1 || spec.mode == 3) {
         const PatternKind colour = spec.colour_kind.value_or(PatternKind::Solid);
-        if (colour != PatternKind::Solid && colour != PatternKind::DepthUnion) {
-            throw SequenceError("the colour patterns are 'solid' or 'depth' (every depth line or dot at once)");
+        if (colour != PatternKind::Solid && colour != PatternKind::DepthUnion && colour != PatternKind::Mask) {
+            throw SequenceError(
+                "the colour patterns are 'solid', 'depth' (every depth line or dot at once) or 'masks'");
         }
         if (spec.mode == 1 && colour == PatternKind::DepthUnion) {
             throw SequenceError("mode 1 has no depth patterns for its colour patterns to show: use 'solid'");
         }
         for (int c = 0; c < 3; ++c) {
-            seq.patterns.push_back(make_pattern(kColourLetters[c], Role::Colour, colour, -1, kColourLeds[c], e, g));
+            if (colour != PatternKind::Mask) {
+                seq.patterns.push_back(make_pattern(kColourLetters[c], Role::Colour, colour, -1, kColourLeds[c], e,
+                                                    spec.colour_gap_us.value_or(g)));
+                continue;
+            }
+            // A colour's masks one after the other: each pixel's light rises from dark in its own mask's pattern,
+            // and a mask's OFF answers fall in the next mask's pattern, where its own pixels are dark.
+            for (int k = 0; k < spec.masks; ++k) {
+                Pattern p = make_pattern(fmt::format("{}{}", kColourLetters[c], k + 1), Role::Colour, colour, -1,
+                                         kColourLeds[c], e, spec.colour_gap_us.value_or(g));
+                p.mask_index = k;
+                seq.patterns.push_back(std::move(p));
+            }
         }
     } else if (spec.colour_kind) {
         throw SequenceError(
@@ -198,23 +211,23 @@ void build_patterns(const SequenceSpec& spec, Sequence& seq) {
             throw SequenceError(fmt::format("override for '{}': the sequence has no pattern of that name", label));
         }
         if (o.exposure_us) {
+            it->period_us = *o.exposure_us + (it->period_us - it->exposure_us);  // its own dark time kept
             it->exposure_us = *o.exposure_us;
-            it->period_us = *o.exposure_us + g;
         }
         if (o.period_us) it->period_us = *o.period_us;
         if (o.led) it->led = *o.led;
     }
 }
 
-// The number of patterns a mode and count make.
-int pattern_count(int mode, int count) {
+// The number of patterns a mode, count and colour make.
+int pattern_count(int mode, int count, int colour_patterns) {
     switch (mode) {
         case 1:
-            return 4;
+            return 1 + colour_patterns;
         case 2:
             return 1 + count;
         case 3:
-            return 4 + count;
+            return 1 + count + colour_patterns;
         default:
             return 1 + 3 * count;
     }
@@ -227,9 +240,15 @@ void check_inputs(const SequenceSpec& spec) {
         if (v < lo || v > hi) throw SequenceError(fmt::format("{} {}: expected {} to {}", what, v, lo, hi));
     };
     if (spec.mode < 1 || spec.mode > 4) throw SequenceError(fmt::format("mode {} is not 1, 2, 3 or 4", spec.mode));
+    const bool masked = spec.colour_kind == PatternKind::Mask;
+    if (masked) {
+        in("masks", spec.masks, 2, 64);
+        in("mask_block", spec.mask_block, 1, Dmd::kColumns);
+    }
+    const int colour_patterns = masked ? 3 * spec.masks : 3;
     if (spec.mode >= 2) {
         in("count", spec.count, 1, L::kMaxVarExpLutEntries);
-        const int patterns = pattern_count(spec.mode, spec.count);
+        const int patterns = pattern_count(spec.mode, spec.count, colour_patterns);
         if (patterns > L::kMaxVarExpLutEntries) {
             throw SequenceError(fmt::format(
                 "mode {} with {} depth patterns makes {} patterns: the DLPC350's pattern LUT "
@@ -253,6 +272,7 @@ void check_inputs(const SequenceSpec& spec) {
     if (spec.id_exposure_us) in("id_exposure_us", *spec.id_exposure_us, 1, L::kMaxTimeUs);
     if (spec.code_exposure_us) in("code_exposure_us", *spec.code_exposure_us, 0, L::kMaxTimeUs);
     in("gap_us", spec.gap_us, 0, L::kMaxTimeUs);
+    if (spec.colour_gap_us) in("colour_gap_us", *spec.colour_gap_us, 0, L::kMaxTimeUs);
     if (spec.led_current) {
         for (std::size_t c = 0; c < 3; ++c) in(fmt::format("led_current {}", "RGB"[c]), (*spec.led_current)[c], 0, 255);
     }
@@ -345,10 +365,10 @@ void check_limits(const Sequence& seq) {
 
 int variant_code(const SequenceSpec& spec) {
     const int gap = spec.gap_us > 0 ? 1 : 0;
-    if (spec.mode == 1) return 9 * gap;
     const int kind = spec.depth_kind == PatternKind::Dots ? 1 : spec.depth_kind == PatternKind::RandomDots ? 2 : 0;
     const int spread = spec.spread == Spread::Wide ? 1 : spec.spread == Spread::Dense ? 2 : 0;
-    const int colour = spec.colour_kind == PatternKind::DepthUnion ? 1 : 0;
+    const int colour = spec.colour_kind == PatternKind::DepthUnion ? 1 : spec.colour_kind == PatternKind::Mask ? 2 : 0;
+    if (spec.mode == 1) return 9 * gap + 18 * colour;
     return kind + 3 * spread + 9 * gap + 18 * colour;
 }
 
@@ -382,6 +402,8 @@ std::string_view kind_name(PatternKind kind) {
             return "random-dots";
         case PatternKind::DepthUnion:
             return "depth";
+        case PatternKind::Mask:
+            return "masks";
     }
     return "?";
 }
@@ -457,8 +479,16 @@ bool Sequence::mirror_on(int p, int column, int row) const {
                 if (depth_on(m)) return true;
             }
             return false;
+        case PatternKind::Mask:
+            return mask_of(column, row) == pattern.mask_index;
     }
     return false;
+}
+
+int Sequence::mask_of(int column, int row) const {
+    const int bx = column / spec.mask_block;
+    const int by = row / (2 * spec.mask_block);
+    return (bx + 3 * by) % spec.masks;
 }
 
 std::vector<int> plane_of_patterns(const std::vector<Pattern>& patterns) {
@@ -468,7 +498,7 @@ std::vector<int> plane_of_patterns(const std::vector<Pattern>& patterns) {
     for (const Pattern& p : patterns) {
         const bool whole = p.kind == PatternKind::Blank || p.kind == PatternKind::Solid ||
                            p.kind == PatternKind::DepthUnion;  // the same mirrors whatever the depth index
-        const auto key = std::pair{p.kind, whole ? -1 : p.depth_index};
+        const auto key = std::pair{p.kind, whole ? -1 : p.kind == PatternKind::Mask ? p.mask_index : p.depth_index};
         planes.push_back(plane_of.emplace(key, static_cast<int>(plane_of.size())).first->second);
     }
     return planes;
@@ -519,14 +549,16 @@ Sequence make_sequence(const SequenceSpec& spec) {
 }
 
 SequenceSpec parse_sequence_name(std::string_view name) {
-    static const std::regex re(R"(M([1-4])(?:([LDR])([0-9]{1,3}))?(?:-(wide|normal|dense))?(-gap)?)",
-                               std::regex::icase);
+    static const std::regex re(
+        R"(M([1-4])(?:([LDR])([0-9]{1,3}))?(?:-(wide|normal|dense))?(?:-masks([0-9]{1,2}))?(-gap)?)",
+        std::regex::icase);
     std::cmatch m;
     const std::string text(name);
     if (!std::regex_match(text.c_str(), m, re)) {
         throw SequenceError(fmt::format(
             "'{}' is not a sequence name: expected M1, or M2..M4 with L (lines), D (dots) or R (random dots) and a "
-            "count, such as M3L45 or M4L23-dense, optionally ending in -gap (M3L45-gap)",
+            "count, such as M3L45 or M4L23-dense, then optionally -masksK (colour in K masks) and -gap "
+            "(M3L23-masks8-gap)",
             name));
     }
     SequenceSpec spec;
@@ -546,9 +578,17 @@ SequenceSpec parse_sequence_name(std::string_view name) {
         std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
         spec.spread = s == "wide" ? Spread::Wide : s == "dense" ? Spread::Dense : Spread::Normal;
     }
+    if (m[5].matched) {
+        if (spec.mode != 1 && spec.mode != 3) {
+            throw SequenceError(fmt::format("'{}': only modes 1 and 3 have colour patterns to mask", name));
+        }
+        spec.colour_kind = PatternKind::Mask;
+        spec.masks = std::stoi(m[5].str());
+        spec.colour_gap_us = kMaskDrainGapUs;
+    }
     // The shortest dark gap after each pattern: dim pixels, which answer a pattern up to a pattern's length late,
     // then answer within their own pattern's window (docs/sequences.md).
-    if (m[5].matched) spec.gap_us = Dlpc350Limits::kMinDarkGapUs;
+    if (m[6].matched) spec.gap_us = Dlpc350Limits::kMinDarkGapUs;
     return spec;
 }
 
@@ -563,11 +603,11 @@ Led parse_led(const std::string& v, const std::string& where) {
 
 PatternKind parse_kind(const std::string& v, const std::string& where) {
     for (const PatternKind k : {PatternKind::Lines, PatternKind::Dots, PatternKind::RandomDots, PatternKind::Solid,
-                                PatternKind::DepthUnion}) {
+                                PatternKind::DepthUnion, PatternKind::Mask}) {
         if (v == kind_name(k)) return k;
     }
     throw SequenceError(
-        fmt::format("{}: pattern kind '{}': expected lines, dots, random-dots, solid or depth", where, v));
+        fmt::format("{}: pattern kind '{}': expected lines, dots, random-dots, solid, depth or masks", where, v));
 }
 
 }  // namespace
@@ -578,10 +618,12 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
     if (!root.IsMap()) throw SequenceError(fmt::format("{}: expected a map of keys such as 'mode: 3'", file));
     SequenceSpec spec;
     spec.name = path.stem().string();
-    static const std::set<std::string> kKeys{
-        "name",         "mode",           "depth",     "count",       "spread",      "line_width",       "line_gap",
-        "first_column", "dot_size",       "dot_pitch", "random_dots", "random_seed", "colour",           "depth_led",
-        "exposure_us",  "id_exposure_us", "gap_us",    "overrides",   "region",      "code_exposure_us", "led_current"};
+    static const std::set<std::string> kKeys{"name",        "mode",       "depth",       "count",
+                                             "spread",      "line_width", "line_gap",    "first_column",
+                                             "dot_size",    "dot_pitch",  "random_dots", "random_seed",
+                                             "colour",      "depth_led",  "exposure_us", "id_exposure_us",
+                                             "gap_us",      "overrides",  "region",      "code_exposure_us",
+                                             "led_current", "masks",      "mask_block",  "colour_gap_us"};
     for (const auto& kv : root) {
         if (!kv.first.IsScalar()) {
             throw SequenceError(fmt::format("{}: line {}: expected a key such as 'mode', not a list or map", file,
@@ -590,12 +632,12 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
         const std::string key = kv.first.Scalar();
         const std::string where = fmt::format("{}: line {}: '{}'", file, kv.first.Mark().line + 1, key);
         if (!kKeys.contains(key)) {
-            throw SequenceError(
-                fmt::format("{}: unknown key (expected one of mode, depth, count, spread, "
-                            "line_width, line_gap, first_column, region, dot_size, dot_pitch, "
-                            "random_dots, random_seed, colour, depth_led, exposure_us, "
-                            "id_exposure_us, code_exposure_us, gap_us, led_current, overrides, name)",
-                            where));
+            throw SequenceError(fmt::format(
+                "{}: unknown key (expected one of mode, depth, count, spread, "
+                "line_width, line_gap, first_column, region, dot_size, dot_pitch, "
+                "random_dots, random_seed, colour, masks, mask_block, colour_gap_us, depth_led, exposure_us, "
+                "id_exposure_us, code_exposure_us, gap_us, led_current, overrides, name)",
+                where));
         }
         try {
             const YAML::Node& v = kv.second;
@@ -603,6 +645,9 @@ SequenceSpec load_sequence_file(const std::filesystem::path& path) {
             if (key == "mode") spec.mode = v.as<int>();
             if (key == "depth") spec.depth_kind = parse_kind(v.as<std::string>(), where);
             if (key == "count") spec.count = v.as<int>();
+            if (key == "masks") spec.masks = v.as<int>();
+            if (key == "mask_block") spec.mask_block = v.as<int>();
+            if (key == "colour_gap_us") spec.colour_gap_us = v.as<int>();
             if (key == "spread") {
                 const auto s = v.as<std::string>();
                 if (s != "wide" && s != "normal" && s != "dense") {

@@ -8,7 +8,8 @@
 namespace ergbd::reconstruct {
 
 std::vector<std::string> project_sequence_names() {
-    std::vector<std::string> names{"M1", "M1-gap"};
+    // Colour in masks: the sequence the demo runs (docs/sequences.md, "Colour masks").
+    std::vector<std::string> names{"M1", "M1-gap", "M3L31-masks16-gap"};
     for (const char* base : {"M2L1", "M3L23", "M3L45", "M3D45", "M4L23"}) {
         for (const char* spread : {"", "-wide", "-dense"}) {
             for (const char* gap : {"", "-gap"}) names.push_back(fmt::format("{}{}{}", base, spread, gap));

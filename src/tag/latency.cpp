@@ -51,6 +51,8 @@ double lit_share(const pattern::Sequence& seq, const pattern::Pattern& p) {
             for (int m = 0; m < seq.spec.count; ++m) sum += depth_share(static_cast<std::size_t>(m));
             return std::min(1.0, sum);
         }
+        case PatternKind::Mask:
+            return 1.0 / seq.spec.masks;
         default:
             return depth_share(static_cast<std::size_t>(p.depth_index));
     }
@@ -74,7 +76,8 @@ double newly_lit_share(const pattern::Sequence& seq, int p) {
         const auto& prev = patterns[static_cast<std::size_t>(((p - back) % n + n) % n)];
         since_end += prev.period_us - prev.exposure_us;
         if (since_end >= kRecentLightUs) break;
-        const bool same_mirrors = prev.kind == cur.kind && prev.depth_index == cur.depth_index;
+        const bool same_mirrors =
+            prev.kind == cur.kind && prev.depth_index == cur.depth_index && prev.mask_index == cur.mask_index;
         if (same_mirrors || prev.kind == PatternKind::Solid) return 0;
         if (prev.kind == PatternKind::DepthUnion && (is_depth_kind(cur.kind) || cur.kind == PatternKind::DepthUnion)) {
             return 0;  // a part of what was on

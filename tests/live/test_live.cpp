@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "ergbd/live/folder_sink.hpp"
 #include "ergbd/live/pipeline.hpp"
@@ -240,6 +241,36 @@ TEST_F(Live, AStopEndsTheRunWithTheFramesSoFarAndEveryFileWritten) {
     EXPECT_TRUE(summary["stopped"].get<bool>());
     EXPECT_EQ(summary["events"].get<std::uint64_t>(), r.events);
     EXPECT_TRUE(std::filesystem::exists(path("stopped") / "depth.png"));
+}
+
+class Folder : public test::ScratchDir {};
+
+TEST_F(Folder, ItsColourIsEachPixelsLatestAndEachFramesFilesKeepTheirOwn) {
+    // Two 2 x 1 frames: the first colours the left pixel red, the second only the right one blue.
+    const auto frame = [](std::int64_t scan, cv::Point at, cv::Vec3f rgb) {
+        frames::Frame f;
+        f.first_scan = f.last_scan = scan;
+        f.end = 1000 * (scan + 1);
+        f.depth = cv::Mat(1, 2, CV_32F, cv::Scalar(700));
+        f.points = cv::Mat(1, 2, CV_32FC3, cv::Scalar(0, 0, 700));
+        f.colour = cv::Mat(1, 2, CV_32FC3, cv::Scalar::all(-1));
+        f.temporal = cv::Mat(1, 2, CV_32F, cv::Scalar(-1));
+        f.colour.at<cv::Vec3f>(at) = rgb;
+        return f;
+    };
+    FolderSink folder(dir_, {.every_frame = true});
+    Output out;
+    out.frames = {frame(0, {0, 0}, {1, 0, 0}), frame(1, {1, 0}, {0, 0, 1})};
+    folder.take(out);
+    folder.finish(RunReport{});
+    const cv::Mat top = cv::imread((dir_ / "colour.png").string(), cv::IMREAD_COLOR);  // BGR
+    ASSERT_EQ(top.size(), cv::Size(2, 1));
+    EXPECT_EQ(top.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 255));
+    EXPECT_EQ(top.at<cv::Vec3b>(0, 1), cv::Vec3b(255, 0, 0));
+    const cv::Mat own = cv::imread((dir_ / kEveryFrameFolder / "scan_00001_colour.png").string(), cv::IMREAD_COLOR);
+    EXPECT_EQ(own.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));  // the frame itself coloured only the right pixel
+    EXPECT_EQ(own.at<cv::Vec3b>(0, 1), cv::Vec3b(255, 0, 0));
+    EXPECT_TRUE(std::filesystem::exists(dir_ / kColourAgeFile));
 }
 
 TEST_F(Live, AReplayedFilesErrorComesOutOfTheRunOnceEveryThreadHasStopped) {

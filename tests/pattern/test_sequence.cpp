@@ -222,7 +222,7 @@ TEST(SequenceLimits, WhatTheHardwareCannotShowIsRefusedWithTheMargin) {
 }
 
 TEST(SequencePlanes, PatternsShareAPlaneExactlyWhenTheyShowTheSameMirrors) {
-    for (const char* name : {"M1", "M3L45", "M3L45-gap", "M4L23", "M3D45-dense", "M3L23-gap"}) {
+    for (const char* name : {"M1", "M3L45", "M3L45-gap", "M4L23", "M3D45-dense", "M3L23-gap", "M3L23-masks4"}) {
         const Sequence seq = named(name);
         ASSERT_EQ(seq.planes.size(), seq.patterns.size()) << name;
         // Against the rendered images: equal planes render equal, different planes differ.
@@ -238,6 +238,69 @@ TEST(SequencePlanes, PatternsShareAPlaneExactlyWhenTheyShowTheSameMirrors) {
     EXPECT_EQ(named("M3L45").plane_count(), 47);  // blank, 45 lines, solid: two flash images
     EXPECT_EQ(named("M3L45").image_count(), 2);
     EXPECT_EQ(named("M4L23").plane_count(), 24);  // blank and 23 lines shown in three colours: one image
+}
+
+TEST(SequenceMasks, EveryMirrorIsLitByExactlyOneMaskOfEachColour) {
+    for (const char* name : {"M3L23-masks8-gap", "M1-masks3", "M3L45-masks2"}) {
+        const Sequence seq = named(name);
+        const int k = seq.spec.masks;
+        for (const Led led : {Led::Red, Led::Green, Led::Blue}) {
+            std::vector<int> masks;  // this colour's patterns, in order
+            for (int p = 0; p < static_cast<int>(seq.patterns.size()); ++p) {
+                if (seq.patterns[p].led == led && seq.patterns[p].role == Role::Colour) masks.push_back(p);
+            }
+            ASSERT_EQ(static_cast<int>(masks.size()), k) << name;
+            cv::Mat1i times_lit(Dmd::kRows, Dmd::kColumns, 0);
+            for (const int p : masks) {
+                const cv::Mat1b img = render_native(seq, p);
+                cv::add(times_lit, img / 255, times_lit, cv::noArray(), CV_32S);
+                // Each mask lights its share of the DMD to within one block row or column.
+                const double share = cv::countNonZero(img) / double(Dmd::kColumns * Dmd::kRows);
+                EXPECT_NEAR(share, 1.0 / k, 0.35 / k) << name << " " << seq.patterns[p].label;
+            }
+            double lo = 0, hi = 0;
+            cv::minMaxLoc(times_lit, &lo, &hi);
+            EXPECT_EQ(lo, 1) << name;
+            EXPECT_EQ(hi, 1) << name;
+        }
+    }
+    // Neighbouring blocks belong to different masks (more than three masks): no two side by side flash together.
+    const Sequence seq = named("M3L23-masks8");
+    const int b = seq.spec.mask_block;
+    for (int row = 0; row + 2 * b < Dmd::kRows; row += 2 * b) {
+        for (int column = 0; column + b < Dmd::kColumns; column += b) {
+            EXPECT_NE(seq.mask_of(column, row), seq.mask_of(column + b, row));
+            EXPECT_NE(seq.mask_of(column, row), seq.mask_of(column, row + 2 * b));
+        }
+    }
+}
+
+TEST(SequenceMasks, NamesLabelsCodesAndThePlanesTheControllerHolds) {
+    const Sequence seq = named("M3L23-masks8-gap");
+    ASSERT_EQ(seq.patterns.size(), 2u + 23u + 24u);  // ID, code, 23 lines, 8 masks in each colour
+    EXPECT_EQ(seq.patterns[25].label, "R1");
+    EXPECT_EQ(seq.patterns[32].label, "R8");
+    EXPECT_EQ(seq.patterns[33].label, "G1");
+    EXPECT_EQ(seq.patterns.back().label, "B8");
+    EXPECT_EQ(seq.patterns.back().mask_index, 7);
+    EXPECT_EQ(seq.code_exposure_us(), 290 + 10 * (9 + 36));  // gap 9, masks 2 x 18
+    EXPECT_EQ(named("M1-masks4").code_exposure_us(), 290 + 10 * 36);
+    EXPECT_EQ(seq.plane_count(), 1 + 23 + 8);  // the three colours of a mask share its plane
+    // The masks drain the bus for 465 us each (kMaskDrainGapUs); the rest has the -gap's 231.
+    EXPECT_EQ(seq.duration_us, 2 * (270 + 231) + (740 - 270) + 23 * (235 + 231) + 24 * (235 + 465));
+    EXPECT_EQ(seq.patterns.back().period_us, 700);
+    // 45 lines leave room for two masks in the 48 planes the controller preloads, not for three.
+    EXPECT_EQ(named("M3L45-masks2").plane_count(), 48);
+    std::string what;
+    try {
+        static_cast<void>(named("M3L45-masks3"));
+    } catch (const SequenceError& e) {
+        what = e.what();
+    }
+    EXPECT_NE(what.find("M3L45-masks3 shows 49 distinct 1-bit planes"), std::string::npos) << what;
+    for (const char* bad : {"M2L23-masks4", "M4L23-masks4", "M3L23-masks1"}) {
+        EXPECT_THROW(static_cast<void>(named(bad)), SequenceError) << bad;
+    }
 }
 
 TEST(SequenceLimits, MoreImagesThanTheControllerPreloadsNeedTimeToLoadThem) {
@@ -338,6 +401,17 @@ overrides:
     EXPECT_EQ(seq.patterns.back().period_us, 800);
     EXPECT_EQ(seq.patterns.back().kind, PatternKind::DepthUnion);
     EXPECT_TRUE(seq.mirror_on(13, 30, 0));  // R shows every line at once
+}
+
+TEST_F(SequenceFiles, MasksAreSetByCountAndBlock) {
+    std::ofstream(path("masked.yaml")) << "mode: 3\ncount: 10\ncolour: masks\nmasks: 4\nmask_block: 32\n";
+    const Sequence seq = make_sequence(load_sequence_file(path("masked.yaml")));
+    EXPECT_EQ(seq.patterns.size(), 2u + 10u + 12u);
+    EXPECT_EQ(seq.mask_of(31, 63), 0);
+    EXPECT_EQ(seq.mask_of(32, 63), 1);
+    EXPECT_EQ(seq.mask_of(0, 64), 3);
+    std::ofstream(path("bad.yaml")) << "mode: 3\ncount: 10\ncolour: masks\nmasks: 1\n";
+    EXPECT_THROW(static_cast<void>(make_sequence(load_sequence_file(path("bad.yaml")))), SequenceError);
 }
 
 TEST_F(SequenceFiles, ARegionSetsTheFirstColumnAndTheGap) {

@@ -9,8 +9,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ergbd/eval/depth_metrics.hpp"
-#include "ergbd/reconstruct/reconstructor.hpp"
+#include "ergbd/frames/persistent_colour.hpp"
 #include "ergbd/reconstruct/candidates.hpp"
+#include "ergbd/reconstruct/reconstructor.hpp"
 #include "ergbd/sim/simulate.hpp"
 #include "test_support.hpp"
 
@@ -322,6 +323,33 @@ TEST(Reconstruct, OnAThreePercentBoardOnlyADarkGapKeepsTheLinesApart) {
     EXPECT_GT(late.rmse_mm, 0.05 * late.mean_gt_mm);
     const auto gap = simulate("colorchecker", 600, "M3L45-gap", 0.048);
     expect_depth_floors(eval::compare_depth(truth_of(gap.truth), second_scan(reconstruct(gap)).depth));
+}
+
+TEST(Reconstruct, ColourMasksColourTheWholeViewInOneScanWhereSolidFlashesCannot) {
+    // A grey wall filling the view, every pixel lit: a solid flash makes all of them answer within ~100 us, far more
+    // than the bus reads (50 Mev/s behind a 16,384-event queue), and most answers are dropped. Sixteen masks flash
+    // 1/16 of the view at a time with time to drain: one scan colours almost every pixel, with its depth as good.
+    double coverage[2] = {};
+    int k = 0;
+    for (const char* name : {"M3L31-gap", "M3L31-masks16-gap"}) {
+        SCOPED_TRACE(name);
+        const pattern::Sequence seq = pattern::make_sequence(pattern::parse_sequence_name(name));
+        auto sim = simulate("plane", 700, name, 2.2 * static_cast<double>(seq.duration_us) * 1e-6);
+        sim.sequence = seq;
+        Reconstructor rec(test::calibrated_rig(), {seq});
+        std::vector<frames::Frame> frames;
+        for (const auto& b : sim.batches) {
+            rec.push(b);
+            for (auto& f : rec.take_frames()) frames.push_back(std::move(f));
+        }
+        rec.finish();
+        for (auto& f : rec.take_frames()) frames.push_back(std::move(f));
+        const frames::Frame& scan = second_scan(frames);
+        coverage[k++] = frames::colour_coverage(scan.colour, sim.truth.visible);
+        expect_depth_floors(eval::compare_depth(truth_of(sim.truth), scan.depth));
+    }
+    EXPECT_LT(coverage[0], 0.3);
+    EXPECT_GT(coverage[1], 0.95);
 }
 
 TEST(Reconstruct, LatencyEstimateFollowsTheSensorsLatency) {

@@ -20,7 +20,6 @@ inline constexpr std::string_view kSummaryFile = "summary.json";
 inline constexpr std::string_view kEveryFrameFolder = "frames";
 /// Every pixel's latest colour over the run (frames::PersistentColour), 8-bit sRGB, black none; and its age at the
 /// end of the run, colour-mapped.
-inline constexpr std::string_view kLatestColourFile = "colour_latest.png";
 inline constexpr std::string_view kColourAgeFile = "colour_age.png";
 
 /// What a FolderSink writes, for a help text: the frame's files with what each holds, the summary, and the folder

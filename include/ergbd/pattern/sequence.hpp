@@ -11,7 +11,7 @@
 // colour (ID, D1..Dn, R, G, B); 4 depth and colour (ID, D1..Dn in red, in green, in blue). The ID pattern is
 // blank; its exposure names the mode (250, 260, 270, 280 us by default). A variant of a mode other than its plain
 // form (lines, normal spread, no gap, solid colour: the paper's sequences but M3D45) follows the ID with a second
-// blank pattern, the code, whose exposure names the variant (variant_code(): 300 to 640 us), so that the trigger
+// blank pattern, the code, whose exposure names the variant (variant_code(): 300 to 820 us), so that the trigger
 // pulses alone name every sequence the project defines (docs/sequences.md).
 
 #include <array>
@@ -42,6 +42,9 @@ enum class PatternKind {
     Dots,        ///< a grid of dots per depth pattern, shifted from one pattern to the next
     RandomDots,  ///< seeded pseudo-random dots per depth pattern
     DepthUnion,  ///< every line or dot of the depth patterns at once (a colour pattern that matches the depth part)
+    /// One of K complementary masks of blocks (colour patterns): every mirror in exactly one, so that each colour
+    /// flash lights 1/K of the view and the camera's bus carries its answers (docs/sequences.md, "Colour masks").
+    Mask,
 };
 std::string_view kind_name(PatternKind kind);
 
@@ -68,13 +71,17 @@ struct SequenceSpec {
     std::optional<int> dot_pitch;  ///< between dot positions along a row, orthogonal units (else width / count)
     int random_dots = 300;         ///< dots per random-dot pattern
     std::uint64_t random_seed = 1;
-    /// Modes 1 and 3: Solid (the default) or DepthUnion. Modes 2 and 4 have no colour patterns of their own.
+    /// Modes 1 and 3: Solid (the default), DepthUnion or Mask. Modes 2 and 4 have no colour patterns of their own.
     std::optional<PatternKind> colour_kind;
-    Led depth_led = Led::White;           ///< modes 2 and 3
-    int exposure_us = 235;                ///< every pattern but the ID
+    int masks = 8;               ///< Mask: how many masks; each colour is shown once per mask (R1..RK, G1..GK, B1..BK)
+    int mask_block = 24;         ///< Mask: a block's width in native columns (its height is twice that in rows: square)
+    Led depth_led = Led::White;  ///< modes 2 and 3
+    int exposure_us = 235;       ///< every pattern but the ID
     std::optional<int> id_exposure_us;    ///< else 240 + 10 * mode
     std::optional<int> code_exposure_us;  ///< the code pattern's (0: none); else from the variant
     int gap_us = 0;  ///< dark time after each pattern (0 or more than 230): period = exposure + gap
+    /// Dark time after each colour pattern, else gap_us; a masked name sets kMaskDrainGapUs.
+    std::optional<int> colour_gap_us;
     /// The LEDs' currents, red, green, blue, as TI's LightCrafter 4500 GUI shows them (0-255); else the device's.
     std::optional<std::array<int, 3>> led_current;
     /// Per-pattern changes, keyed by label ("ID", "D1".., "R", "G", "B"; in mode 4 "D1R", "D1G", "D1B"..).
@@ -108,7 +115,8 @@ struct Pattern {
     int depth_index = -1;  ///< which line or dot set (0-based) for Lines, Dots and RandomDots patterns
     Led led = Led::White;
     int exposure_us = 0;
-    int period_us = 0;  ///< from its start to the next pattern's start
+    int period_us = 0;    ///< from its start to the next pattern's start
+    int mask_index = -1;  ///< which mask (0-based) for Mask patterns
 };
 
 /// One edge of TRIG_OUT_1 (high during each exposure): as the camera's trigger input records it.
@@ -148,6 +156,9 @@ struct Sequence {
     [[nodiscard]] int depth_pattern(int m) const;
     /// Whether native mirror (column, row) is on in pattern p.
     [[nodiscard]] bool mirror_on(int p, int column, int row) const;
+    /// The colour mask (0 .. masks - 1) native mirror (column, row) belongs to: blocks of mask_block columns by
+    /// 2 x mask_block rows, block (bx, by) in mask (bx + 3 by) mod K, so that neighbouring blocks differ (K > 3).
+    [[nodiscard]] int mask_of(int column, int row) const;
 };
 
 /// Each pattern's 1-bit plane (Sequence::planes): patterns share one when they show the same mirrors.
@@ -161,7 +172,8 @@ public:
 };
 
 /// "M1", "M2L1", "M3L45", "M3D45", "M4L23", "M3R30" (random dots), optionally "-wide", "-normal" or "-dense", then
-/// optionally "-gap": the shortest dark gap (231 us) after every pattern, for dark scenes (docs/sequences.md).
+/// optionally "-masksK" (colour in K complementary masks, modes 1 and 3), then optionally "-gap": the shortest dark
+/// gap (231 us) after every pattern, for dark scenes (docs/sequences.md).
 SequenceSpec parse_sequence_name(std::string_view name);
 /// A YAML description (see docs/sequences.md). Throws SequenceError naming the file and the key.
 SequenceSpec load_sequence_file(const std::filesystem::path& path);
@@ -190,6 +202,10 @@ struct Dlpc350Limits {
     static constexpr int kImageLoadUs = 200'000;
     static constexpr int kMaxTimeUs = 10'000'000;  ///< the longest exposure or period this library writes
 };
+/// The dark time a named masked sequence leaves after each colour mask: with the 235 us exposure, 700 us a pattern,
+/// in which a Gen3's 50 Mev/s link reads 35,000 events: the ~2 ON events of each of 1/16 of a VGA view's pixels, so
+/// that a mask's answers are read out before the next mask flashes (docs/sequences.md, "Colour masks").
+inline constexpr int kMaskDrainGapUs = 465;
 /// The LED currents as TI's GUI shows them at power-up (its Default.ini holds 151, 120, 125, which the LightCrafter
 /// 4500's drivers take as 255 - value).
 inline constexpr std::array<int, 3> kDefaultLedCurrent{104, 135, 130};
@@ -202,10 +218,10 @@ constexpr int default_id_exposure_us(int mode) {
     return 240 + 10 * mode;
 }
 /// The variant of a mode a sequence is, 0 for the plain form: depth kind (lines 0, dots 1, random dots 2) + 3 x
-/// spread (normal 0, wide 1, dense 2) + 9 x dark gap (0, 1) + 18 x colour (solid 0, the depth union 1); mode 1 has
-/// only the gap digit.
+/// spread (normal 0, wide 1, dense 2) + 9 x dark gap (0, 1) + 18 x colour (solid 0, the depth union 1, masks 2);
+/// mode 1 has only the gap and colour digits.
 int variant_code(const SequenceSpec& spec);
-/// The code pattern's exposure for a variant: 0 for the plain form, else 290 + 10 x code (300 to 640 us: clear of the
+/// The code pattern's exposure for a variant: 0 for the plain form, else 290 + 10 x code (300 to 820 us: clear of the
 /// IDs and the patterns' 235 us by the sequencer's 10).
 constexpr int code_exposure_for(int code) {
     return code == 0 ? 0 : 290 + 10 * code;
