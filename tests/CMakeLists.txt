@@ -16,6 +16,7 @@ add_executable(ergbd_tests
   frames/test_depth_filters.cpp
   frames/test_frame_files.cpp
   frames/test_persistent_colour.cpp
+  frames/test_irradiance.cpp
   frames/test_scan_accumulator.cpp
   frames/test_scan_passes.cpp
   image/test_image.cpp

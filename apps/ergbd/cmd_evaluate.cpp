@@ -38,14 +38,16 @@ void run_evaluate(const EvaluateOptions& o) {
     fmt::print("         fill rate {:.1f}% (within 1% of the mean depth), completeness {:.1f}% of {} lit pixels\n",
                100 * d.fill_rate, 100 * d.completeness, d.lit);
     if (c) {
-        fmt::print("colour   PSNR {:.2f} dB, RMSE {:.2f} (8-bit) over {} of {} visible pixels\n", c->psnr_db, c->rmse,
-                   c->compared, c->visible);
+        fmt::print("colour   PSNR {:.2f} dB, RMSE {:.2f} (8-bit) over {} of {} visible pixels ({:.1f}%)\n", c->psnr_db,
+                   c->rmse, c->compared, c->visible, 100 * c->coverage());
         if (!c->patches.empty()) {
             std::string per;
             for (std::size_t i = 0; i < c->patches.size(); ++i) {
                 per += fmt::format("{}{:.1f}", i % 6 == 0 ? (i == 0 ? "" : " | ") : " ", c->patches[i].delta_e);
             }
             fmt::print("         CIEDE2000 mean {:.2f} over the 24 patches: {}\n", c->mean_delta_e, per);
+            fmt::print("         apart: lightness |dL*| {:.1f}, chromaticity |da*b*| {:.1f} (means over the patches)\n",
+                       c->mean_lightness_error, c->mean_chroma_error);
         }
     }
     fmt::print("picture  {}\n", picture);

@@ -1,6 +1,7 @@
 #include "ergbd/calib/colour.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -11,6 +12,7 @@
 #include "ergbd/calib/calibrate.hpp"
 #include "ergbd/colour/colorchecker.hpp"
 #include "ergbd/colour/srgb.hpp"
+#include "ergbd/frames/irradiance.hpp"
 #include "ergbd/io/reader.hpp"
 
 namespace ergbd::calib {
@@ -50,14 +52,16 @@ std::vector<std::int8_t> patch_index(const std::vector<eval::Patch>& chart, cons
 }
 
 // Runs the reconstruction over the recording and hands every closed scan's chart answers (pixels that answered
-// a colour pattern) to `take(patch, answer)`. Returns the scans.
+// a colour pattern) to `take(patch, answer)`. Returns the scans. With `chart_irradiance`, also the projector's mean
+// light on the chart's pixels (frames/irradiance.hpp) from the frames' depth.
 template <typename Take>
 std::uint64_t for_each_chart_answer(const std::filesystem::path& recording, const rig::Rig& rig,
                                     std::vector<pattern::Sequence> candidates, const std::vector<eval::Patch>& chart,
-                                    reconstruct::ReconstructOptions options, Take take) {
+                                    reconstruct::ReconstructOptions options, Take take,
+                                    double* chart_irradiance = nullptr) {
     const std::vector<std::int8_t> index = patch_index(chart, rig);
     std::uint64_t scans = 0;
-    options.frames.depth = false;  // the answers are all it reads: no frames
+    options.frames.depth = chart_irradiance != nullptr;  // else the answers are all it reads: no frames
     options.rate_hz = 0;
     options.frames.on_scan_answers = [&](std::int32_t, const std::vector<colour::PixelAnswer>& answers) {
         ++scans;
@@ -66,10 +70,29 @@ std::uint64_t for_each_chart_answer(const std::filesystem::path& recording, cons
         }
     };
     reconstruct::Reconstructor rec(rig, std::move(candidates), options);
+    std::optional<frames::IrradianceMap> light;
+    if (chart_irradiance) light.emplace(rig);
+    double light_sum = 0;
+    std::uint64_t lit = 0;
+    const auto take_frames = [&] {
+        for (const frames::Frame& f : rec.take_frames()) {
+            if (!light) continue;
+            const cv::Mat1f e = (*light)(f.depth);
+            for (std::size_t i = 0; i < index.size(); ++i) {
+                const float v = e(static_cast<int>(i));
+                if (index[i] >= 0 && v > 0) light_sum += v, ++lit;
+            }
+        }
+    };
     const auto reader = open_reader(recording);
     EventBatch batch;
-    while (reader->read(batch)) rec.push(batch);
+    while (reader->read(batch)) {
+        rec.push(batch);
+        take_frames();
+    }
     rec.finish();
+    take_frames();
+    if (chart_irradiance) *chart_irradiance = lit > 0 ? light_sum / static_cast<double>(lit) : 0.0;
     return scans;
 }
 
@@ -153,17 +176,19 @@ ColourCalibration calibrate_colour(const std::filesystem::path& recording, const
     Eigen::Matrix<double, n, 3> xty = Eigen::Matrix<double, n, 3>::Zero();
     std::vector<std::uint64_t> per_patch(chart.size(), 0);
     ColourCalibration out;
-    out.scans = for_each_chart_answer(recording, rig, std::move(candidates), chart, options.reconstruct,
-                                      [&](std::size_t p, const colour::PixelAnswer& a) {
-                                          const colour::Features f = colour::features(a);
-                                          const Eigen::Map<const Eigen::Matrix<double, n, 1>> x(f.data());
-                                          const cv::Vec3b ref = chart[p].colour;  // BGR
-                                          const Eigen::RowVector3d y(ref[2] / 255.0, ref[1] / 255.0, ref[0] / 255.0);
-                                          xtx.selfadjointView<Eigen::Lower>().rankUpdate(x);
-                                          xty += x * y;
-                                          ++per_patch[p];
-                                          ++out.samples;
-                                      });
+    out.scans = for_each_chart_answer(
+        recording, rig, std::move(candidates), chart, options.reconstruct,
+        [&](std::size_t p, const colour::PixelAnswer& a) {
+            const colour::Features f = colour::features(a);
+            const Eigen::Map<const Eigen::Matrix<double, n, 1>> x(f.data());
+            const cv::Vec3b ref = chart[p].colour;  // BGR
+            const Eigen::RowVector3d y(ref[2] / 255.0, ref[1] / 255.0, ref[0] / 255.0);
+            xtx.selfadjointView<Eigen::Lower>().rankUpdate(x);
+            xty += x * y;
+            ++per_patch[p];
+            ++out.samples;
+        },
+        &out.response.reference_irradiance);
     for (std::size_t p = 0; p < chart.size(); ++p) {
         if (per_patch[p] < options.min_samples_per_patch) {
             throw CalibrationError(fmt::format(
@@ -183,8 +208,10 @@ ColourCalibration calibrate_colour(const std::filesystem::path& recording, const
             matrix[c][j] = w(static_cast<int>(j), static_cast<int>(c));
         }
     }
+    const double reference = out.response.reference_irradiance;
     out.response = rig.colour;
     out.response.matrix = matrix;
+    out.response.reference_irradiance = reference;
     return out;
 }
 

@@ -188,9 +188,16 @@ ColourMetrics compare_colour(const GroundTruth& gt, const cv::Mat3b& estimate) {
         r.estimate_lab = srgb_to_lab(n > 0 ? mean / static_cast<double>(n) : cv::Vec3d(0, 0, 0));
         r.delta_e = ciede2000(r.truth_lab, r.estimate_lab);
         sum += r.delta_e;
+        m.mean_lightness_error += std::abs(r.estimate_lab[0] - r.truth_lab[0]);
+        m.mean_chroma_error += std::hypot(r.estimate_lab[1] - r.truth_lab[1], r.estimate_lab[2] - r.truth_lab[2]);
         m.patches.push_back(r);
     }
-    if (!m.patches.empty()) m.mean_delta_e = sum / static_cast<double>(m.patches.size());
+    if (!m.patches.empty()) {
+        const auto n = static_cast<double>(m.patches.size());
+        m.mean_delta_e = sum / n;
+        m.mean_lightness_error /= n;
+        m.mean_chroma_error /= n;
+    }
     return m;
 }
 

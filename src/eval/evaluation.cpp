@@ -28,12 +28,15 @@ std::string evaluation_json(const Evaluation& e, const std::string& picture) {
         j["colour"] = {{"psnr_db", c->psnr_db},
                        {"rmse", c->rmse},
                        {"compared_pixels", c->compared},
-                       {"visible_pixels", c->visible}};
+                       {"visible_pixels", c->visible},
+                       {"coverage", c->coverage()}};
         if (!c->patches.empty()) {
             nlohmann::json patches = nlohmann::json::array();
             for (const auto& p : c->patches) patches.push_back(p.delta_e);
             j["colour"]["ciede2000_mean"] = c->mean_delta_e;
             j["colour"]["ciede2000_patches"] = patches;
+            j["colour"]["lightness_error_mean"] = c->mean_lightness_error;
+            j["colour"]["chroma_error_mean"] = c->mean_chroma_error;
         }
     }
     return j.dump(2);

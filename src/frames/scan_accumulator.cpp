@@ -1,9 +1,11 @@
 #include "ergbd/frames/scan_accumulator.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 #include "depth_filters.hpp"
+#include "ergbd/frames/irradiance.hpp"
 #include "scan_passes.hpp"
 #include "stripes.hpp"
 
@@ -13,6 +15,7 @@ struct ScanAccumulator::State {
     std::shared_ptr<depth::Lookups> tables;
     FrameOptions options;
     colour::Response response;
+    std::optional<IrradianceMap> light;  // with a response that knows the light it was fitted under
     int width = 0, height = 0;
     std::vector<PixelScan> pixels;
     // The pixels the open scan has touched (a bit each, rows padded to whole words), and as a list when it closes.
@@ -106,6 +109,7 @@ ScanAccumulator::ScanAccumulator(std::shared_ptr<depth::Lookups> tables, FrameOp
     if (!tables) throw std::invalid_argument("scan accumulator: no depth tables");
     State& s = *s_;
     s.response = options.colour.value_or(tables->rig().colour);
+    if (s.response.reference_irradiance > 0 && options.depth) s.light.emplace(tables->rig());
     s.width = tables->rig().camera.width;
     s.height = tables->rig().camera.height;
     s.tables = std::move(tables);
@@ -200,6 +204,7 @@ void ScanAccumulator::close_scan() {
         s.options.on_scan_answers(s.scan, s.answers);
     }
     if (s.options.depth) s.depth_from_votes(scan, lookup, stripes);
+    if (s.light) divide_irradiance(scan.colour, (*s.light)(scan.depth), s.response.reference_irradiance);
     s.stats.rejected += scan.rejected;
     s.stats.isolated += scan.isolated;
     ++s.stats.scans;

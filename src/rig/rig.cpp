@@ -197,6 +197,7 @@ void save_rig(const Rig& rig, const std::filesystem::path& path) {
         }
         fs << "colour_matrix" << m;
     }
+    if (rig.colour.reference_irradiance > 0) fs << "colour_reference_irradiance" << rig.colour.reference_irradiance;
     write_text_file(path, fs.releaseAndGetString());
 }
 
@@ -247,6 +248,14 @@ Rig load_rig(const std::filesystem::path& path) {
         std::array<colour::Features, 3> m{};
         for (std::size_t i = 0; i < v.size(); ++i) m[i / colour::kFeatures][i % colour::kFeatures] = v[i];
         rig.colour.matrix = m;
+    }
+    if (!fs["colour_reference_irradiance"].empty()) {
+        fs["colour_reference_irradiance"] >> rig.colour.reference_irradiance;
+        if (!std::isfinite(rig.colour.reference_irradiance) || rig.colour.reference_irradiance < 0) {
+            throw std::runtime_error(fmt::format(
+                "{}: 'colour_reference_irradiance' {}: expected 0 or more (as ergbd calibrate-color writes)", file,
+                rig.colour.reference_irradiance));
+        }
     }
     check_rig(rig, file);
     return rig;

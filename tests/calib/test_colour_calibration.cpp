@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "ergbd/calib/calibrate.hpp"
 #include "ergbd/calib/colour.hpp"
@@ -154,6 +155,32 @@ TEST_F(SimulatedCharts, TheFittedResponseBringsTheChartsColoursCloserOnAnotherRe
     EXPECT_LT(after.mean_delta_e, 10.0);
     EXPECT_GT(after.psnr_db, before.psnr_db + 6.0);
     EXPECT_GT(after.psnr_db, 16.5);
+}
+
+TEST_F(SimulatedCharts, TheFitKnowsTheProjectorsLightOnTheChartFromItsDepth) {
+    // The demo's sequence (colour masks, a dark gap: good depth on the dark chart): the light on the chart from the
+    // frames' depth on its lines against the flat chart's cos / r^2 by hand (the true rig, the true depth).
+    const auto seq = pattern::make_sequence(pattern::parse_sequence_name("M3L31-masks16-gap"));
+    sim::SimulationOptions o;
+    o.duration_s = 0.15;
+    const auto dir = *dir_ / "masks";
+    sim::simulate_to_directory(sim::builtin_scene("colorchecker"), rig::default_rig(), seq, o, dir);
+    const auto chart = chart_from_ground_truth(dir);
+    const ColourCalibration fit = calibrate_colour(dir / "recording.raw", test::calibrated_rig(), {seq}, chart, {});
+    const cv::Mat depth = cv::imread((dir / "depth.tiff").string(), cv::IMREAD_UNCHANGED);
+    const rig::Rig truth = rig::default_rig();
+    double light = 0;
+    std::size_t pixels = 0;
+    for (const eval::Patch& p : chart) {
+        for (const cv::Point& q : p.pixels) {
+            const Eigen::Vector3d at = truth.camera.ray(q.x, q.y) * depth.at<float>(q);
+            const Eigen::Vector3d to = truth.projector_center() - at;
+            light += std::abs(to.normalized().z()) / (to.squaredNorm() * 1e-6);
+            ++pixels;
+        }
+    }
+    light /= static_cast<double>(pixels);
+    EXPECT_NEAR(fit.response.reference_irradiance, light, 0.02 * light);
 }
 
 TEST_F(SimulatedCharts, AChartTheColourPatternsNeverLitIsRefusedByPatch) {

@@ -122,5 +122,31 @@ TEST(ColourChecker, FindsTwentyFourPatchesRowByRow) {
     EXPECT_TRUE(find_colour_checker(albedo).empty());
 }
 
+TEST(ColourChecker, LightnessAndChromaticityAreReportedApart) {
+    // Greys only: every patch grey (v, v, v), the estimate a grey twice as dark in sRGB. Greys have a* = b* = 0, so
+    // the chromaticity error is 0 and the lightness error the mean of the L* differences by hand.
+    GroundTruth gt;
+    gt.colour = cv::Mat3b(300, 400, cv::Vec3b(0, 0, 0));
+    gt.colour(cv::Rect(20, 20, 360, 250)).setTo(cv::Vec3b(40, 40, 40));
+    cv::Mat3b est(300, 400, cv::Vec3b(0, 0, 0));
+    double expected = 0;
+    for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 6; ++c) {
+            const int v = 60 + 8 * (r * 6 + c);
+            const cv::Rect patch(35 + 57 * c, 35 + 58 * r, 45, 45);
+            gt.colour(patch).setTo(cv::Vec3b::all(static_cast<uchar>(v)));
+            est(patch).setTo(cv::Vec3b::all(static_cast<uchar>(v / 2)));
+            expected += srgb_to_lab(cv::Vec3d::all(v))[0] - srgb_to_lab(cv::Vec3d::all(v / 2))[0];
+        }
+    }
+    gt.depth = cv::Mat1f(300, 400, 500.0f);
+    gt.visible = cv::Mat1b(300, 400, 255);
+    const ColourMetrics m = compare_colour(gt, est);
+    ASSERT_EQ(m.patches.size(), 24u);
+    EXPECT_NEAR(m.mean_lightness_error, expected / 24, 1e-9);
+    EXPECT_NEAR(m.mean_chroma_error, 0.0, 1e-4);  // greys: a* and b* 0 to D65 white point rounding
+    EXPECT_NEAR(m.coverage(), static_cast<double>(m.compared) / (300 * 400), 1e-12);
+}
+
 }  // namespace
 }  // namespace ergbd::eval

@@ -87,9 +87,11 @@ TEST_F(RigFiles, AFittedColourResponseComesBackAndGivesTheColourItEncodes) {
     m[1][colour::kCountCombinations] = 0.3;
     m[2][colour::kFeatures - 1] = 0.2;
     rig.colour.matrix = m;
+    rig.colour.reference_irradiance = 2.5;
     save_rig(rig, path("rig.yaml"));
     const Rig back = load_rig(path("rig.yaml"));
     EXPECT_EQ(back.colour.gain, rig.colour.gain);
+    EXPECT_EQ(back.colour.reference_irradiance, 2.5);
     ASSERT_TRUE(back.colour.matrix.has_value());
     EXPECT_EQ(*back.colour.matrix, m);
     colour::PixelAnswer a;

@@ -61,6 +61,10 @@ using Features = std::array<double, kFeatures>;
 struct Response {
     std::array<double, 3> gain{0.5, 0.5, 0.5};
     std::optional<std::array<Features, 3>> matrix;  ///< rows: R, G, B (sRGB 0..1)
+    /// The projector's light on the chart it was fitted on (cos(incidence) / r^2, 1/m^2, frames/irradiance.hpp): a
+    /// pixel's first answer comes sooner the more light reaches it, so a frame's colour is divided by its pixels'
+    /// light relative to this. 0: not known (no division).
+    double reference_irradiance = 0;
 
     /// The strength of one channel's answer, before the gain.
     [[nodiscard]] static double strength(const ChannelAnswer& a) { return static_cast<double>(a.on); }

@@ -25,6 +25,13 @@ struct ColourMetrics {
     double rmse = 0, psnr_db = 0;
     std::vector<PatchResult> patches;  ///< the 24 patches, row by row, if the scene has a colour checker
     double mean_delta_e = 0;
+    /// Lightness and chromaticity apart, over the patches: mean |L* error| and mean a*b* distance. A log pixel sees
+    /// contrast: its answers carry chromaticity better than lightness.
+    double mean_lightness_error = 0, mean_chroma_error = 0;
+    /// Share of the visible pixels with a colour.
+    [[nodiscard]] double coverage() const {
+        return visible > 0 ? static_cast<double>(compared) / static_cast<double>(visible) : 0.0;
+    }
 };
 ColourMetrics compare_colour(const GroundTruth& gt, const cv::Mat3b& estimate);
 
