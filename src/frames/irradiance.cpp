@@ -10,7 +10,8 @@ namespace ergbd::frames {
 
 IrradianceMap::IrradianceMap(const rig::Rig& rig, int spread_px)
     : rays_(rig.camera.height, rig.camera.width),
-      projector_(rig.projector_center().cast<float>()),
+      projector_(static_cast<float>(rig.projector_center().x()), static_cast<float>(rig.projector_center().y()),
+                 static_cast<float>(rig.projector_center().z())),
       spread_px_(spread_px | 1) {
     for (int y = 0; y < rays_.rows; ++y) {
         for (int x = 0; x < rays_.cols; ++x) {
@@ -69,7 +70,6 @@ cv::Mat1f IrradianceMap::operator()(const cv::Mat& depth_mm) const {
     constexpr int kStep = 2;        // the normal from points this many pixels apart
     constexpr float kEdge = 0.02f;  // a smoothed depth this far from the pixel's: an edge within the box
     const auto point = [&](int y, int x) { return rays_(y, x) * smooth(y, x); };
-    const cv::Vec3f projector(projector_.x(), projector_.y(), projector_.z());
     for (int y = 0; y < z.rows; ++y) {
         for (int x = 0; x < z.cols; ++x) {
             if (z(y, x) <= 0) continue;
@@ -80,7 +80,7 @@ cv::Mat1f IrradianceMap::operator()(const cv::Mat& depth_mm) const {
             // camera there.
             const bool edge = std::abs(smooth(y, x) - z(y, x)) > kEdge * z(y, x);
             const cv::Vec3f n = edge ? -p : (point(y, x1) - point(y, x0)).cross(point(y1, x) - point(y0, x));
-            const cv::Vec3f to = projector - p;
+            const cv::Vec3f to = projector_ - p;
             const double n_norm = cv::norm(n), r = cv::norm(to);
             if (n_norm <= 0 || r <= 0) continue;
             const double cos_incidence = std::abs(n.dot(to)) / (n_norm * r);

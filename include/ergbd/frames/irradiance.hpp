@@ -15,16 +15,17 @@ namespace ergbd::frames {
 
 class IrradianceMap {
 public:
-    /// `spread_px`: depth lies only where lines fell; a normalised box filter this wide carries it to the pixels
-    /// between them (a smooth surface's depth, blurred across depth edges), and the normal is taken from that.
+    /// Depth lies only where lines fell: a pixel's distance is taken from the nearest depth in its row (so that a
+    /// depth edge stays one), its surface's slant from that depth smoothed over `spread_px` (the surface facing the
+    /// camera where the smoothing crosses an edge).
     explicit IrradianceMap(const rig::Rig& rig, int spread_px = 31);
     /// Per pixel, cos(incidence) / r^2 with r the distance to the projector in metres (a pinhole projector of
-    /// uniform intensity); 0 where no depth lies within reach or the surface faces away.
+    /// uniform intensity, as the twin's); 0 where the frame has no depth at all.
     [[nodiscard]] cv::Mat1f operator()(const cv::Mat& depth_mm) const;
 
 private:
     cv::Mat3f rays_;  // per pixel, the normalised camera ray (x, y, 1)
-    Eigen::Vector3f projector_;
+    cv::Vec3f projector_;
     int spread_px_;
 };
 
