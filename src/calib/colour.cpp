@@ -75,8 +75,8 @@ std::uint64_t for_each_chart_answer(const std::filesystem::path& recording, cons
     double light_sum = 0;
     std::uint64_t lit = 0;
     const auto take_frames = [&] {
+        if (!light) return;  // no frames made
         for (const frames::Frame& f : rec.take_frames()) {
-            if (!light) continue;
             const cv::Mat1f e = (*light)(f.depth);
             for (std::size_t i = 0; i < index.size(); ++i) {
                 const float v = e(static_cast<int>(i));
@@ -176,6 +176,7 @@ ColourCalibration calibrate_colour(const std::filesystem::path& recording, const
     Eigen::Matrix<double, n, 3> xty = Eigen::Matrix<double, n, 3>::Zero();
     std::vector<std::uint64_t> per_patch(chart.size(), 0);
     ColourCalibration out;
+    double chart_light = 0;
     out.scans = for_each_chart_answer(
         recording, rig, std::move(candidates), chart, options.reconstruct,
         [&](std::size_t p, const colour::PixelAnswer& a) {
@@ -188,7 +189,7 @@ ColourCalibration calibrate_colour(const std::filesystem::path& recording, const
             ++per_patch[p];
             ++out.samples;
         },
-        &out.response.reference_irradiance);
+        &chart_light);
     for (std::size_t p = 0; p < chart.size(); ++p) {
         if (per_patch[p] < options.min_samples_per_patch) {
             throw CalibrationError(fmt::format(
@@ -208,10 +209,9 @@ ColourCalibration calibrate_colour(const std::filesystem::path& recording, const
             matrix[c][j] = w(static_cast<int>(j), static_cast<int>(c));
         }
     }
-    const double reference = out.response.reference_irradiance;
     out.response = rig.colour;
     out.response.matrix = matrix;
-    out.response.reference_irradiance = reference;
+    out.response.reference_irradiance = chart_light;
     return out;
 }
 

@@ -41,8 +41,9 @@ Simulated simulate(const std::string& scene, double depth, const std::string& se
 
 // Reconstructed from what a real rig gives: the events and triggers, every sequence the project names (the triggers
 // must say which), a calibrated rig (not the simulator's true one), the latency found in the events.
-std::vector<frames::Frame> reconstruct(const Simulated& sim, ReconstructOptions options = {}, std::size_t split = 0) {
-    Reconstructor rec(test::calibrated_rig(), test::every_sequence(), options);
+std::vector<frames::Frame> reconstruct(const Simulated& sim, ReconstructOptions options = {}, std::size_t split = 0,
+                                       const std::vector<pattern::Sequence>& candidates = test::every_sequence()) {
+    Reconstructor rec(test::calibrated_rig(), candidates, options);
     std::vector<frames::Frame> frames;
     for (const EventBatch& b : sim.batches) {
         if (split == 0) {
@@ -334,16 +335,8 @@ TEST(Reconstruct, ColourMasksColourTheWholeViewInOneScanWhereSolidFlashesCannot)
     for (const char* name : {"M3L31-gap", "M3L31-masks16-gap"}) {
         SCOPED_TRACE(name);
         const pattern::Sequence seq = pattern::make_sequence(pattern::parse_sequence_name(name));
-        auto sim = simulate("plane", 700, name, 2.2 * static_cast<double>(seq.duration_us) * 1e-6);
-        sim.sequence = seq;
-        Reconstructor rec(test::calibrated_rig(), {seq});
-        std::vector<frames::Frame> frames;
-        for (const auto& b : sim.batches) {
-            rec.push(b);
-            for (auto& f : rec.take_frames()) frames.push_back(std::move(f));
-        }
-        rec.finish();
-        for (auto& f : rec.take_frames()) frames.push_back(std::move(f));
+        const auto sim = simulate("plane", 700, name, 2.2 * static_cast<double>(seq.duration_us) * 1e-6);
+        const auto frames = reconstruct(sim, {}, 0, {seq});
         const frames::Frame& scan = second_scan(frames);
         coverage[k++] = frames::colour_coverage(scan.colour, sim.truth.visible);
         expect_depth_floors(eval::compare_depth(truth_of(sim.truth), scan.depth));
