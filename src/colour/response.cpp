@@ -19,13 +19,17 @@ std::size_t sparse_features(const PixelAnswer& p, std::array<double, kTail>& tai
     for (std::size_t c = 0; c < 3; ++c) {
         const ChannelAnswer& a = p.channel[c];
         combination = 4 * combination + std::min<std::size_t>(a.on, 3);
-        double* const out = tail.data() + 3 * c;
+        double* const out = tail.data() + (kDelayKnots + 1) * c;
         if (a.on > 0) {
-            const double delay = std::min(1000.0, static_cast<double>(a.first_on_us)) / 500.0;
-            out[0] = delay;
-            out[1] = delay * delay;
+            // The delay's place among the knots (log2 of delay / first knot), shared by the two around it.
+            const double at = std::clamp(std::log2(std::max(1.0, static_cast<double>(a.first_on_us)) / kFirstKnotUs),
+                                         0.0, static_cast<double>(kDelayKnots - 1));
+            const auto k = std::min(static_cast<int>(at), kDelayKnots - 2);
+            const double w = at - k;
+            out[k] = 1 - w;
+            out[k + 1] = w;
         }
-        out[2] = a.off > 0 ? 1 : 0;
+        out[kDelayKnots] = a.off > 0 ? 1 : 0;
     }
     tail[kTail - 1] = 1;
     return combination;

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
+#include <span>
 
 #include "ergbd/colour/response.hpp"
 #include "ergbd/colour/srgb.hpp"
@@ -12,24 +14,41 @@ namespace {
 
 TEST(ColourResponse, FeaturesAreTheDocumentedIndicatorsDelaysAndOffEvents) {
     PixelAnswer a;
-    a.add(0, true, 300);  // red: two ON events, the first 300 us after the onset
+    a.add(0, true, 24);  // red: two ON events, the first 24 us after the onset
     a.add(0, true, 420);
     a.add(1, false, 100);                                                                 // green: an OFF event only
     for (int e = 0; e < 5; ++e) a.add(2, true, 1200.0f + 10.0f * static_cast<float>(e));  // blue: five, late
     const Features f = features(a);
     const int combination = 16 * 2 + 4 * 0 + 3;  // blue's five count as "3 or more"
     for (int j = 0; j < kCountCombinations; ++j) EXPECT_EQ(f[static_cast<std::size_t>(j)], j == combination ? 1 : 0);
+    ASSERT_EQ(kDelayKnots, 9);  // knots at 4, 8, 16, ... 1024 us
     const double* tail = f.data() + kCountCombinations;
-    EXPECT_DOUBLE_EQ(tail[0], 0.6);  // red's delay in 500 us, its square, no OFF
-    EXPECT_DOUBLE_EQ(tail[1], 0.36);
-    EXPECT_EQ(tail[2], 0);
-    EXPECT_EQ(tail[3], 0);  // green: no ON event, so no delay; an OFF event
-    EXPECT_EQ(tail[4], 0);
-    EXPECT_EQ(tail[5], 1);
-    EXPECT_DOUBLE_EQ(tail[6], 2.0);  // blue's delay clipped at 1 ms
-    EXPECT_DOUBLE_EQ(tail[7], 4.0);
-    EXPECT_EQ(tail[8], 0);
-    EXPECT_EQ(tail[9], 1);  // the constant
+    const auto channel = [&](int c) { return std::span<const double>(tail + (kDelayKnots + 1) * c, kDelayKnots + 1); };
+    // Red: 24 us is log2(24 / 4) = 2.585 knots up: between the knots at 16 and 32 us, 0.585 of the way.
+    for (int k = 0; k < kDelayKnots; ++k) {
+        const double want = k == 2 ? 1 - (std::log2(6.0) - 2) : k == 3 ? std::log2(6.0) - 2 : 0;
+        EXPECT_NEAR(channel(0)[static_cast<std::size_t>(k)], want, 1e-12) << "knot " << k;
+    }
+    EXPECT_EQ(channel(0)[kDelayKnots], 0);  // no OFF
+    // Green: no ON event, so no delay; an OFF event.
+    for (int k = 0; k < kDelayKnots; ++k) EXPECT_EQ(channel(1)[static_cast<std::size_t>(k)], 0);
+    EXPECT_EQ(channel(1)[kDelayKnots], 1);
+    // Blue: 1200 us is past the last knot (1024 us), which takes it whole.
+    for (int k = 0; k < kDelayKnots; ++k)
+        EXPECT_EQ(channel(2)[static_cast<std::size_t>(k)], k == kDelayKnots - 1 ? 1 : 0);
+    EXPECT_EQ(tail[3 * (kDelayKnots + 1)], 1);  // the constant
+    // The knots share each delay: their weights sum to 1 wherever it falls, and a delay on a knot is that knot's.
+    for (const float us : {0.0f, 3.0f, 4.0f, 5.5f, 64.0f, 100.0f, 1023.0f, 5000.0f}) {
+        PixelAnswer b;
+        b.add(0, true, us);
+        const Features g = features(b);
+        double sum = 0;
+        for (int k = 0; k < kDelayKnots; ++k) sum += g[static_cast<std::size_t>(kCountCombinations + k)];
+        EXPECT_NEAR(sum, 1, 1e-12) << us << " us";
+    }
+    PixelAnswer on_knot;
+    on_knot.add(0, true, 64);  // the knot 4 up
+    EXPECT_NEAR(features(on_knot)[kCountCombinations + 4], 1, 1e-12);
 }
 
 TEST(ColourResponse, AFittedResponseIsItsMatrixTimesTheFeaturesClippedAndLinearised) {

@@ -80,11 +80,11 @@ TEST_F(RigFiles, AFittedColourResponseComesBackAndGivesTheColourItEncodes) {
     Rig rig = default_rig();
     rig.colour.gain = {0.4, 0.5, 0.6};
     // sRGB red = 0.1 + 0.5 x (one ON event to red, none to green or blue: combination 16); green = 0.3 x (red's
-    // first delay, in 500 us); blue = 0.2 constant.
+    // first delay on its knot at 256 us, the seventh); blue = 0.2 constant.
     std::array<colour::Features, 3> m{};
     m[0][16] = 0.5;
     m[0][colour::kFeatures - 1] = 0.1;
-    m[1][colour::kCountCombinations] = 0.3;
+    m[1][colour::kCountCombinations + 6] = 0.3;
     m[2][colour::kFeatures - 1] = 0.2;
     rig.colour.matrix = m;
     rig.colour.reference_irradiance = 2.5;
@@ -95,10 +95,10 @@ TEST_F(RigFiles, AFittedColourResponseComesBackAndGivesTheColourItEncodes) {
     ASSERT_TRUE(back.colour.matrix.has_value());
     EXPECT_EQ(*back.colour.matrix, m);
     colour::PixelAnswer a;
-    a.add(0, true, 250);  // one ON event to red, 250 us after the onset
+    a.add(0, true, 256);  // one ON event to red, 256 us after the onset
     const auto rgb = back.colour.rgb(a);
     EXPECT_NEAR(rgb[0], colour::srgb_to_linear(0.6), 1e-6);
-    EXPECT_NEAR(rgb[1], colour::srgb_to_linear(0.15), 1e-6);
+    EXPECT_NEAR(rgb[1], colour::srgb_to_linear(0.3), 1e-6);
     EXPECT_NEAR(rgb[2], colour::srgb_to_linear(0.2), 1e-6);
 
     std::string text;
@@ -113,7 +113,9 @@ TEST_F(RigFiles, AFittedColourResponseComesBackAndGivesTheColourItEncodes) {
         static_cast<void>(load_rig(path("spoilt.yaml")));
         FAIL();
     } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("'colour_matrix' holds 2 numbers: expected 3 x 74"), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find(
+                      fmt::format("'colour_matrix' holds 2 numbers: expected 3 x {}", colour::kFeatures)),
+                  std::string::npos)
             << e.what();
     }
 }

@@ -8,7 +8,7 @@
 //     rig.colour = fit.response;
 //     ergbd::rig::save_rig(rig, "rig.yaml");                                  // reconstruct uses it from then on
 //
-// Every scan of the recording adds each chart pixel's answers as one sample: the fit streams (a 74 x 74 system),
+// Every scan of the recording adds each chart pixel's answers as one sample: the fit streams (a 95 x 95 system),
 // and a check streams too (sums per patch).
 
 #include <array>
@@ -40,7 +40,7 @@ std::vector<eval::Patch> chart_from_corners(const std::array<cv::Point2d, 4>& co
 
 struct ColourCalibrationOptions {
     reconstruct::ReconstructOptions reconstruct;
-    double ridge = 1e-3;  ///< shrinks the weights of answers the chart rarely gives (share of the samples)
+    double ridge = 1e-4;  ///< shrinks the weights of answers the chart rarely gives (share of the samples)
     std::size_t min_samples_per_patch = 20;
 };
 

@@ -38,10 +38,12 @@ struct PixelAnswer {
 
 /// The answers a fitted response reads: which of the 64 combinations of the three channels' ON counts (0, 1, 2, 3 or
 /// more each; index 16 R + 4 G + B) the pixel gave, as one of 64 indicators; then per channel the first ON event's
-/// delay and its square (in units of 500 us, clipped at 1 ms; 0 without an ON event) and whether there was an OFF
-/// event; then a constant.
+/// delay on kDelayKnots hat functions, evenly spaced in log delay from kFirstKnotUs doubling each (all 0 without an
+/// ON event), and whether there was an OFF event; then a constant.
 inline constexpr int kCountCombinations = 64;
-inline constexpr int kFeatures = kCountCombinations + 3 * 3 + 1;
+inline constexpr int kDelayKnots = 9;
+inline constexpr double kFirstKnotUs = 4;
+inline constexpr int kFeatures = kCountCombinations + 3 * (kDelayKnots + 1) + 1;
 using Features = std::array<double, kFeatures>;
 [[nodiscard]] Features features(const PixelAnswer& p);
 
