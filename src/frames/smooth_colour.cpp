@@ -42,34 +42,38 @@ void smooth_colour(cv::Mat& colour, int radius_px) {
     CV_Assert(colour.type() == CV_32FC3);
     // A normalised box filter over the pixels with a colour: sum of colours over count of colours, window by window,
     // in sRGB, where the colour response is fitted and colour error measured (a mean in linear light reads lighter).
+    // The count rides as a fourth channel, so that one filter does both.
     const Curve& to_srgb = curve<colour::linear_to_srgb>();
     const Curve& to_linear = curve<colour::srgb_to_linear>();
-    cv::Mat1f has(colour.size());
-    cv::Mat3f known(colour.size());
-    for (int y = 0; y < colour.rows; ++y) {
-        const auto* c = colour.ptr<cv::Vec3f>(y);
-        auto* h = has.ptr<float>(y);
-        auto* k = known.ptr<cv::Vec3f>(y);
-        for (int x = 0; x < colour.cols; ++x) {
-            h[x] = c[x][0] >= 0 ? 1.0f : 0.0f;
-            k[x] = c[x][0] >= 0 ? cv::Vec3f(to_srgb(c[x][0]), to_srgb(c[x][1]), to_srgb(c[x][2])) : cv::Vec3f(0, 0, 0);
+    // Kept per thread from scan to scan: fresh memory costs a page fault per 4 KiB, as much as the filter itself.
+    // (A lambda run on another thread would see that thread's own: the workers get references.)
+    thread_local cv::Mat4f known_kept, sum_kept;
+    cv::Mat4f& known = known_kept;
+    cv::Mat4f& sum = sum_kept;
+    known.create(colour.size());
+    cv::parallel_for_(cv::Range(0, colour.rows), [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+            const auto* c = colour.ptr<cv::Vec3f>(y);
+            auto* k = known.ptr<cv::Vec4f>(y);
+            for (int x = 0; x < colour.cols; ++x) {
+                k[x] = c[x][0] >= 0 ? cv::Vec4f(to_srgb(c[x][0]), to_srgb(c[x][1]), to_srgb(c[x][2]), 1.0f)
+                                    : cv::Vec4f(0, 0, 0, 0);
+            }
         }
-    }
+    });
     const cv::Size window(2 * radius_px + 1, 2 * radius_px + 1);
-    cv::Mat3f sum;
-    cv::Mat1f count;
     cv::boxFilter(known, sum, CV_32F, window, {-1, -1}, false, cv::BORDER_CONSTANT);
-    cv::boxFilter(has, count, CV_32F, window, {-1, -1}, false, cv::BORDER_CONSTANT);
-    for (int y = 0; y < colour.rows; ++y) {
-        auto* c = colour.ptr<cv::Vec3f>(y);
-        const auto* s = sum.ptr<cv::Vec3f>(y);
-        const auto* n = count.ptr<float>(y);
-        for (int x = 0; x < colour.cols; ++x) {
-            if (c[x][0] < 0) continue;
-            const cv::Vec3f mean = s[x] / n[x];
-            c[x] = {to_linear(mean[0]), to_linear(mean[1]), to_linear(mean[2])};
+    cv::parallel_for_(cv::Range(0, colour.rows), [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+            auto* c = colour.ptr<cv::Vec3f>(y);
+            const auto* s = sum.ptr<cv::Vec4f>(y);
+            for (int x = 0; x < colour.cols; ++x) {
+                if (c[x][0] < 0) continue;
+                const float n = s[x][3];
+                c[x] = {to_linear(s[x][0] / n), to_linear(s[x][1] / n), to_linear(s[x][2] / n)};
+            }
         }
-    }
+    });
 }
 
 }  // namespace ergbd::frames
