@@ -23,6 +23,8 @@ IrradianceMap::IrradianceMap(const rig::Rig& rig, int spread_px)
 
 namespace {
 
+constexpr float kNear = 0.03f;  // within this share of the box's mean: the same surface
+
 // Every pixel the depth of the nearest pixel with depth in its row (a surface's own up to half the lines' spacing,
 // so that an edge stays an edge), rows without any taking the nearest row's.
 cv::Mat1f nearest_depth(const cv::Mat1f& depth) {
@@ -64,8 +66,28 @@ cv::Mat1f IrradianceMap::operator()(const cv::Mat& depth_mm) const {
     CV_Assert(depth_mm.type() == CV_32F && depth_mm.size() == rays_.size());
     // The distance from each pixel's nearest depth; the slant from that depth smoothed over `spread_px`.
     const cv::Mat1f z = nearest_depth(depth_mm);
-    cv::Mat1f smooth;
-    cv::boxFilter(z, smooth, CV_32F, cv::Size(spread_px_, spread_px_));
+    const cv::Size box(spread_px_, spread_px_);
+    cv::Mat1f mean;
+    cv::boxFilter(z, mean, CV_32F, box);
+    // The mean again, over only the pixels whose depth is near their own square's mean: a few pixels across a depth
+    // edge (the wall behind a chart) would tilt a surface's smoothed depth, and so its normal, long before they moved
+    // the mean at the pixel itself enough to count as an edge there.
+    cv::Mat1f near_mean(z.size()), weight(z.size());
+    for (int y = 0; y < z.rows; ++y) {
+        for (int x = 0; x < z.cols; ++x) {
+            const bool near = z(y, x) > 0 && std::abs(z(y, x) - mean(y, x)) <= kNear * mean(y, x);
+            weight(y, x) = near ? 1.0f : 0.0f;
+            near_mean(y, x) = near ? z(y, x) : 0.0f;
+        }
+    }
+    cv::boxFilter(near_mean, near_mean, CV_32F, box, {-1, -1}, false);
+    cv::boxFilter(weight, weight, CV_32F, box, {-1, -1}, false);
+    cv::Mat1f smooth(z.size());
+    for (int y = 0; y < z.rows; ++y) {
+        for (int x = 0; x < z.cols; ++x) {
+            smooth(y, x) = weight(y, x) > 0 ? near_mean(y, x) / weight(y, x) : mean(y, x);
+        }
+    }
     cv::Mat1f out(depth_mm.size(), 0.0f);
     constexpr int kStep = 2;        // the normal from points this many pixels apart
     constexpr float kEdge = 0.02f;  // a smoothed depth this far from the pixel's: an edge within the box

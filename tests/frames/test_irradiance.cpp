@@ -36,6 +36,29 @@ TEST(Irradiance, APlanesLightFromDepthOnLinesAloneIsTheGeometrys) {
     EXPECT_EQ(cv::countNonZero(none), 0);
 }
 
+TEST(Irradiance, AChartBeforeAFarWallKeepsItsOwnLightUpToItsEdges) {
+    // A chart at 600 mm (columns 200-440, lines every 15 columns) before a wall at 900 mm (lines on both sides of
+    // it): the chart's pixels within the smoothing's reach of the wall must still get the chart's light. The wall's
+    // depth inside a chart pixel's box would tilt the chart's smoothed surface, and so its normal, by tens of
+    // degrees long before it moved the smoothed depth at the pixel itself (1.4% of it for two lines).
+    const rig::Rig rig = rig::default_rig();
+    cv::Mat1f depth(rig.camera.height, rig.camera.width, 0.0f);
+    for (int y = 0; y < rig.camera.height; ++y) {
+        for (int x = 5; x < rig.camera.width; x += 15) depth(y, x) = x >= 200 && x <= 440 ? 600.0f : 900.0f;
+    }
+    const cv::Mat1f light = IrradianceMap(rig)(depth);
+    for (const int x : {200, 203, 206, 210, 215, 220, 300, 420, 425, 430, 434, 437, 440}) {
+        for (const int y : {100, 240, 400}) {
+            EXPECT_NEAR(light(y, x), plane_light(rig, 600, x, y), 0.02 * plane_light(rig, 600, x, y))
+                << "chart pixel (" << x << ", " << y << ")";
+        }
+    }
+    // And the wall its own, away from the chart.
+    for (const int x : {20, 100, 170, 470, 600}) {
+        EXPECT_NEAR(light(240, x), plane_light(rig, 900, x, 240), 0.02 * plane_light(rig, 900, x, 240)) << x;
+    }
+}
+
 TEST(Irradiance, AColourIsDividedByItsLightRelativeToTheReferenceWithinAFactorOfFour) {
     cv::Mat colour(1, 4, CV_32FC3, cv::Scalar(0.2, 0.1, 0.05));
     colour.at<cv::Vec3f>(0, 3) = {-1, -1, -1};  // none: stays none

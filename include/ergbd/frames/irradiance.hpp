@@ -16,8 +16,9 @@ namespace ergbd::frames {
 class IrradianceMap {
 public:
     /// Depth lies only where lines fell: a pixel's distance is taken from the nearest depth in its row (so that a
-    /// depth edge stays one), its surface's slant from that depth smoothed over `spread_px` (the surface facing the
-    /// camera where the smoothing crosses an edge).
+    /// depth edge stays one), its surface's slant from that depth smoothed over `spread_px` among the depths within 3%
+    /// of the square's mean (so that a surface across a depth edge does not tilt it; the surface facing the camera
+    /// where the pixel's own depth is not among them).
     explicit IrradianceMap(const rig::Rig& rig, int spread_px = 31);
     /// Per pixel, cos(incidence) / r^2 with r the distance to the projector in metres (a pinhole projector of
     /// uniform intensity, as the twin's); 0 where the frame has no depth at all.
