@@ -246,10 +246,14 @@ Rig load_rig(const std::filesystem::path& path) {
         const auto v = numbers(fs["colour_matrix"], file, 3 * colour::kFeatures);
         if (v.size() != 3 * colour::kFeatures ||
             !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); })) {
-            throw std::runtime_error(
-                fmt::format("{}: 'colour_matrix' holds {} numbers: expected 3 x {} finite ones "
-                            "(as ergbd calibrate-color writes)",
-                            file, v.size(), colour::kFeatures));
+            // 3 x 74: the response before the delays were read on knots (colour::features), which this one cannot read.
+            constexpr std::size_t kBeforeKnots = 3 * 74;
+            throw std::runtime_error(fmt::format(
+                "{}: 'colour_matrix' holds {} numbers: expected 3 x {} finite ones (as ergbd calibrate-color writes){}",
+                file, v.size(), colour::kFeatures,
+                v.size() == kBeforeKnots ? "; 3 x 74 is a response fitted before the delays were read on knots: fit "
+                                           "the colour again with ergbd calibrate-color"
+                                         : ""));
         }
         std::array<colour::Features, 3> m{};
         for (std::size_t i = 0; i < v.size(); ++i) m[i / colour::kFeatures][i % colour::kFeatures] = v[i];

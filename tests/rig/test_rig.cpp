@@ -118,6 +118,18 @@ TEST_F(RigFiles, AFittedColourResponseComesBackAndGivesTheColourItEncodes) {
                   std::string::npos)
             << e.what();
     }
+    // A response of the earlier shape (3 x 74: a delay and its square) is told to be fitted again.
+    std::string earlier = "colour_matrix: !!opencv-matrix\n   rows: 3\n   cols: 74\n   dt: d\n   data: [ 0.";
+    for (int i = 1; i < 3 * 74; ++i) earlier += ", 0.";
+    std::ofstream(path("earlier.yaml")) << text.substr(0, text.find("colour_matrix")) << earlier << " ]\n";
+    try {
+        static_cast<void>(load_rig(path("earlier.yaml")));
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("holds 222 numbers"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("fit the colour again with ergbd calibrate-color"), std::string::npos)
+            << e.what();
+    }
 }
 
 TEST_F(RigFiles, CentimetreFilesAreScaledToMillimetres) {
